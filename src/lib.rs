@@ -3,4 +3,6 @@
 //! Data flows one way (see `../shared/ARCHITECTURE.md`): `config` → `model` → `sim` → `snapshot` → `tui` /
 //! `export`. The physics (`model`, `sim`) does no I/O.
 
+pub mod config;
+pub mod model;
 pub mod snapshot;

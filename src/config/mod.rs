@@ -1,0 +1,251 @@
+//! Presets: reading TOML, applying `--set` overrides, validating, and resolving defaults into a
+//! [`Scenario`] — the only input the model builder accepts.
+
+pub mod presets;
+pub mod schema;
+mod validate;
+
+use std::fmt;
+use std::path::Path;
+
+pub use schema::*;
+
+/// A validated simulation case, with every default resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Preset name (or file path) it came from, for messages and manifests.
+    pub name: String,
+    /// Where the text came from, for error locations.
+    pub source: Source,
+    /// The case itself; `run.end_time_s` and `geometry.clamp_width_m` are always `Some` here.
+    pub spec: PresetFile,
+}
+
+/// The origin of a preset text: used to point errors at a line and column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Source {
+    /// File path or `preset NAME` for an embedded preset.
+    pub label: String,
+    /// The TOML text as read.
+    pub text: String,
+    /// The `--set` overrides applied on top, in order.
+    pub overrides: Vec<String>,
+}
+
+/// A bad preset: names the file, the position (when known), the field, the value and the allowed range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError {
+    /// File path, `preset NAME` or `--set KEY=VALUE`.
+    pub origin: String,
+    /// 1-based line and column in `origin`, where known.
+    pub position: Option<(usize, usize)>,
+    /// Dotted field name such as `projectile.velocity_m_s`, or empty for syntax errors.
+    pub field: String,
+    /// What is wrong, including the value and the allowed range.
+    pub message: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.origin)?;
+        if let Some((line, col)) = self.position {
+            write!(f, ":{line}:{col}")?;
+        }
+        if !self.field.is_empty() {
+            write!(f, ": {}", self.field)?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+impl Source {
+    /// Build an error about `field` (dotted), located in the override that set it or else in the text.
+    pub fn error(&self, field: &str, message: impl Into<String>) -> ConfigError {
+        let message = message.into();
+        if let Some(set) = self
+            .overrides
+            .iter()
+            .rev()
+            .find(|o| o.split('=').next().map(str::trim) == Some(field))
+        {
+            return ConfigError {
+                origin: format!("--set {set}"),
+                position: None,
+                field: field.to_string(),
+                message,
+            };
+        }
+        ConfigError {
+            origin: self.label.clone(),
+            position: locate_key(&self.text, field),
+            field: field.to_string(),
+            message,
+        }
+    }
+}
+
+/// Find `section.key` in a TOML text by scanning `[section]` headers and `key =` lines (1-based).
+fn locate_key(text: &str, field: &str) -> Option<(usize, usize)> {
+    let (section, key) = field.rsplit_once('.').unwrap_or(("", field));
+    let mut current = String::new();
+    for (n, line) in text.lines().enumerate() {
+        let trimmed = line.trim_start();
+        if let Some(rest) = trimmed.strip_prefix('[') {
+            current = rest.split(']').next().unwrap_or("").trim().to_string();
+            continue;
+        }
+        if current == section {
+            if let Some((lhs, _)) = trimmed.split_once('=') {
+                if lhs.trim() == key {
+                    return Some((n + 1, line.len() - trimmed.len() + 1));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Convert a byte offset into a 1-based (line, column).
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Load a preset by embedded name or by file path, apply `--set` overrides, validate.
+pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scenario, ConfigError> {
+    let (label, name, text) = if let Some(text) = presets::embedded(name_or_path) {
+        (
+            format!("preset {name_or_path}"),
+            name_or_path.to_string(),
+            text.to_string(),
+        )
+    } else if Path::new(name_or_path).is_file() {
+        let text = std::fs::read_to_string(name_or_path).map_err(|e| ConfigError {
+            origin: name_or_path.to_string(),
+            position: None,
+            field: String::new(),
+            message: format!("cannot read: {e}"),
+        })?;
+        (name_or_path.to_string(), name_or_path.to_string(), text)
+    } else {
+        return Err(ConfigError {
+            origin: name_or_path.to_string(),
+            position: None,
+            field: String::new(),
+            message: format!(
+                "no such preset or file (embedded presets: {})",
+                presets::names().join(", ")
+            ),
+        });
+    };
+    parse(&label, &name, &text, overrides)
+}
+
+/// Parse a preset text (as [`load`] does after reading it).
+pub fn parse(
+    label: &str,
+    name: &str,
+    text: &str,
+    overrides: &[String],
+) -> Result<Scenario, ConfigError> {
+    let source = Source {
+        label: label.to_string(),
+        text: text.to_string(),
+        overrides: overrides.to_vec(),
+    };
+    let mut spec: PresetFile = toml::from_str(text).map_err(|e| ConfigError {
+        origin: label.to_string(),
+        position: e.span().map(|s| line_col(text, s.start)),
+        field: String::new(),
+        message: e.message().trim().to_string(),
+    })?;
+    for set in overrides {
+        spec = apply_override(spec, set)?;
+    }
+    let spec = validate::validate(spec, &source)?;
+    Ok(Scenario {
+        name: name.to_string(),
+        source,
+        spec,
+    })
+}
+
+/// Apply one `section.key=value` override; the value is read as TOML (a bare word becomes a string).
+fn apply_override(spec: PresetFile, set: &str) -> Result<PresetFile, ConfigError> {
+    let err = |field: &str, message: String| ConfigError {
+        origin: format!("--set {set}"),
+        position: None,
+        field: field.to_string(),
+        message,
+    };
+    let Some((key, raw)) = set.split_once('=') else {
+        return Err(err("", "expected SECTION.KEY=VALUE".to_string()));
+    };
+    let key = key.trim();
+    let raw = raw.trim();
+    let Some((section, field)) = key.split_once('.') else {
+        return Err(err(
+            key,
+            "expected SECTION.KEY (e.g. projectile.velocity_m_s)".to_string(),
+        ));
+    };
+    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+    let mut root = toml::Table::try_from(&spec).map_err(|e| err(key, e.to_string()))?;
+    let table = root
+        .entry(section.to_string())
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(table) = table.as_table_mut() else {
+        return Err(err(key, format!("`{section}` is not a section")));
+    };
+    if section == "material" && field == "kind" {
+        table.clear();
+    }
+    table.insert(field.to_string(), value);
+    toml::Value::Table(root)
+        .try_into::<PresetFile>()
+        .map_err(|e| err(key, e.message().trim().to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locates_keys_in_sections() {
+        let text = "description = \"x\"\n[projectile]\n  velocity_m_s = 60\n[run]\ndt_s = 1\n";
+        assert_eq!(locate_key(text, "projectile.velocity_m_s"), Some((3, 3)));
+        assert_eq!(locate_key(text, "run.dt_s"), Some((5, 1)));
+        assert_eq!(locate_key(text, "run.velocity_m_s"), None);
+    }
+
+    #[test]
+    fn override_sets_a_number_and_a_word() {
+        let s = parse(
+            "t",
+            "t",
+            "",
+            &[
+                "projectile.velocity_m_s=100".into(),
+                "model.constitutive=pmb".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(s.spec.projectile.velocity_m_s, 100.0);
+        assert_eq!(s.spec.model.constitutive, Constitutive::Pmb);
+    }
+
+    #[test]
+    fn unknown_key_names_line_and_column() {
+        let e = parse("f.toml", "f", "[projectile]\nvelocity = 3\n", &[]).unwrap_err();
+        assert_eq!(e.origin, "f.toml");
+        assert_eq!(e.position, Some((2, 1)));
+        assert!(e.message.contains("unknown field `velocity`"), "{e}");
+    }
+}

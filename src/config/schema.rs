@@ -1,0 +1,322 @@
+//! The preset file format: what a user writes in `presets/*.toml`.
+//!
+//! Every section and key is optional except where a physical case cannot be defined without it; defaults
+//! are the paper's values (MODEL.md). Unknown keys are rejected (`deny_unknown_fields`) so that a typo
+//! never silently falls back to a default.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole preset file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PresetFile {
+    /// One line shown by `pdimpact presets`.
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub geometry: GeometrySpec,
+    #[serde(default)]
+    pub material: MaterialSpec,
+    #[serde(default)]
+    pub model: ModelSpec,
+    #[serde(default)]
+    pub projectile: ProjectileSpec,
+    #[serde(default)]
+    pub run: RunSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// What kind of body is discretised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GeometryKind {
+    /// The clamped circular plate of the paper (MODEL.md §1 [D1]).
+    Plate,
+    /// A rectangular block, optionally periodic, for verification.
+    Block,
+}
+
+/// `[geometry]`: lattice and shape.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GeometrySpec {
+    pub kind: GeometryKind,
+    /// Plate radius R (m).
+    pub radius_m: f64,
+    /// Plate thickness h = n_z·a (m).
+    pub thickness_m: f64,
+    /// Block edge lengths (m).
+    pub lx_m: f64,
+    pub ly_m: f64,
+    pub lz_m: f64,
+    /// Block periodicity per axis (minimum-image bonds).
+    pub periodic: [bool; 3],
+    /// Lattice spacing a (m).
+    pub spacing_m: f64,
+    /// Horizon δ (m).
+    pub horizon_m: f64,
+    /// Width w of the clamped ring (m); `None` means w = δ (MODEL.md [D9]); 0 leaves the plate free.
+    pub clamp_width_m: Option<f64>,
+}
+
+impl Default for GeometrySpec {
+    fn default() -> Self {
+        GeometrySpec {
+            kind: GeometryKind::Plate,
+            radius_m: 0.02,
+            thickness_m: 0.003,
+            lx_m: 0.004,
+            ly_m: 0.004,
+            lz_m: 0.004,
+            periodic: [false; 3],
+            spacing_m: 0.0005,
+            horizon_m: 0.0015,
+            clamp_width_m: None,
+        }
+    }
+}
+
+/// `[material]`: isotropic epoxy or carbon/epoxy laminate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum MaterialSpec {
+    Isotropic(IsotropicSpec),
+    Laminate(LaminateSpec),
+}
+
+impl Default for MaterialSpec {
+    fn default() -> Self {
+        MaterialSpec::Isotropic(IsotropicSpec::default())
+    }
+}
+
+/// Isotropic PMB material (MODEL.md §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IsotropicSpec {
+    pub density_kg_m3: f64,
+    /// Bulk modulus K (Pa); gives c = 18K/(πδ⁴) unless `micromodulus` is set.
+    pub bulk_modulus_pa: f64,
+    /// Bond micromodulus c (N/m⁶), overriding the value derived from K.
+    pub micromodulus: Option<f64>,
+    /// Fracture energy G0 (J/m²); gives s00 = √(5G0/(9Kδ)) (Eq. 5) unless `critical_stretch` is set.
+    pub fracture_energy_j_m2: f64,
+    /// Critical stretch s00, overriding the value derived from G0.
+    pub critical_stretch: Option<f64>,
+    /// α of the time-dependent critical stretch (Eq. 6).
+    pub alpha: f64,
+}
+
+impl Default for IsotropicSpec {
+    fn default() -> Self {
+        IsotropicSpec {
+            density_kg_m3: 1300.0,
+            bulk_modulus_pa: 2.528e9,
+            micromodulus: None,
+            fracture_energy_j_m2: 2370.0,
+            critical_stretch: None,
+            alpha: 0.25,
+        }
+    }
+}
+
+/// How in-ply bonds get their stiffness (MODEL.md §4 [D3, D5]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InPlyBonds {
+    /// Matrix family on every in-ply bond, fibre family added on bonds parallel to the fibre.
+    FiberLine,
+    /// c(φ) = cf cos²φ + cm sin²φ on every in-ply bond.
+    AngularBlend,
+}
+
+/// Carbon/epoxy laminate (MODEL.md §4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LaminateSpec {
+    pub density_kg_m3: f64,
+    pub e1_pa: f64,
+    pub e2_pa: f64,
+    pub nu12: f64,
+    /// κ of Eq. 16.
+    pub fiber_volume_fraction: f64,
+    /// Em of Eq. 22 (interlayer bonds).
+    pub matrix_modulus_pa: f64,
+    pub fiber_fracture_energy_j_m2: f64,
+    pub matrix_fracture_energy_j_m2: f64,
+    /// Stacking sequence, bottom to top, one ply per lattice layer, e.g. "[+45/-45/0]s".
+    pub layup: String,
+    pub in_ply_bonds: InPlyBonds,
+    /// α of Eq. 6 applied to each family's critical stretch (0 = constant, the default [D6]).
+    pub alpha: f64,
+    /// Direct overrides of the derived constants (N/m⁶ and dimensionless stretches).
+    pub fiber_micromodulus: Option<f64>,
+    pub matrix_micromodulus: Option<f64>,
+    pub interlayer_micromodulus: Option<f64>,
+    pub fiber_critical_stretch: Option<f64>,
+    pub matrix_critical_stretch: Option<f64>,
+    pub interlayer_critical_stretch: Option<f64>,
+}
+
+impl Default for LaminateSpec {
+    fn default() -> Self {
+        LaminateSpec {
+            density_kg_m3: 1580.0,
+            e1_pa: 142.1e9,
+            e2_pa: 8.73e9,
+            nu12: 0.33,
+            fiber_volume_fraction: 0.10,
+            matrix_modulus_pa: 3.792e9,
+            fiber_fracture_energy_j_m2: 2.842e4,
+            matrix_fracture_energy_j_m2: 2370.0,
+            layup: "[+45/-45/0]s".to_string(),
+            in_ply_bonds: InPlyBonds::FiberLine,
+            alpha: 0.0,
+            fiber_micromodulus: None,
+            matrix_micromodulus: None,
+            interlayer_micromodulus: None,
+            fiber_critical_stretch: None,
+            matrix_critical_stretch: None,
+            interlayer_critical_stretch: None,
+        }
+    }
+}
+
+/// Bond constitutive law (MODEL.md §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Constitutive {
+    /// Prototype microelastic brittle: χ = 0 (Eq. 3).
+    Pmb,
+    /// Rate-dependent Kelvin–Voigt bond (Eq. 9).
+    Rate,
+}
+
+/// Partial-volume weighting of bonds near the horizon (MODEL.md [D8]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PartialVolume {
+    None,
+    Lammps,
+}
+
+/// `[model]`: constitutive choices.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelSpec {
+    pub constitutive: Constitutive,
+    /// Viscous coefficient χ (s), used by `rate` only.
+    pub damping_s: f64,
+    pub partial_volume: PartialVolume,
+    /// LAMMPS-style short-range repulsion between nodes (MODEL.md [D11]).
+    pub short_range_contact: bool,
+}
+
+impl Default for ModelSpec {
+    fn default() -> Self {
+        ModelSpec {
+            constitutive: Constitutive::Rate,
+            damping_s: 1e-7,
+            partial_volume: PartialVolume::None,
+            short_range_contact: true,
+        }
+    }
+}
+
+/// How the projectile moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Motion {
+    /// Integrated with its mass (momentum exchanged with the plate).
+    Free,
+    /// Constant velocity.
+    Prescribed,
+}
+
+/// How the projectile touches the plate (MODEL.md [D10]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContactLaw {
+    /// `K_p (Rp − r)²` indenter force.
+    Penalty,
+    /// Nodes inside the sphere are moved onto its surface.
+    Kinematic,
+}
+
+/// `[projectile]`: the rigid sphere.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProjectileSpec {
+    pub radius_m: f64,
+    pub density_kg_m3: f64,
+    /// Impact speed (m/s, positive, directed towards the plate).
+    pub velocity_m_s: f64,
+    /// Gap between the sphere's lowest point and the top face at t = 0 (m).
+    pub gap_m: f64,
+    pub motion: Motion,
+    pub contact: ContactLaw,
+    /// K_p of the penalty law (N/m²).
+    pub penalty_n_m2: f64,
+    /// `false` runs without a projectile (verification cases).
+    pub enabled: bool,
+}
+
+impl Default for ProjectileSpec {
+    fn default() -> Self {
+        ProjectileSpec {
+            radius_m: 0.005,
+            density_kg_m3: 7900.0,
+            velocity_m_s: 60.0,
+            gap_m: 5e-5,
+            motion: Motion::Free,
+            contact: ContactLaw::Penalty,
+            penalty_n_m2: 2.5e10,
+            enabled: true,
+        }
+    }
+}
+
+/// `[run]`: time stepping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunSpec {
+    /// Time step Δt (s).
+    pub dt_s: f64,
+    /// Simulated duration (s); `None` picks the MODEL.md §8 default.
+    pub end_time_s: Option<f64>,
+    /// Stop once the projectile has been out of contact and no bond has broken for 20 µs.
+    pub early_stop: bool,
+    /// Run even when Δt exceeds 0.8 Δt_crit.
+    pub allow_unstable_dt: bool,
+    /// Record a time-series sample every this many steps.
+    pub sample_every_steps: u64,
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        RunSpec {
+            dt_s: 2e-7,
+            end_time_s: None,
+            early_stop: false,
+            allow_unstable_dt: false,
+            sample_every_steps: 10,
+        }
+    }
+}
+
+/// `[output]`: observables.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSpec {
+    /// φ_c: a node counts as damaged when φ ≥ φ_c (MODEL.md [D12]).
+    pub damage_threshold: f64,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            damage_threshold: 0.3,
+        }
+    }
+}

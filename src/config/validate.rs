@@ -1,0 +1,260 @@
+//! Range checks and default resolution. Each check names the field, the value and the allowed range.
+
+use super::{ConfigError, GeometryKind, MaterialSpec, PresetFile, Source};
+
+/// Tolerance for "this length is a whole number of lattice spacings".
+const LATTICE_FIT_TOL: f64 = 1e-6;
+/// Largest node count accepted (memory guard: about 1 KiB per node with bonds).
+const MAX_NODES: f64 = 4.0e6;
+
+struct Checker<'a> {
+    source: &'a Source,
+}
+
+impl Checker<'_> {
+    /// `lo < value ≤ hi` (or `lo ≤ value` when `lo_inclusive`).
+    fn range(
+        &self,
+        field: &str,
+        value: f64,
+        lo: f64,
+        lo_inclusive: bool,
+        hi: f64,
+        unit: &str,
+    ) -> Result<(), ConfigError> {
+        let ok_lo = if lo_inclusive { value >= lo } else { value > lo };
+        if value.is_finite() && ok_lo && value <= hi {
+            return Ok(());
+        }
+        let open = if lo_inclusive { "≥" } else { ">" };
+        Err(self.source.error(
+            field,
+            format!("{value:e} is out of range: allowed {open} {lo:e} and ≤ {hi:e} {unit}"),
+        ))
+    }
+
+    fn fail(&self, field: &str, message: String) -> ConfigError {
+        self.source.error(field, message)
+    }
+
+    /// `length` must be a positive whole number of spacings; returns that number.
+    fn cells(&self, field: &str, length: f64, spacing: f64) -> Result<usize, ConfigError> {
+        self.range(field, length, 0.0, false, 10.0, "m")?;
+        let n = (length / spacing).round();
+        if n < 1.0 || (length / spacing - n).abs() > LATTICE_FIT_TOL {
+            return Err(self.fail(
+                field,
+                format!(
+                    "{length:e} m is not a whole number of lattice spacings ({spacing:e} m): allowed n·a, n ≥ 1"
+                ),
+            ));
+        }
+        Ok(n as usize)
+    }
+}
+
+/// Validate a parsed preset and fill in the defaults that depend on other fields.
+pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFile, ConfigError> {
+    let c = Checker { source };
+    let g = spec.geometry.clone();
+    c.range("geometry.spacing_m", g.spacing_m, 0.0, false, 0.1, "m")?;
+    let a = g.spacing_m;
+    c.range("geometry.horizon_m", g.horizon_m, a, true, 6.0 * a, "m (a ≤ δ ≤ 6a)")?;
+    let delta = g.horizon_m;
+    let nodes = match g.kind {
+        GeometryKind::Plate => {
+            c.range("geometry.radius_m", g.radius_m, 2.0 * delta, false, 1.0, "m (> 2δ)")?;
+            let nz = c.cells("geometry.thickness_m", g.thickness_m, a)?;
+            let clamp = g.clamp_width_m.unwrap_or(delta);
+            c.range(
+                "geometry.clamp_width_m",
+                clamp,
+                0.0,
+                true,
+                g.radius_m * 0.5,
+                "m (0 ≤ w ≤ R/2)",
+            )?;
+            spec.geometry.clamp_width_m = Some(clamp);
+            std::f64::consts::PI * (g.radius_m / a).powi(2) * nz as f64
+        }
+        GeometryKind::Block => {
+            let n = [
+                c.cells("geometry.lx_m", g.lx_m, a)?,
+                c.cells("geometry.ly_m", g.ly_m, a)?,
+                c.cells("geometry.lz_m", g.lz_m, a)?,
+            ];
+            for (axis, name) in ["geometry.lx_m", "geometry.ly_m", "geometry.lz_m"]
+                .iter()
+                .enumerate()
+            {
+                let min = (2.0 * delta / a).floor() as usize + 1;
+                if g.periodic[axis] && n[axis] < min {
+                    return Err(c.fail(
+                        name,
+                        format!(
+                            "a periodic axis needs at least {min} nodes (2δ/a + 1) for minimum-image bonds, got {}",
+                            n[axis]
+                        ),
+                    ));
+                }
+            }
+            spec.geometry.clamp_width_m = Some(0.0);
+            (n[0] * n[1] * n[2]) as f64
+        }
+    };
+    if nodes > MAX_NODES {
+        return Err(c.fail(
+            "geometry.spacing_m",
+            format!("the lattice would have about {nodes:.0} nodes: allowed ≤ {MAX_NODES:.0}"),
+        ));
+    }
+
+    match &spec.material {
+        MaterialSpec::Isotropic(m) => {
+            c.range("material.density_kg_m3", m.density_kg_m3, 0.0, false, 1e5, "kg/m³")?;
+            c.range("material.bulk_modulus_pa", m.bulk_modulus_pa, 0.0, false, 1e13, "Pa")?;
+            if let Some(v) = m.micromodulus {
+                c.range("material.micromodulus", v, 0.0, false, 1e30, "N/m⁶")?;
+            }
+            c.range(
+                "material.fracture_energy_j_m2",
+                m.fracture_energy_j_m2,
+                0.0,
+                false,
+                1e8,
+                "J/m²",
+            )?;
+            if let Some(v) = m.critical_stretch {
+                c.range("material.critical_stretch", v, 0.0, false, 1.0, "")?;
+            }
+            c.range("material.alpha", m.alpha, 0.0, true, 1.0, "")?;
+        }
+        MaterialSpec::Laminate(m) => {
+            if g.kind != GeometryKind::Plate {
+                return Err(c.fail(
+                    "material.kind",
+                    "\"laminate\" needs geometry.kind = \"plate\"".to_string(),
+                ));
+            }
+            c.range("material.density_kg_m3", m.density_kg_m3, 0.0, false, 1e5, "kg/m³")?;
+            c.range("material.e1_pa", m.e1_pa, 0.0, false, 1e13, "Pa")?;
+            c.range("material.e2_pa", m.e2_pa, 0.0, false, m.e1_pa, "Pa (≤ e1_pa)")?;
+            c.range("material.nu12", m.nu12, 0.0, true, 0.5, "")?;
+            c.range(
+                "material.fiber_volume_fraction",
+                m.fiber_volume_fraction,
+                0.0,
+                true,
+                1.0,
+                "(κ, 0 ≤ κ < 1)",
+            )?;
+            if m.fiber_volume_fraction >= 1.0 {
+                return Err(c.fail(
+                    "material.fiber_volume_fraction",
+                    "1 is out of range: allowed 0 ≤ κ < 1".to_string(),
+                ));
+            }
+            c.range("material.matrix_modulus_pa", m.matrix_modulus_pa, 0.0, false, 1e13, "Pa")?;
+            c.range(
+                "material.fiber_fracture_energy_j_m2",
+                m.fiber_fracture_energy_j_m2,
+                0.0,
+                false,
+                1e8,
+                "J/m²",
+            )?;
+            c.range(
+                "material.matrix_fracture_energy_j_m2",
+                m.matrix_fracture_energy_j_m2,
+                0.0,
+                false,
+                1e8,
+                "J/m²",
+            )?;
+            c.range("material.alpha", m.alpha, 0.0, true, 1.0, "")?;
+            for (name, v) in [
+                ("material.fiber_micromodulus", m.fiber_micromodulus),
+                ("material.matrix_micromodulus", m.matrix_micromodulus),
+                ("material.interlayer_micromodulus", m.interlayer_micromodulus),
+            ] {
+                if let Some(v) = v {
+                    c.range(name, v, 0.0, true, 1e30, "N/m⁶")?;
+                }
+            }
+            for (name, v) in [
+                ("material.fiber_critical_stretch", m.fiber_critical_stretch),
+                ("material.matrix_critical_stretch", m.matrix_critical_stretch),
+                ("material.interlayer_critical_stretch", m.interlayer_critical_stretch),
+            ] {
+                if let Some(v) = v {
+                    c.range(name, v, 0.0, false, 1.0, "")?;
+                }
+            }
+        }
+    }
+
+    let md = &spec.model;
+    c.range("model.damping_s", md.damping_s, 0.0, true, 1e-3, "s")?;
+
+    let p = &spec.projectile;
+    if p.enabled {
+        let limit = match g.kind {
+            GeometryKind::Plate => g.radius_m,
+            GeometryKind::Block => 0.5 * g.lx_m.min(g.ly_m),
+        };
+        c.range(
+            "projectile.radius_m",
+            p.radius_m,
+            0.0,
+            false,
+            limit,
+            "m (the ball must be narrower than the plate radius)",
+        )?;
+        c.range("projectile.density_kg_m3", p.density_kg_m3, 0.0, false, 1e5, "kg/m³")?;
+        c.range("projectile.velocity_m_s", p.velocity_m_s, 0.0, true, 2000.0, "m/s")?;
+        c.range("projectile.gap_m", p.gap_m, 0.0, true, 0.1, "m")?;
+        c.range("projectile.penalty_n_m2", p.penalty_n_m2, 0.0, false, 1e16, "N/m²")?;
+    }
+
+    let r = spec.run.clone();
+    c.range("run.dt_s", r.dt_s, 0.0, false, 1e-4, "s")?;
+    let end = r.end_time_s.unwrap_or_else(|| default_end_time(&spec));
+    c.range("run.end_time_s", end, 0.0, false, 1.0, "s")?;
+    if end / r.dt_s > 1e8 {
+        return Err(c.fail(
+            "run.end_time_s",
+            format!(
+                "{end:e} s needs {:.0} steps at dt_s = {:e}: allowed ≤ 1e8 steps",
+                end / r.dt_s,
+                r.dt_s
+            ),
+        ));
+    }
+    spec.run.end_time_s = Some(end);
+    if r.sample_every_steps == 0 || r.sample_every_steps > 1_000_000 {
+        return Err(c.fail(
+            "run.sample_every_steps",
+            format!(
+                "{} is out of range: allowed 1 to 1000000",
+                r.sample_every_steps
+            ),
+        ));
+    }
+    c.range(
+        "output.damage_threshold",
+        spec.output.damage_threshold,
+        0.0,
+        false,
+        1.0,
+        "(0 < φ_c ≤ 1)",
+    )?;
+    Ok(spec)
+}
+
+/// MODEL.md §8: isotropic 300 µs; laminates 300 µs below 100 m/s, 200 µs from 100 m/s.
+fn default_end_time(spec: &PresetFile) -> f64 {
+    match spec.material {
+        MaterialSpec::Laminate(_) if spec.projectile.velocity_m_s >= 100.0 => 200e-6,
+        _ => 300e-6,
+    }
+}
