@@ -3,6 +3,11 @@
 //! Data flows one way (see `../shared/ARCHITECTURE.md`): `config` → `model` → `sim` → `snapshot` → `tui` /
 //! `export`. The physics (`model`, `sim`) does no I/O.
 
+pub mod batch;
+pub mod cli;
 pub mod config;
+pub mod export;
 pub mod model;
+pub mod report;
+pub mod sim;
 pub mod snapshot;

@@ -1,6 +1,7 @@
 //! Presets: reading TOML, applying `--set` overrides, validating, and resolving defaults into a
 //! [`Scenario`] — the only input the model builder accepts.
 
+pub mod layup;
 pub mod presets;
 pub mod schema;
 mod validate;

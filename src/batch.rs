@@ -1,0 +1,69 @@
+//! Running a simulation to its end without a UI: sampling the time series, reporting progress, and
+//! stopping cleanly on request. Used by `run`, `sweep` and `compare`.
+
+use std::time::Instant;
+
+use crate::sim::{observe, SimError, Simulation};
+use crate::snapshot::Sample;
+
+/// What a finished (or stopped) batch run produced.
+#[derive(Debug, Clone)]
+pub struct BatchResult {
+    /// Samples every `run.sample_every_steps` steps, plus t = 0 and the final state.
+    pub history: Vec<Sample>,
+    /// Wall-clock time of the time loop (s), without set-up.
+    pub wall_time_s: f64,
+    /// Wall-clock time spent sampling observables (s), included in `wall_time_s`.
+    pub sampling_time_s: f64,
+    /// The run was stopped by the user before its end.
+    pub interrupted: bool,
+    /// The run failed (non-finite state); what was computed up to then is kept.
+    pub failure: Option<SimError>,
+}
+
+/// Step `sim` to its end. `stop()` is polled every step; `progress(sim)` is called every few steps.
+pub fn run_to_end(
+    sim: &mut Simulation,
+    stop: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(&Simulation),
+) -> BatchResult {
+    let every = sim.scenario.spec.run.sample_every_steps;
+    let start = Instant::now();
+    let mut sampling = 0.0;
+    let mut take = |sim: &Simulation, history: &mut Vec<Sample>| {
+        let t = Instant::now();
+        history.push(observe::sample(sim));
+        sampling += t.elapsed().as_secs_f64();
+    };
+    let mut history = Vec::new();
+    take(sim, &mut history);
+    let mut interrupted = false;
+    let mut failure = None;
+    while !sim.is_finished() {
+        if stop() {
+            interrupted = true;
+            break;
+        }
+        if let Err(e) = sim.step() {
+            failure = Some(e);
+            break;
+        }
+        if sim.step_count() % every == 0 {
+            take(sim, &mut history);
+        }
+        if sim.step_count() % 10 == 0 {
+            progress(sim);
+        }
+    }
+    if history.last().map(|s| s.t_s) != Some(sim.time_s()) {
+        take(sim, &mut history);
+    }
+    progress(sim);
+    BatchResult {
+        history,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        sampling_time_s: sampling,
+        interrupted,
+        failure,
+    }
+}

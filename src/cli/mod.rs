@@ -1,0 +1,102 @@
+//! Command-line interface: argument parsing and the subcommands. The binary's `main` only calls
+//! [`main`]. Exit status: 0 success, 1 runtime failure, 2 bad input (preset, override or arguments).
+
+mod bench;
+mod presets;
+mod run;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::config::{self, ConfigError, Scenario};
+use crate::sim::SimError;
+
+/// Bond-based peridynamic simulation of a rigid ball hitting a clamped circular plate.
+#[derive(Debug, Parser)]
+#[command(name = "pdimpact", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Preset selection shared by the commands that run a case.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CaseArgs {
+    /// Embedded preset name (see `pdimpact presets`) or path to a TOML file.
+    #[arg(long, short = 'p')]
+    pub preset: String,
+    /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a preset headless, with a progress bar, and write summary.json, timeseries.csv, damage.csv.
+    Run(run::RunArgs),
+    /// List the embedded presets, or print one (`presets show NAME [--derived]`).
+    Presets(presets::PresetsArgs),
+    /// Measure the force kernel and the whole step: directed bond updates per second.
+    Bench(bench::BenchArgs),
+}
+
+/// A failure of a command, with the exit status it maps to.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad user input: exit status 2.
+    #[error("{0}")]
+    Input(String),
+    /// Anything else: exit status 1.
+    #[error(transparent)]
+    Runtime(#[from] anyhow::Error),
+}
+
+impl From<ConfigError> for CliError {
+    fn from(e: ConfigError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+/// Load a case and map its errors to input errors.
+pub fn load_case(args: &CaseArgs) -> Result<Scenario, CliError> {
+    Ok(config::load(&args.preset, &args.overrides)?)
+}
+
+/// Turn a simulation start-up error into a CLI error; an unstable step is bad input located at
+/// `run.dt_s`.
+pub fn sim_error(scenario: &Scenario, e: SimError) -> CliError {
+    match e {
+        SimError::UnstableStep { .. } => {
+            CliError::Input(scenario.source.error("run.dt_s", e.to_string()).to_string())
+        }
+        SimError::Model(m) => CliError::Input(format!("{}: {m}", scenario.source.label)),
+        other => CliError::Runtime(other.into()),
+    }
+}
+
+/// Parse the arguments, run the command, print errors, return the exit status.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Run(args)) => run::run(&args),
+        Some(Command::Presets(args)) => presets::presets(&args),
+        Some(Command::Bench(args)) => bench::bench(&args),
+        None => run::run_default(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError::Input(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+        Err(CliError::Runtime(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

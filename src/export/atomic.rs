@@ -1,0 +1,203 @@
+//! All-or-nothing file writes.
+//!
+//! Exports are read while a run is going on (by ParaView, an image viewer, a script polling a folder), so
+//! a file must never be seen half written, and a failed export must not leave a truncated file or a stray
+//! temporary behind. Both writers here write into a temporary file in the target's own directory (so the
+//! final `rename` stays on one file system and is atomic), flush and fsync it, then rename it over the
+//! target. On any error, or a panic in the caller's closure, the temporary is removed.
+
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::process;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Distinguishes temporaries of concurrent writes to the same target from one process.
+static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Writes `bytes` to `path` atomically: readers see either the old file or the complete new one.
+///
+/// Fails with [`io::ErrorKind::InvalidInput`] when `path` has no file name (e.g. `/` or `..`).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic_with(path, |w| w.write_all(bytes))
+}
+
+/// Streams a file into place atomically: `write` receives a buffered writer to a temporary file, which
+/// replaces `path` only if `write` succeeds and the data reached the disk.
+///
+/// Use it for large exports that should not be assembled in memory first. If `write` fails (or panics),
+/// `path` is left untouched and the temporary file is removed.
+pub fn write_atomic_with<F>(path: &Path, write: F) -> io::Result<()>
+where
+    F: FnOnce(&mut dyn Write) -> io::Result<()>,
+{
+    let temp = TempFile::new(temp_path(path)?);
+    let mut out = BufWriter::new(File::create(&temp.path)?);
+    write(&mut out)?;
+    let file = out.into_inner().map_err(io::IntoInnerError::into_error)?;
+    file.sync_all()?;
+    drop(file);
+    fs::rename(&temp.path, path)?;
+    temp.keep();
+    sync_parent_dir(path);
+    Ok(())
+}
+
+/// `dir/.{file}.tmp-{pid}-{n}` next to `path`: hidden, unique per process and write, same file system.
+fn temp_path(path: &Path) -> io::Result<PathBuf> {
+    let name = path.file_name().ok_or_else(|| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("cannot write {}: the path has no file name", path.display()),
+        )
+    })?;
+    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let temp_name = format!(".{}.tmp-{}-{n}", name.to_string_lossy(), process::id());
+    Ok(path.with_file_name(temp_name))
+}
+
+/// Makes the rename itself durable where the platform allows it. Best effort: the new file is already in
+/// place, so a failure here is no reason to report the export as failed.
+fn sync_parent_dir(path: &Path) {
+    #[cfg(unix)]
+    {
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = path;
+}
+
+/// A temporary file that is deleted on drop unless [`TempFile::keep`] was called.
+struct TempFile {
+    path: PathBuf,
+    keep: bool,
+}
+
+impl TempFile {
+    fn new(path: PathBuf) -> Self {
+        TempFile { path, keep: false }
+    }
+
+    /// The file has been renamed into place: nothing to clean up.
+    fn keep(mut self) {
+        self.keep = true;
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if !self.keep {
+            // It may not exist (creation failed); either way there is nothing better to do.
+            let _ = fs::remove_file(&self.path);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir_entries(dir: &Path) -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(dir)
+            .expect("read temp dir")
+            .map(|e| {
+                e.expect("dir entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn writes_content_and_leaves_no_temporary() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("out.txt");
+        write_atomic(&path, b"hello").expect("write");
+        assert_eq!(fs::read(&path).expect("read back"), b"hello");
+        assert_eq!(dir_entries(dir.path()), ["out.txt"]);
+    }
+
+    #[test]
+    fn replaces_an_existing_file() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("out.txt");
+        write_atomic(&path, b"a much longer old content").expect("first write");
+        write_atomic(&path, b"new").expect("second write");
+        assert_eq!(fs::read(&path).expect("read back"), b"new");
+    }
+
+    #[test]
+    fn streaming_writer_writes_all_parts() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("stream.txt");
+        write_atomic_with(&path, |w| {
+            for i in 0..3 {
+                write!(w, "{i};")?;
+            }
+            Ok(())
+        })
+        .expect("write");
+        assert_eq!(fs::read_to_string(&path).expect("read back"), "0;1;2;");
+    }
+
+    #[test]
+    fn failed_write_removes_temporary_and_keeps_old_file() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("out.txt");
+        write_atomic(&path, b"old").expect("first write");
+        let err = write_atomic_with(&path, |w| {
+            w.write_all(b"partial")?;
+            Err(io::Error::other("simulated failure"))
+        })
+        .expect_err("the closure failed");
+        assert_eq!(err.to_string(), "simulated failure");
+        assert_eq!(fs::read(&path).expect("read back"), b"old");
+        assert_eq!(dir_entries(dir.path()), ["out.txt"]);
+    }
+
+    #[test]
+    fn failed_first_write_leaves_nothing() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("never.txt");
+        let result = write_atomic_with(&path, |_| Err(io::Error::other("nope")));
+        assert!(result.is_err());
+        assert!(dir_entries(dir.path()).is_empty());
+    }
+
+    #[test]
+    fn panicking_writer_removes_temporary() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("panic.txt");
+        let outcome = std::panic::catch_unwind(|| {
+            let _ = write_atomic_with(&path, |w| {
+                w.write_all(b"x")?;
+                panic!("writer panicked");
+            });
+        });
+        assert!(outcome.is_err());
+        assert!(dir_entries(dir.path()).is_empty());
+    }
+
+    #[test]
+    fn missing_directory_is_an_error() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("no/such/dir/out.txt");
+        let err = write_atomic(&path, b"x").expect_err("no directory");
+        assert_eq!(err.kind(), io::ErrorKind::NotFound);
+    }
+
+    #[test]
+    fn path_without_file_name_is_rejected() {
+        let err = write_atomic(Path::new("/"), b"x").expect_err("no file name");
+        assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
+    }
+}

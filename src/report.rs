@@ -1,0 +1,281 @@
+//! The run summary (`summary.json`) and the tables (`timeseries.csv`, `damage.csv`) of a finished run.
+//! Building them is pure; `write_*` functions write atomically.
+
+use std::collections::BTreeMap;
+use std::io::{self, Write};
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::batch::BatchResult;
+use crate::export::atomic::write_atomic_with;
+use crate::sim::{observe, Simulation};
+use crate::snapshot::{DamageAreas, EnergyBudget, Sample};
+
+/// The projectile part of the summary.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ProjectileSummary {
+    /// Impact speed (m/s).
+    pub v0_m_s: f64,
+    /// Final velocity along the direction of travel (m/s): positive = still moving down/through the
+    /// plate, negative = rebounding.
+    pub v_final_m_s: f64,
+    /// Largest contact force over the run (N).
+    pub max_force_n: f64,
+    pub perforated: bool,
+    pub rebounded: bool,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub preset: String,
+    pub nodes: usize,
+    /// Bonds, each counted once.
+    pub bonds: usize,
+    pub clamped_nodes: usize,
+    pub dt_s: f64,
+    pub dt_crit_s: f64,
+    pub dt_eq14_s: f64,
+    pub omega_max_rad_s: f64,
+    pub steps: u64,
+    pub end_time_s: f64,
+    /// Simulated time actually reached (s).
+    pub time_s: f64,
+    pub threads: usize,
+    pub wall_time_s: f64,
+    /// Directed bond evaluations per second of wall time over the whole run.
+    pub bond_updates_per_s: f64,
+    pub interrupted: bool,
+    pub stopped_early: bool,
+    pub failure: Option<String>,
+    pub projectile: ProjectileSummary,
+    pub damage: DamageAreas,
+    pub energy_j: EnergyBudget,
+    /// Delaminated area per interface, bottom first (mm²); empty for isotropic plates.
+    pub delamination_mm2: Vec<f64>,
+    /// Broken bonds (each counted once) per family.
+    pub broken_bonds_by_family: BTreeMap<String, u64>,
+}
+
+impl Summary {
+    /// Summarise a run from its final state and batch result.
+    pub fn new(sim: &Simulation, result: &BatchResult) -> Summary {
+        let last = result
+            .history
+            .last()
+            .copied()
+            .unwrap_or_else(|| observe::sample(sim));
+        let v0 = sim.scenario.spec.projectile.velocity_m_s;
+        let (_, delamination_mm2) =
+            observe::delamination_maps(sim, sim.scenario.spec.output.damage_threshold);
+        let body = &sim.body;
+        Summary {
+            preset: sim.scenario.name.clone(),
+            nodes: body.nodes(),
+            bonds: body.bonds.undirected(),
+            clamped_nodes: body.lattice.clamped_count(),
+            dt_s: sim.dt_s(),
+            dt_crit_s: sim.stability.dt_crit_s,
+            dt_eq14_s: sim.stability.dt_eq14_s,
+            omega_max_rad_s: sim.stability.omega_max_rad_s,
+            steps: sim.step_count(),
+            end_time_s: sim.end_time_s(),
+            time_s: sim.time_s(),
+            threads: sim.threads(),
+            wall_time_s: result.wall_time_s,
+            bond_updates_per_s: sim.step_count() as f64 * body.bonds.directed as f64
+                / result.wall_time_s.max(1e-12),
+            interrupted: result.interrupted,
+            stopped_early: sim.stopped_early(),
+            failure: result.failure.as_ref().map(|e| e.to_string()),
+            projectile: ProjectileSummary {
+                v0_m_s: v0,
+                v_final_m_s: -last.projectile.vz_m_s,
+                max_force_n: sim.max_force_n(),
+                perforated: last.projectile.perforated,
+                rebounded: last.projectile.rebounded,
+            },
+            damage: last.damage,
+            energy_j: last.energy,
+            delamination_mm2,
+            broken_bonds_by_family: observe::broken_by_family(sim)
+                .into_iter()
+                .map(|(k, n)| (k.name().to_string(), n / 2))
+                .collect(),
+        }
+    }
+
+    /// A short human-readable report.
+    pub fn text(&self) -> String {
+        let p = &self.projectile;
+        let d = &self.damage;
+        let e = &self.energy_j;
+        let mut s = String::new();
+        s += &format!(
+            "{}: {} nodes, {} bonds ({} clamped nodes), dt {:.3e} s (critical {:.3e} s), {} steps to {:.1} µs{}\n",
+            self.preset,
+            self.nodes,
+            self.bonds,
+            self.clamped_nodes,
+            self.dt_s,
+            self.dt_crit_s,
+            self.steps,
+            self.time_s * 1e6,
+            if self.interrupted { " — INTERRUPTED" } else if self.stopped_early { " (early stop)" } else { "" }
+        );
+        s += &format!(
+            "  wall time {:.2} s on {} threads: {:.3e} bond updates/s ({:.3e} per thread)\n",
+            self.wall_time_s,
+            self.threads,
+            self.bond_updates_per_s,
+            self.bond_updates_per_s / self.threads as f64
+        );
+        s += &format!(
+            "  projectile: {:.2} → {:.2} m/s, max force {:.0} N, {}\n",
+            p.v0_m_s,
+            p.v_final_m_s,
+            p.max_force_n,
+            if p.perforated {
+                "perforated"
+            } else if p.rebounded {
+                "rebounded"
+            } else {
+                "in contact / embedded"
+            }
+        );
+        s += &format!(
+            "  damaged area (φ ≥ {}): top {:.2} mm² (centre {:.2}, edge {:.2}), bottom {:.2} mm² (centre {:.2}, edge {:.2}), edge slice {:.2} mm²; broken bonds {:.4}%\n",
+            d.threshold,
+            d.top_area_mm2,
+            d.top_centre_area_mm2,
+            d.top_edge_area_mm2,
+            d.bottom_area_mm2,
+            d.bottom_centre_area_mm2,
+            d.bottom_edge_area_mm2,
+            d.edge_area_mm2,
+            100.0 * d.broken_bond_fraction
+        );
+        if !self.delamination_mm2.is_empty() {
+            let list: Vec<String> = self.delamination_mm2.iter().map(|a| format!("{a:.2}")).collect();
+            s += &format!("  delamination per interface (mm², bottom first): {}\n", list.join(", "));
+        }
+        s += &format!(
+            "  energy (J): initial {:.4}, projectile {:.4}, plate kinetic {:.4}, strain {:.4}, broken bonds {:.4}, damping {:.4}, contact {:.4}, balance error {:.2e} ({:.3}%)\n",
+            e.projectile_kinetic_initial,
+            e.projectile_kinetic,
+            e.plate_kinetic,
+            e.strain,
+            e.broken_bonds,
+            e.damping,
+            e.contact,
+            e.balance_error,
+            100.0 * e.balance_error / e.projectile_kinetic_initial.max(1e-300)
+        );
+        if let Some(f) = &self.failure {
+            s += &format!("  FAILED: {f}\n");
+        }
+        s
+    }
+}
+
+/// Write `summary.json` atomically.
+pub fn write_summary(path: &Path, summary: &Summary) -> io::Result<()> {
+    let json = serde_json::to_vec_pretty(summary).map_err(io::Error::other)?;
+    crate::export::atomic::write_atomic(path, &json)
+}
+
+/// Header of `timeseries.csv`.
+pub const TIMESERIES_HEADER: [&str; 14] = [
+    "t_s",
+    "projectile_z_m",
+    "projectile_vz_m_s",
+    "contact_force_n",
+    "broken_bond_fraction",
+    "top_area_mm2",
+    "bottom_area_mm2",
+    "edge_area_mm2",
+    "projectile_kinetic_j",
+    "plate_kinetic_j",
+    "strain_j",
+    "damping_j",
+    "broken_bonds_j",
+    "contact_j",
+];
+
+/// Write `timeseries.csv` atomically.
+pub fn write_timeseries(path: &Path, history: &[Sample]) -> io::Result<()> {
+    write_atomic_with(path, |w: &mut dyn Write| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record(TIMESERIES_HEADER)?;
+        for s in history {
+            let row = [
+                s.t_s,
+                s.projectile.z_m,
+                s.projectile.vz_m_s,
+                s.projectile.contact_force_n,
+                s.damage.broken_bond_fraction,
+                s.damage.top_area_mm2,
+                s.damage.bottom_area_mm2,
+                s.damage.edge_area_mm2,
+                s.energy.projectile_kinetic,
+                s.energy.plate_kinetic,
+                s.energy.strain,
+                s.energy.damping,
+                s.energy.broken_bonds,
+                s.energy.contact,
+            ];
+            csv.write_record(row.iter().map(|v| format!("{v:e}")))?;
+        }
+        csv.flush()?;
+        Ok(())
+    })
+}
+
+/// Write `damage.csv` (one row per node) atomically.
+pub fn write_damage(path: &Path, sim: &Simulation) -> io::Result<()> {
+    let body = &sim.body;
+    let phi = observe::damage(sim);
+    let (below, above) = observe::delamination_fractions(&observe::interlayer_counts(sim));
+    let angles = ply_angles(sim);
+    write_atomic_with(path, |w: &mut dyn Write| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record([
+            "x_m",
+            "y_m",
+            "z_m",
+            "layer",
+            "clamped",
+            "damage",
+            "ply_angle_deg",
+            "delamination_below",
+            "delamination_above",
+        ])?;
+        for i in 0..body.nodes() {
+            let p = body.lattice.position[i];
+            let layer = body.lattice.layer(i);
+            csv.write_record([
+                format!("{:e}", p[0]),
+                format!("{:e}", p[1]),
+                format!("{:e}", p[2]),
+                layer.to_string(),
+                u8::from(body.lattice.clamped[i]).to_string(),
+                format!("{:e}", phi[i]),
+                angles.get(layer).map_or(String::new(), |a| format!("{a}")),
+                format!("{:e}", below[i]),
+                format!("{:e}", above[i]),
+            ])?;
+        }
+        csv.flush()?;
+        Ok(())
+    })
+}
+
+/// Fibre angle of each layer (degrees), empty for isotropic bodies.
+pub fn ply_angles(sim: &Simulation) -> Vec<f64> {
+    sim.body
+        .ply_steps
+        .iter()
+        .map(|s| f64::from(s[1]).atan2(f64::from(s[0])).to_degrees().round())
+        .collect()
+}

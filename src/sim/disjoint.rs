@@ -1,0 +1,43 @@
+//! Handing out disjoint mutable sub-slices of one array to parallel tasks without allocating.
+//!
+//! The time loop splits every per-node and per-bond array into the ranges of the bond set's groups,
+//! which are contiguous, increasing and non-overlapping by construction (`model::bonds::Group`). Building
+//! `Vec`s of `&mut` slices every step would allocate in the hot loop, so this wrapper keeps the raw
+//! pointer and hands out a range once per task.
+
+use std::marker::PhantomData;
+
+/// A mutable slice shared across tasks that each take a different range of it.
+pub struct Disjoint<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _borrow: PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: `Disjoint` only gives out `&mut [T]` for ranges that the caller guarantees to be disjoint
+// (see `range`); sending it to other threads is then as safe as sending those sub-slices.
+unsafe impl<T: Send> Send for Disjoint<'_, T> {}
+unsafe impl<T: Send> Sync for Disjoint<'_, T> {}
+
+impl<'a, T> Disjoint<'a, T> {
+    /// Borrow `slice` mutably for the lifetime of the wrapper.
+    pub fn new(slice: &'a mut [T]) -> Self {
+        Disjoint {
+            ptr: slice.as_mut_ptr(),
+            len: slice.len(),
+            _borrow: PhantomData,
+        }
+    }
+
+    /// The sub-slice `start..end`.
+    ///
+    /// # Safety
+    /// No two live results of `range` on the same wrapper may overlap. The simulation only calls it with
+    /// the ranges of distinct groups of one `BondSet`, which never overlap.
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn range(&self, start: usize, end: usize) -> &'a mut [T] {
+        assert!(start <= end && end <= self.len, "range out of bounds");
+        // SAFETY: in bounds (checked above); disjointness is the caller's contract.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(start), end - start) }
+    }
+}

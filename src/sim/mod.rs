@@ -1,0 +1,600 @@
+//! The time loop: velocity Verlet over the body's state, the projectile and the contacts (MODEL.md §6).
+//! Compute only — no I/O, no channels, no printing.
+
+pub mod contact;
+mod disjoint;
+pub mod force;
+pub mod observe;
+pub mod projectile;
+pub mod stability;
+pub mod state;
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use crate::config::{Constitutive, ContactLaw, GeometryKind, Scenario};
+use crate::model::{Body, ModelError};
+use contact::{ContactParams, NeighbourList};
+use disjoint::Disjoint;
+use force::{BondInputs, BondOutputs};
+use projectile::Sphere;
+use stability::Stability;
+use state::State;
+
+/// Why a run cannot start or go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// Δt above 0.8·Δt_crit without `allow_unstable_dt` (MODEL.md §6).
+    #[error(
+        "dt_s = {dt_s:e} s exceeds 0.8 × the critical step: Δt_crit = {dt_crit_s:e} s (ω_max = {omega:.4e} rad/s, ζ = {zeta:.4}), Eq. 14 estimate {dt_eq14_s:e} s; allowed dt_s ≤ {limit:e} s, or set run.allow_unstable_dt = true"
+    )]
+    UnstableStep {
+        dt_s: f64,
+        dt_crit_s: f64,
+        dt_eq14_s: f64,
+        omega: f64,
+        zeta: f64,
+        limit: f64,
+    },
+    /// A position or velocity became NaN or infinite.
+    #[error("non-finite state at step {step} (t = {time_s:e} s), node {node}: the run is unstable")]
+    NonFinite { step: u64, time_s: f64, node: usize },
+    #[error("cannot build a thread pool: {0}")]
+    Threads(String),
+}
+
+/// Per-group results of one force evaluation, reduced in group order (deterministic).
+#[derive(Debug, Clone, Copy, Default)]
+struct GroupPartial {
+    sphere_force: [f64; 3],
+    contact_nodes: u32,
+    damping_power: f64,
+    broken_energy: f64,
+    broken_bonds: u64,
+    /// Kinematic contact: momentum given to the nodes (kg·m/s).
+    momentum_to_nodes: [f64; 3],
+    max_drift_sq: f64,
+    non_finite: bool,
+}
+
+/// A running simulation of one scenario.
+pub struct Simulation {
+    pub body: Arc<Body>,
+    pub state: State,
+    pub sphere: Option<Sphere>,
+    pub scenario: Scenario,
+    contact: Option<(ContactParams, NeighbourList)>,
+    pub stability: Stability,
+    dt: f64,
+    chi: f64,
+    step: u64,
+    time: f64,
+    end_time: f64,
+    /// ∫ damping power dt (J).
+    damping_j: f64,
+    /// Damping power of the last force evaluation (W).
+    damping_power_w: f64,
+    /// Elastic energy of bonds at the moment they broke (J).
+    broken_j: f64,
+    initial_kinetic_j: f64,
+    broken_total: u64,
+    max_force_n: f64,
+    last_contact_s: f64,
+    last_break_s: f64,
+    stopped_early: bool,
+    partials: Vec<GroupPartial>,
+    pool: Option<rayon::ThreadPool>,
+    threads: usize,
+}
+
+/// Quiet time after which the optional early stop ends a run (MODEL.md §8).
+pub const EARLY_STOP_QUIET_S: f64 = 20e-6;
+
+impl Simulation {
+    /// Build the body and the initial state; refuse an unstable time step. `threads = None` uses
+    /// rayon's global pool.
+    pub fn new(scenario: &Scenario, threads: Option<usize>) -> Result<Simulation, SimError> {
+        let body = Arc::new(Body::build(scenario)?);
+        Self::with_body(body, scenario, threads)
+    }
+
+    /// Start a run on an already built body (the TUI reuses bodies across restarts of the same case).
+    pub fn with_body(
+        body: Arc<Body>,
+        scenario: &Scenario,
+        threads: Option<usize>,
+    ) -> Result<Simulation, SimError> {
+        let spec = &scenario.spec;
+        let chi = match spec.model.constitutive {
+            Constitutive::Pmb => 0.0,
+            Constitutive::Rate => spec.model.damping_s,
+        };
+        let pool = match threads {
+            Some(n) => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n.max(1))
+                    .build()
+                    .map_err(|e| SimError::Threads(e.to_string()))?,
+            ),
+            None => None,
+        };
+        let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
+        let stability = match &pool {
+            Some(p) => p.install(|| Stability::of(&body, chi)),
+            None => Stability::of(&body, chi),
+        };
+        let dt = spec.run.dt_s;
+        if dt > 0.8 * stability.dt_crit_s && !spec.run.allow_unstable_dt {
+            return Err(SimError::UnstableStep {
+                dt_s: dt,
+                dt_crit_s: stability.dt_crit_s,
+                dt_eq14_s: stability.dt_eq14_s,
+                omega: stability.omega_max_rad_s,
+                zeta: stability.zeta,
+                limit: 0.8 * stability.dt_crit_s,
+            });
+        }
+        let state = State::new(&body);
+        let sphere = spec.projectile.enabled.then(|| {
+            let axis = match spec.geometry.kind {
+                GeometryKind::Plate => [0.0, 0.0],
+                GeometryKind::Block => [0.5 * spec.geometry.lx_m, 0.5 * spec.geometry.ly_m],
+            };
+            Sphere::new(&spec.projectile, axis, body.lattice.thickness_m())
+        });
+        let contact = spec.model.short_range_contact.then(|| {
+            let params = ContactParams {
+                spacing_m: body.lattice.spacing_m,
+                stiffness: 15.0 * body.constants.contact_micromodulus() / body.horizon_m
+                    * body.node_volume_m3,
+            };
+            let mut list = NeighbourList::default();
+            let pos = [&state.pos[0][..], &state.pos[1][..], &state.pos[2][..]];
+            match &pool {
+                Some(p) => p.install(|| list.build(&params, pos, &body.lattice.position)),
+                None => list.build(&params, pos, &body.lattice.position),
+            }
+            (params, list)
+        });
+        let initial_kinetic_j = sphere.as_ref().map_or(0.0, Sphere::kinetic_energy);
+        Ok(Simulation {
+            partials: vec![GroupPartial::default(); body.bonds.groups.len()],
+            body,
+            state,
+            sphere,
+            scenario: scenario.clone(),
+            contact,
+            stability,
+            dt,
+            chi,
+            step: 0,
+            time: 0.0,
+            end_time: spec.run.end_time_s.unwrap_or(300e-6),
+            damping_j: 0.0,
+            damping_power_w: 0.0,
+            broken_j: 0.0,
+            initial_kinetic_j,
+            broken_total: 0,
+            max_force_n: 0.0,
+            last_contact_s: 0.0,
+            last_break_s: 0.0,
+            stopped_early: false,
+            pool,
+            threads,
+        })
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.time
+    }
+
+    /// Time step (s).
+    pub fn dt_s(&self) -> f64 {
+        self.dt
+    }
+
+    /// Planned end time (s).
+    pub fn end_time_s(&self) -> f64 {
+        self.end_time
+    }
+
+    /// Worker threads used.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Steps of the whole run.
+    pub fn total_steps(&self) -> u64 {
+        (self.end_time / self.dt - 1e-9).ceil() as u64
+    }
+
+    /// True when the end time is reached or the early stop fired.
+    pub fn is_finished(&self) -> bool {
+        self.step >= self.total_steps() || self.stopped_early
+    }
+
+    /// Whether the optional early stop ended the run.
+    pub fn stopped_early(&self) -> bool {
+        self.stopped_early
+    }
+
+    /// Directed bonds broken so far.
+    pub fn broken_bonds(&self) -> u64 {
+        self.broken_total
+    }
+
+    /// Let the user swap the state (verification tests prescribe displacements and velocities).
+    pub fn state_mut(&mut self) -> &mut State {
+        &mut self.state
+    }
+
+    /// Advance one velocity-Verlet step: half kick, drift, forces, half kick (Eq. 13).
+    pub fn step(&mut self) -> Result<(), SimError> {
+        match self.pool.take() {
+            Some(pool) => {
+                let r = pool.install(|| self.step_inner());
+                self.pool = Some(pool);
+                r
+            }
+            None => self.step_inner(),
+        }
+    }
+
+    /// Advance up to `n` steps, stopping early at the end of the run.
+    pub fn advance(&mut self, n: u64) -> Result<(), SimError> {
+        for _ in 0..n {
+            if self.is_finished() {
+                break;
+            }
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Evaluate the forces of the current state without moving (used once before the first step and by
+    /// verification tests).
+    pub fn evaluate_forces(&mut self) {
+        match self.pool.take() {
+            Some(pool) => {
+                pool.install(|| self.compute_forces());
+                self.pool = Some(pool);
+            }
+            None => self.compute_forces(),
+        }
+    }
+
+    fn step_inner(&mut self) -> Result<(), SimError> {
+        let dt = self.dt;
+        if self.step == 0 {
+            self.compute_forces();
+        }
+        self.kick_drift(dt);
+        if self.partials.iter().any(|p| p.non_finite) {
+            return Err(self.non_finite());
+        }
+        self.maybe_rebuild_neighbours();
+        self.compute_forces();
+        // Midpoint rule: the power was evaluated with the half-step velocities [D7].
+        self.damping_j += self.damping_power_w * dt;
+        self.kick(dt);
+        if self.partials.iter().any(|p| p.non_finite) {
+            return Err(self.non_finite());
+        }
+        self.step += 1;
+        self.time = self.step as f64 * dt;
+        if let Some(s) = &self.sphere {
+            if s.in_contact {
+                self.last_contact_s = self.time;
+            }
+        }
+        if self.scenario.spec.run.early_stop
+            && self.sphere.as_ref().is_some_and(|s| !s.in_contact)
+            && self.time - self.last_contact_s >= EARLY_STOP_QUIET_S
+            && self.time - self.last_break_s >= EARLY_STOP_QUIET_S
+        {
+            self.stopped_early = true;
+        }
+        Ok(())
+    }
+
+    fn non_finite(&self) -> SimError {
+        let node = (0..self.body.nodes())
+            .find(|&i| (0..3).any(|c| !self.state.pos[c][i].is_finite() || !self.state.vel[c][i].is_finite()))
+            .unwrap_or(0);
+        SimError::NonFinite {
+            step: self.step + 1,
+            time_s: (self.step + 1) as f64 * self.dt,
+            node,
+        }
+    }
+
+    /// v += ½Δt f/ρ; x += Δt v for free nodes; the sphere likewise; kinematic contact projection.
+    fn kick_drift(&mut self, dt: f64) {
+        let rho = self.body.constants.density_kg_m3();
+        let half = 0.5 * dt;
+        if let Some(s) = self.sphere.as_mut() {
+            if s.is_free() {
+                for c in 0..3 {
+                    s.vel[c] += half * s.force[c] / s.mass;
+                }
+            }
+            for c in 0..3 {
+                s.center[c] += dt * s.vel[c];
+            }
+        }
+        let kinematic = self
+            .sphere
+            .as_ref()
+            .filter(|s| s.contact == ContactLaw::Kinematic)
+            .cloned();
+        let node_mass = rho * self.body.node_volume_m3;
+        let body = &self.body;
+        let st = &mut self.state;
+        let [p0, p1, p2] = &mut st.pos;
+        let [v0, v1, v2] = &mut st.vel;
+        let (p0, p1, p2) = (Disjoint::new(p0), Disjoint::new(p1), Disjoint::new(p2));
+        let (v0, v1, v2) = (Disjoint::new(v0), Disjoint::new(v1), Disjoint::new(v2));
+        let force = &st.force;
+        let neighbours = self.contact.as_ref().map(|c| &c.1);
+        body.bonds
+            .groups
+            .par_iter()
+            .zip(self.partials.par_iter_mut())
+            .for_each(|(g, part)| {
+                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
+                // SAFETY: group node ranges are disjoint.
+                let (px, py, pz, vx, vy, vz) = unsafe {
+                    (
+                        p0.range(n0, n1),
+                        p1.range(n0, n1),
+                        p2.range(n0, n1),
+                        v0.range(n0, n1),
+                        v1.range(n0, n1),
+                        v2.range(n0, n1),
+                    )
+                };
+                let mut bad = false;
+                let mut momentum = [0.0; 3];
+                for t in 0..n1 - n0 {
+                    let i = n0 + t;
+                    if body.lattice.clamped[i] {
+                        continue;
+                    }
+                    let old = [px[t], py[t], pz[t]];
+                    vx[t] += half * force[0][i] / rho;
+                    vy[t] += half * force[1][i] / rho;
+                    vz[t] += half * force[2][i] / rho;
+                    px[t] += dt * vx[t];
+                    py[t] += dt * vy[t];
+                    pz[t] += dt * vz[t];
+                    if let Some(s) = &kinematic {
+                        if let Some(q) = s.project_out([px[t], py[t], pz[t]]) {
+                            let vnew = [(q[0] - old[0]) / dt, (q[1] - old[1]) / dt, (q[2] - old[2]) / dt];
+                            momentum[0] += node_mass * (vnew[0] - vx[t]);
+                            momentum[1] += node_mass * (vnew[1] - vy[t]);
+                            momentum[2] += node_mass * (vnew[2] - vz[t]);
+                            (px[t], py[t], pz[t]) = (q[0], q[1], q[2]);
+                            (vx[t], vy[t], vz[t]) = (vnew[0], vnew[1], vnew[2]);
+                        }
+                    }
+                    bad |= !(px[t].is_finite() & py[t].is_finite() & pz[t].is_finite());
+                }
+                part.non_finite = bad;
+                part.momentum_to_nodes = momentum;
+                part.max_drift_sq =
+                    neighbours.map_or(0.0, |l| l.max_drift_sq([&*px, &*py, &*pz], n0));
+            });
+        if let Some(s) = self.sphere.as_mut().filter(|s| s.contact == ContactLaw::Kinematic) {
+            let mut p = [0.0; 3];
+            for part in &self.partials {
+                for c in 0..3 {
+                    p[c] += part.momentum_to_nodes[c];
+                }
+            }
+            if s.is_free() {
+                for c in 0..3 {
+                    s.vel[c] -= p[c] / s.mass;
+                }
+            }
+        }
+    }
+
+    fn maybe_rebuild_neighbours(&mut self) {
+        let Some((params, list)) = self.contact.as_mut() else {
+            return;
+        };
+        let drift = self.partials.iter().map(|p| p.max_drift_sq).fold(0.0, f64::max);
+        if drift > params.rebuild_sq() {
+            let pos = [&self.state.pos[0][..], &self.state.pos[1][..], &self.state.pos[2][..]];
+            list.build(params, pos, &self.body.lattice.position);
+        }
+    }
+
+    /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force.
+    fn compute_forces(&mut self) {
+        let body = &self.body;
+        let st = &mut self.state;
+        let inputs = BondInputs {
+            bonds: &body.bonds,
+            pos: [&st.pos[0], &st.pos[1], &st.pos[2]],
+            vel: [&st.vel[0], &st.vel[1], &st.vel[2]],
+            beta: &st.beta,
+            chi: self.chi,
+            alpha: body.constants.alpha(),
+            volume: body.node_volume_m3,
+        };
+        let [f0, f1, f2] = &mut st.force;
+        let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
+        let beta_next = Disjoint::new(&mut st.beta_next);
+        let intact = Disjoint::new(&mut st.intact);
+        let count = Disjoint::new(&mut st.intact_count);
+        let power = Disjoint::new(&mut st.damping_power);
+        let broken = Disjoint::new(&mut st.broken_energy);
+        let contact = self.contact.as_ref();
+        let penalty = self
+            .sphere
+            .as_ref()
+            .filter(|s| s.contact == ContactLaw::Penalty);
+        let volume = body.node_volume_m3;
+        body.bonds
+            .groups
+            .par_iter()
+            .zip(self.partials.par_iter_mut())
+            .for_each(|(g, part)| {
+                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
+                let (b0, b1) = (g.bonds.0 as usize, g.bonds.1 as usize);
+                // SAFETY: node and bond ranges of distinct groups are disjoint; each range is taken
+                // once per task and the borrows end before the next `range` call on the same array.
+                let cnt = unsafe { count.range(n0, n1) };
+                let before: u64 = cnt.iter().map(|&c| u64::from(c)).sum();
+                let pw = unsafe { power.range(n0, n1) };
+                let eb = unsafe { broken.range(n0, n1) };
+                let out = unsafe {
+                    BondOutputs {
+                        force: [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)],
+                        beta_next: beta_next.range(n0, n1),
+                        intact: intact.range(b0, b1),
+                        intact_count: &mut *cnt,
+                        damping_power: &mut *pw,
+                        broken_energy: &mut *eb,
+                    }
+                };
+                force::bond_forces(&inputs, g, out);
+                let after: u64 = cnt.iter().map(|&c| u64::from(c)).sum();
+                part.broken_bonds = before - after;
+                part.damping_power = pw.iter().sum::<f64>();
+                part.broken_energy = eb.iter().sum::<f64>();
+                let f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
+                if let Some((params, list)) = contact {
+                    let [a, b, c] = f;
+                    list.add_forces(params, inputs.pos, n0, [&mut *a, &mut *b, &mut *c]);
+                }
+                part.sphere_force = [0.0; 3];
+                part.contact_nodes = 0;
+                if let Some(s) = penalty {
+                    let f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
+                    for t in 0..n1 - n0 {
+                        let i = n0 + t;
+                        let p = [inputs.pos[0][i], inputs.pos[1][i], inputs.pos[2][i]];
+                        if let Some((fnode, _)) = s.penalty_force(p) {
+                            for c in 0..3 {
+                                f[c][t] += fnode[c] / volume;
+                                part.sphere_force[c] -= fnode[c];
+                            }
+                            part.contact_nodes += 1;
+                        }
+                    }
+                }
+            });
+        std::mem::swap(&mut st.beta, &mut st.beta_next);
+        let mut sphere_force = [0.0; 3];
+        let mut contact_nodes = 0;
+        let mut broken_now = 0;
+        let mut power = 0.0;
+        for p in &self.partials {
+            for c in 0..3 {
+                sphere_force[c] += p.sphere_force[c];
+            }
+            contact_nodes += p.contact_nodes;
+            power += p.damping_power;
+            self.broken_j += p.broken_energy;
+            broken_now += p.broken_bonds;
+        }
+        self.damping_power_w = power;
+        self.broken_total += broken_now;
+        if broken_now > 0 {
+            self.last_break_s = self.time + self.dt;
+        }
+        if let Some(s) = self.sphere.as_mut() {
+            if s.contact == ContactLaw::Penalty {
+                s.force = sphere_force;
+                s.in_contact = contact_nodes > 0;
+                self.max_force_n = self.max_force_n.max(sphere_force[2]);
+            } else {
+                s.in_contact = self.partials.iter().any(|p| p.momentum_to_nodes != [0.0; 3]);
+                s.force = [0.0; 3];
+            }
+        }
+    }
+
+    /// v += ½Δt f/ρ for free nodes and the free sphere.
+    fn kick(&mut self, dt: f64) {
+        let half = 0.5 * dt;
+        let rho = self.body.constants.density_kg_m3();
+        if let Some(s) = self.sphere.as_mut() {
+            if s.is_free() {
+                for c in 0..3 {
+                    s.vel[c] += half * s.force[c] / s.mass;
+                }
+            }
+        }
+        let body = &self.body;
+        let st = &mut self.state;
+        let [v0, v1, v2] = &mut st.vel;
+        let (v0, v1, v2) = (Disjoint::new(v0), Disjoint::new(v1), Disjoint::new(v2));
+        let force = &st.force;
+        body.bonds
+            .groups
+            .par_iter()
+            .zip(self.partials.par_iter_mut())
+            .for_each(|(g, part)| {
+                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
+                // SAFETY: group node ranges are disjoint.
+                let v = unsafe { [v0.range(n0, n1), v1.range(n0, n1), v2.range(n0, n1)] };
+                let mut bad = false;
+                for t in 0..n1 - n0 {
+                    let i = n0 + t;
+                    if body.lattice.clamped[i] {
+                        continue;
+                    }
+                    for c in 0..3 {
+                        v[c][t] += half * force[c][i] / rho;
+                        bad |= !v[c][t].is_finite();
+                    }
+                }
+                part.non_finite = bad;
+            });
+    }
+
+    /// Energy given to the damping so far (J).
+    pub fn damping_energy_j(&self) -> f64 {
+        self.damping_j
+    }
+
+    /// Elastic energy of bonds at the moment they broke, so far (J).
+    pub fn broken_energy_j(&self) -> f64 {
+        self.broken_j
+    }
+
+    /// Largest upward contact force on the projectile so far (N; penalty contact only).
+    pub fn max_force_n(&self) -> f64 {
+        self.max_force_n
+    }
+
+    /// Projectile kinetic energy at t = 0 (J).
+    pub fn initial_kinetic_j(&self) -> f64 {
+        self.initial_kinetic_j
+    }
+
+    /// The short-range contact parameters and neighbour list, when enabled.
+    pub fn contact(&self) -> Option<(&ContactParams, &NeighbourList)> {
+        self.contact.as_ref().map(|(p, l)| (p, l))
+    }
+
+    /// Run a closure on the simulation's thread pool (observers use it for parallel passes).
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match &self.pool {
+            Some(p) => p.install(f),
+            None => f(),
+        }
+    }
+}

@@ -1,0 +1,53 @@
+//! The mutable state of a run, as a structure of arrays (one `Vec` per field and component).
+
+use crate::model::Body;
+
+/// Per-node and per-bond arrays that change during a run.
+#[derive(Debug, Clone)]
+pub struct State {
+    /// Current positions x = X + u (m), per component.
+    pub pos: [Vec<f64>; 3],
+    /// Velocities (m/s).
+    pub vel: [Vec<f64>; 3],
+    /// Force densities of the last evaluation (N/m³).
+    pub force: [Vec<f64>; 3],
+    /// 1 while a directed bond is intact, 0 once broken (per bond, run order).
+    pub intact: Vec<u8>,
+    /// β_i = −α·min_j s_ij of the previous evaluation: bond i–j breaks when
+    /// s > s_family + min(β_i, β_j), which is MODEL.md §3's `s > min(s0_i, s0_j)` for one family.
+    /// +∞ before the first evaluation and for nodes without intact bonds.
+    pub beta: Vec<f64>,
+    /// β being written by the current evaluation (swapped with `beta` afterwards).
+    pub beta_next: Vec<f64>,
+    /// Intact directed bonds per node (numerator of the damage, Eq. 8).
+    pub intact_count: Vec<u32>,
+    /// Per-node damping power of the last evaluation (W), summed per group.
+    pub damping_power: Vec<f64>,
+    /// Per-node elastic energy of bonds that broke in the last evaluation (J).
+    pub broken_energy: Vec<f64>,
+}
+
+impl State {
+    /// The undeformed, resting state of a body.
+    pub fn new(body: &Body) -> State {
+        let n = body.nodes();
+        let pos = std::array::from_fn(|c| body.lattice.position.iter().map(|p| p[c]).collect());
+        State {
+            pos,
+            vel: std::array::from_fn(|_| vec![0.0; n]),
+            force: std::array::from_fn(|_| vec![0.0; n]),
+            intact: vec![1; body.bonds.directed],
+            beta: vec![f64::INFINITY; n],
+            beta_next: vec![f64::INFINITY; n],
+            intact_count: body.bonds.initial_count.clone(),
+            damping_power: vec![0.0; n],
+            broken_energy: vec![0.0; n],
+        }
+    }
+
+    /// Displacement u = x − X of a node (m).
+    pub fn displacement(&self, body: &Body, node: usize) -> [f64; 3] {
+        let x0 = body.lattice.position[node];
+        std::array::from_fn(|c| self.pos[c][node] - x0[c])
+    }
+}
