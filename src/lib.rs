@@ -4,3 +4,4 @@
 //! `export`. The physics (`model`, `sim`) does no I/O.
 
 pub mod snapshot;
+pub mod tui;
