@@ -6,6 +6,16 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("iso-60-pmb", include_str!("../../presets/iso-60-pmb.toml")),
     ("iso-100", include_str!("../../presets/iso-100.toml")),
     ("iso-200", include_str!("../../presets/iso-200.toml")),
+    ("lam0-60", include_str!("../../presets/lam0-60.toml")),
+    ("lam0-100", include_str!("../../presets/lam0-100.toml")),
+    ("lam0-200", include_str!("../../presets/lam0-200.toml")),
+    ("lam45-60", include_str!("../../presets/lam45-60.toml")),
+    ("lam45-100", include_str!("../../presets/lam45-100.toml")),
+    ("lam45-200", include_str!("../../presets/lam45-200.toml")),
+    ("lam45-pmb-60", include_str!("../../presets/lam45-pmb-60.toml")),
+    ("lam45-pmb-100", include_str!("../../presets/lam45-pmb-100.toml")),
+    ("lam45-pmb-140", include_str!("../../presets/lam45-pmb-140.toml")),
+    ("lam45-rate-140", include_str!("../../presets/lam45-rate-140.toml")),
     ("small-plate", include_str!("../../presets/small-plate.toml")),
 ];
 

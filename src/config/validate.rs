@@ -172,6 +172,10 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
                 "J/m²",
             )?;
             c.range("material.alpha", m.alpha, 0.0, true, 1.0, "")?;
+            let layers = (g.thickness_m / a).round() as usize;
+            super::layup::Layup::parse(&m.layup)
+                .and_then(|l| l.check_layers(layers))
+                .map_err(|e| c.fail("material.layup", format!("\n{e}")))?;
             for (name, v) in [
                 ("material.fiber_micromodulus", m.fiber_micromodulus),
                 ("material.matrix_micromodulus", m.matrix_micromodulus),

@@ -105,21 +105,102 @@ impl Body {
 }
 
 mod laminate {
-    //! Laminate bond families (MODEL.md §4), filled in by the laminate module.
+    //! Laminate bond families (MODEL.md §4 [D3–D5]): in-ply matrix and fibre bonds, interlayer bonds
+    //! between adjacent plies only.
     use super::*;
-    use crate::config::{LaminateSpec, PresetFile};
+    use crate::config::layup::{FibreDirection, Layup};
+    use crate::config::{InPlyBonds, LaminateSpec, PresetFile};
+
+    /// The in-plane lattice step along a ply's fibre.
+    pub(super) fn fibre_step(d: FibreDirection) -> [i32; 2] {
+        match d {
+            FibreDirection::Deg0 => [1, 0],
+            FibreDirection::Deg90 => [0, 1],
+            FibreDirection::Plus45 => [1, 1],
+            FibreDirection::Minus45 => [1, -1],
+        }
+    }
+
+    /// The family of a bond from a node of a ply with fibre step `f` along lattice offset `d`.
+    pub(super) fn classify(
+        k: &LaminateConstants,
+        rule: InPlyBonds,
+        f: [i32; 2],
+        d: [i32; 3],
+    ) -> Option<BondFamily> {
+        match d[2].abs() {
+            0 => {
+                let cf = k.fiber_micromodulus(f);
+                match rule {
+                    InPlyBonds::FiberLine => {
+                        // Exactly parallel to the fibre: the 2-D cross product vanishes (integers).
+                        let parallel = d[0] * f[1] - d[1] * f[0] == 0;
+                        Some(if parallel {
+                            BondFamily {
+                                kind: FamilyKind::Fibre,
+                                micromodulus: k.matrix_micromodulus + cf,
+                                critical_stretch: k.fiber_critical_stretch,
+                            }
+                        } else {
+                            BondFamily {
+                                kind: FamilyKind::Matrix,
+                                micromodulus: k.matrix_micromodulus,
+                                critical_stretch: k.matrix_critical_stretch,
+                            }
+                        })
+                    }
+                    InPlyBonds::AngularBlend => {
+                        let dot = f64::from(d[0] * f[0] + d[1] * f[1]);
+                        let cos2 = dot * dot
+                            / (f64::from(d[0] * d[0] + d[1] * d[1]) * f64::from(f[0] * f[0] + f[1] * f[1]));
+                        let sin2 = 1.0 - cos2;
+                        Some(BondFamily {
+                            kind: FamilyKind::Blend,
+                            micromodulus: cf * cos2 + k.matrix_micromodulus * sin2,
+                            critical_stretch: k.fiber_critical_stretch * cos2
+                                + k.matrix_critical_stretch * sin2,
+                        })
+                    }
+                }
+            }
+            1 => Some(BondFamily {
+                kind: FamilyKind::Interlayer,
+                micromodulus: k.interlayer_micromodulus,
+                critical_stretch: k.interlayer_critical_stretch,
+            }),
+            _ => None,
+        }
+    }
 
     pub(super) fn build(
-        _lattice: Lattice,
-        _m: &LaminateSpec,
-        _spec: &PresetFile,
-        _a: f64,
+        lattice: Lattice,
+        m: &LaminateSpec,
+        spec: &PresetFile,
+        a: f64,
     ) -> Result<Body, ModelError> {
-        Err(ModelError::Invalid {
-            field: "material.kind".into(),
-            message: "laminates are not available in this build".into(),
+        let layup = Layup::parse(&m.layup).map_err(|e| ModelError::Invalid {
+            field: "material.layup".into(),
+            message: e.to_string(),
+        })?;
+        layup
+            .check_layers(lattice.n_layers)
+            .map_err(|e| ModelError::Invalid {
+                field: "material.layup".into(),
+                message: e.to_string(),
+            })?;
+        let delta = spec.geometry.horizon_m;
+        let k = LaminateConstants::derive(m, a, delta);
+        let ply_steps: Vec<[i32; 2]> = layup.directions().into_iter().map(fibre_step).collect();
+        let bonds = BondSet::build(&lattice, delta, spec.model.partial_volume, |layer, d| {
+            classify(&k, m.in_ply_bonds, ply_steps[layer], d)
+        })?;
+        Ok(Body {
+            lattice,
+            bonds,
+            constants: Constants::Laminate(k),
+            ply_steps,
+            node_volume_m3: a * a * a,
+            horizon_m: delta,
         })
     }
-    #[allow(unused)]
-    fn _k(_: LaminateConstants) {}
 }
