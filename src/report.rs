@@ -157,8 +157,15 @@ impl Summary {
             100.0 * d.broken_bond_fraction
         );
         if !self.delamination_mm2.is_empty() {
-            let list: Vec<String> = self.delamination_mm2.iter().map(|a| format!("{a:.2}")).collect();
-            s += &format!("  delamination per interface (mm², bottom first): {}\n", list.join(", "));
+            let list: Vec<String> = self
+                .delamination_mm2
+                .iter()
+                .map(|a| format!("{a:.2}"))
+                .collect();
+            s += &format!(
+                "  delamination per interface (mm², bottom first): {}\n",
+                list.join(", ")
+            );
         }
         s += &format!(
             "  energy (J): initial {:.4}, projectile {:.4}, plate kinetic {:.4}, strain {:.4}, broken bonds {:.4}, damping {:.4}, contact {:.4}, balance error {:.2e} ({:.3}%)\n",

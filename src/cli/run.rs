@@ -41,7 +41,8 @@ pub fn run_default() -> Result<(), CliError> {
 /// Run the case, print the summary, write the files.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let scenario = load_case(&args.case)?;
-    let mut sim = Simulation::new(&scenario, args.case.threads).map_err(|e| sim_error(&scenario, e))?;
+    let mut sim =
+        Simulation::new(&scenario, args.case.threads).map_err(|e| sim_error(&scenario, e))?;
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create output folder {}", dir.display()))?;
@@ -67,7 +68,10 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         report::write_timeseries(&dir.join("timeseries.csv"), &result.history)
             .context("cannot write timeseries.csv")?;
         report::write_damage(&dir.join("damage.csv"), &sim).context("cannot write damage.csv")?;
-        println!("  wrote {}/{{summary.json, timeseries.csv, damage.csv}}", dir.display());
+        println!(
+            "  wrote {}/{{summary.json, timeseries.csv, damage.csv}}",
+            dir.display()
+        );
     }
     match result.failure {
         Some(e) => Err(CliError::Runtime(e.into())),

@@ -12,11 +12,26 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("lam45-60", include_str!("../../presets/lam45-60.toml")),
     ("lam45-100", include_str!("../../presets/lam45-100.toml")),
     ("lam45-200", include_str!("../../presets/lam45-200.toml")),
-    ("lam45-pmb-60", include_str!("../../presets/lam45-pmb-60.toml")),
-    ("lam45-pmb-100", include_str!("../../presets/lam45-pmb-100.toml")),
-    ("lam45-pmb-140", include_str!("../../presets/lam45-pmb-140.toml")),
-    ("lam45-rate-140", include_str!("../../presets/lam45-rate-140.toml")),
-    ("small-plate", include_str!("../../presets/small-plate.toml")),
+    (
+        "lam45-pmb-60",
+        include_str!("../../presets/lam45-pmb-60.toml"),
+    ),
+    (
+        "lam45-pmb-100",
+        include_str!("../../presets/lam45-pmb-100.toml"),
+    ),
+    (
+        "lam45-pmb-140",
+        include_str!("../../presets/lam45-pmb-140.toml"),
+    ),
+    (
+        "lam45-rate-140",
+        include_str!("../../presets/lam45-rate-140.toml"),
+    ),
+    (
+        "small-plate",
+        include_str!("../../presets/small-plate.toml"),
+    ),
 ];
 
 /// The TOML text of an embedded preset.

@@ -22,7 +22,11 @@ impl Checker<'_> {
         hi: f64,
         unit: &str,
     ) -> Result<(), ConfigError> {
-        let ok_lo = if lo_inclusive { value >= lo } else { value > lo };
+        let ok_lo = if lo_inclusive {
+            value >= lo
+        } else {
+            value > lo
+        };
         if value.is_finite() && ok_lo && value <= hi {
             return Ok(());
         }
@@ -59,11 +63,25 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
     let g = spec.geometry.clone();
     c.range("geometry.spacing_m", g.spacing_m, 0.0, false, 0.1, "m")?;
     let a = g.spacing_m;
-    c.range("geometry.horizon_m", g.horizon_m, a, true, 6.0 * a, "m (a ≤ δ ≤ 6a)")?;
+    c.range(
+        "geometry.horizon_m",
+        g.horizon_m,
+        a,
+        true,
+        6.0 * a,
+        "m (a ≤ δ ≤ 6a)",
+    )?;
     let delta = g.horizon_m;
     let nodes = match g.kind {
         GeometryKind::Plate => {
-            c.range("geometry.radius_m", g.radius_m, 2.0 * delta, false, 1.0, "m (> 2δ)")?;
+            c.range(
+                "geometry.radius_m",
+                g.radius_m,
+                2.0 * delta,
+                false,
+                1.0,
+                "m (> 2δ)",
+            )?;
             let nz = c.cells("geometry.thickness_m", g.thickness_m, a)?;
             let clamp = g.clamp_width_m.unwrap_or(delta);
             c.range(
@@ -111,8 +129,22 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
 
     match &spec.material {
         MaterialSpec::Isotropic(m) => {
-            c.range("material.density_kg_m3", m.density_kg_m3, 0.0, false, 1e5, "kg/m³")?;
-            c.range("material.bulk_modulus_pa", m.bulk_modulus_pa, 0.0, false, 1e13, "Pa")?;
+            c.range(
+                "material.density_kg_m3",
+                m.density_kg_m3,
+                0.0,
+                false,
+                1e5,
+                "kg/m³",
+            )?;
+            c.range(
+                "material.bulk_modulus_pa",
+                m.bulk_modulus_pa,
+                0.0,
+                false,
+                1e13,
+                "Pa",
+            )?;
             if let Some(v) = m.micromodulus {
                 c.range("material.micromodulus", v, 0.0, false, 1e30, "N/m⁶")?;
             }
@@ -136,9 +168,23 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
                     "\"laminate\" needs geometry.kind = \"plate\"".to_string(),
                 ));
             }
-            c.range("material.density_kg_m3", m.density_kg_m3, 0.0, false, 1e5, "kg/m³")?;
+            c.range(
+                "material.density_kg_m3",
+                m.density_kg_m3,
+                0.0,
+                false,
+                1e5,
+                "kg/m³",
+            )?;
             c.range("material.e1_pa", m.e1_pa, 0.0, false, 1e13, "Pa")?;
-            c.range("material.e2_pa", m.e2_pa, 0.0, false, m.e1_pa, "Pa (≤ e1_pa)")?;
+            c.range(
+                "material.e2_pa",
+                m.e2_pa,
+                0.0,
+                false,
+                m.e1_pa,
+                "Pa (≤ e1_pa)",
+            )?;
             c.range("material.nu12", m.nu12, 0.0, true, 0.5, "")?;
             c.range(
                 "material.fiber_volume_fraction",
@@ -154,7 +200,14 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
                     "1 is out of range: allowed 0 ≤ κ < 1".to_string(),
                 ));
             }
-            c.range("material.matrix_modulus_pa", m.matrix_modulus_pa, 0.0, false, 1e13, "Pa")?;
+            c.range(
+                "material.matrix_modulus_pa",
+                m.matrix_modulus_pa,
+                0.0,
+                false,
+                1e13,
+                "Pa",
+            )?;
             c.range(
                 "material.fiber_fracture_energy_j_m2",
                 m.fiber_fracture_energy_j_m2,
@@ -179,7 +232,10 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
             for (name, v) in [
                 ("material.fiber_micromodulus", m.fiber_micromodulus),
                 ("material.matrix_micromodulus", m.matrix_micromodulus),
-                ("material.interlayer_micromodulus", m.interlayer_micromodulus),
+                (
+                    "material.interlayer_micromodulus",
+                    m.interlayer_micromodulus,
+                ),
             ] {
                 if let Some(v) = v {
                     c.range(name, v, 0.0, true, 1e30, "N/m⁶")?;
@@ -187,8 +243,14 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
             }
             for (name, v) in [
                 ("material.fiber_critical_stretch", m.fiber_critical_stretch),
-                ("material.matrix_critical_stretch", m.matrix_critical_stretch),
-                ("material.interlayer_critical_stretch", m.interlayer_critical_stretch),
+                (
+                    "material.matrix_critical_stretch",
+                    m.matrix_critical_stretch,
+                ),
+                (
+                    "material.interlayer_critical_stretch",
+                    m.interlayer_critical_stretch,
+                ),
             ] {
                 if let Some(v) = v {
                     c.range(name, v, 0.0, false, 1.0, "")?;
@@ -214,10 +276,31 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
             limit,
             "m (the ball must be narrower than the plate radius)",
         )?;
-        c.range("projectile.density_kg_m3", p.density_kg_m3, 0.0, false, 1e5, "kg/m³")?;
-        c.range("projectile.velocity_m_s", p.velocity_m_s, 0.0, true, 2000.0, "m/s")?;
+        c.range(
+            "projectile.density_kg_m3",
+            p.density_kg_m3,
+            0.0,
+            false,
+            1e5,
+            "kg/m³",
+        )?;
+        c.range(
+            "projectile.velocity_m_s",
+            p.velocity_m_s,
+            0.0,
+            true,
+            2000.0,
+            "m/s",
+        )?;
         c.range("projectile.gap_m", p.gap_m, 0.0, true, 0.1, "m")?;
-        c.range("projectile.penalty_n_m2", p.penalty_n_m2, 0.0, false, 1e16, "N/m²")?;
+        c.range(
+            "projectile.penalty_n_m2",
+            p.penalty_n_m2,
+            0.0,
+            false,
+            1e16,
+            "N/m²",
+        )?;
     }
 
     let r = spec.run.clone();

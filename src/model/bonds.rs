@@ -43,6 +43,9 @@ pub struct Run {
     pub bond: u32,
     pub stencil: u16,
     pub family: u8,
+    /// Periodic image of the neighbour, in box lengths per axis: y = x_nbr − x_node + wrap·L_box
+    /// (all zero except across the faces of a periodic block).
+    pub wrap: [i8; 3],
 }
 
 /// A contiguous slice of rows processed as one parallel task: its nodes, runs and bonds are contiguous.
@@ -118,9 +121,14 @@ impl BondSet {
                         continue;
                     };
                     let nbr = nbr as u32;
+                    let wrap = lattice.wrap_counts([i + di, row.j + dj, row.k + dk]);
                     initial_count[node as usize] += 1;
                     match open.as_mut() {
-                        Some(r) if r.node + r.len == node && r.nbr + r.len == nbr => r.len += 1,
+                        Some(r)
+                            if r.node + r.len == node && r.nbr + r.len == nbr && r.wrap == wrap =>
+                        {
+                            r.len += 1
+                        }
                         _ => {
                             runs.extend(open.take());
                             open = Some(Run {
@@ -130,6 +138,7 @@ impl BondSet {
                                 bond,
                                 stencil: m as u16,
                                 family,
+                                wrap,
                             });
                         }
                     }
@@ -138,7 +147,8 @@ impl BondSet {
                 runs.extend(open.take());
             }
             let end_node = row.first + row.len() as u32;
-            if (end_node - group_start.0) as usize >= GROUP_NODES || end_node as usize == lattice.len()
+            if (end_node - group_start.0) as usize >= GROUP_NODES
+                || end_node as usize == lattice.len()
             {
                 groups.push(Group {
                     nodes: (group_start.0, end_node),

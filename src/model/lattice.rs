@@ -85,8 +85,7 @@ impl Lattice {
                     }
                 }
                 let clamp = move |i: i32, j: i32| {
-                    clamp_width_m > 0.0
-                        && f64::from(i * i + j * j).sqrt() > r_free + RADIUS_TOL
+                    clamp_width_m > 0.0 && f64::from(i * i + j * j).sqrt() > r_free + RADIUS_TOL
                 };
                 Self::from_rows(
                     a,
@@ -233,6 +232,21 @@ impl Lattice {
                 2 => (0..self.n_layers as i32).contains(&v).then_some(v),
                 _ => Some(v),
             },
+        }
+    }
+
+    /// How many box lengths a (possibly out-of-range) lattice coordinate lies beyond the periodic box,
+    /// per axis: 0 inside, ±1 one image away. Always 0 for plates and non-periodic axes.
+    pub fn wrap_counts(&self, ijk: [i32; 3]) -> [i8; 3] {
+        match self.shape {
+            Shape::Block { n, periodic } => std::array::from_fn(|a| {
+                if periodic[a] {
+                    ijk[a].div_euclid(n[a] as i32) as i8
+                } else {
+                    0
+                }
+            }),
+            Shape::Plate { .. } => [0; 3],
         }
     }
 

@@ -73,9 +73,9 @@ impl IsotropicConstants {
         let micromodulus = m
             .micromodulus
             .unwrap_or(18.0 * m.bulk_modulus_pa / (PI * horizon_m.powi(4)));
-        let critical_stretch = m
-            .critical_stretch
-            .unwrap_or((5.0 * m.fracture_energy_j_m2 / (9.0 * m.bulk_modulus_pa * horizon_m)).sqrt());
+        let critical_stretch = m.critical_stretch.unwrap_or(
+            (5.0 * m.fracture_energy_j_m2 / (9.0 * m.bulk_modulus_pa * horizon_m)).sqrt(),
+        );
         IsotropicConstants {
             micromodulus,
             critical_stretch,
@@ -121,7 +121,10 @@ impl LaminateConstants {
         let cf0 = m.fiber_micromodulus.unwrap_or_else(|| cf_for([1, 0]));
         let cf45 = match m.fiber_micromodulus {
             // A direct override is the 0° value; keep the lattice ratio for the diagonal.
-            Some(v) => v * fibre_line_length_sum([1, 0], a, delta) / fibre_line_length_sum([1, 1], a, delta),
+            Some(v) => {
+                v * fibre_line_length_sum([1, 0], a, delta)
+                    / fibre_line_length_sum([1, 1], a, delta)
+            }
             None => cf_for([1, 1]),
         };
         let cin = m
@@ -198,7 +201,11 @@ mod tests {
         // MODEL.md §10 V8: c = 2.86111e21, s0 = 0.018634 [1e-5 rel].
         let k = IsotropicConstants::derive(&IsotropicSpec::default(), 0.0015);
         assert!(rel(k.micromodulus, 2.86111e21) < 1e-5, "{}", k.micromodulus);
-        assert!(rel(k.critical_stretch, 0.018634) < 1e-5, "{}", k.critical_stretch);
+        assert!(
+            rel(k.critical_stretch, 0.018634) < 1e-5,
+            "{}",
+            k.critical_stretch
+        );
     }
 
     #[test]

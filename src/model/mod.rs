@@ -82,9 +82,10 @@ impl Body {
                     micromodulus: k.micromodulus,
                     critical_stretch: k.critical_stretch,
                 };
-                let bonds = BondSet::build(&lattice, g.horizon_m, spec.model.partial_volume, |_, _| {
-                    Some(family)
-                })?;
+                let bonds =
+                    BondSet::build(&lattice, g.horizon_m, spec.model.partial_volume, |_, _| {
+                        Some(family)
+                    })?;
                 Ok(Body {
                     lattice,
                     bonds,
@@ -152,7 +153,8 @@ mod laminate {
                     InPlyBonds::AngularBlend => {
                         let dot = f64::from(d[0] * f[0] + d[1] * f[1]);
                         let cos2 = dot * dot
-                            / (f64::from(d[0] * d[0] + d[1] * d[1]) * f64::from(f[0] * f[0] + f[1] * f[1]));
+                            / (f64::from(d[0] * d[0] + d[1] * d[1])
+                                * f64::from(f[0] * f[0] + f[1] * f[1]));
                         let sin2 = 1.0 - cos2;
                         Some(BondFamily {
                             kind: FamilyKind::Blend,

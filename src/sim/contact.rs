@@ -7,6 +7,8 @@
 
 use rayon::prelude::*;
 
+use super::disjoint::Disjoint;
+
 /// Skin of the Verlet list, in lattice spacings.
 pub const SKIN_SPACINGS: f64 = 0.3;
 /// Cap of the contact distance, in lattice spacings.
@@ -48,45 +50,72 @@ impl ContactParams {
 }
 
 impl NeighbourList {
-    /// Rebuild the list from the current positions `pos` and the reference positions `x0`.
+    /// Rebuild the list from the current positions `pos` and the reference positions `x0`: a counting
+    /// pass and a filling pass over the nodes in parallel, without per-node allocations.
     pub fn build(&mut self, params: &ContactParams, pos: [&[f64]; 3], x0: &[[f64; 3]]) {
         let n = x0.len();
         let cut = params.cutoff();
         let cap = CAP_SPACINGS * params.spacing_m;
         let grid = CellGrid::new(pos, cut);
-        let lists: Vec<Vec<(u32, f64)>> = (0..n)
+        let near = |i: usize, mut visit: Box<dyn FnMut(u32) + '_>| {
+            let p = [pos[0][i], pos[1][i], pos[2][i]];
+            grid.for_each_near(p, |j| {
+                let ju = j as usize;
+                if ju != i {
+                    let d2 = (pos[0][ju] - p[0]).powi(2)
+                        + (pos[1][ju] - p[1]).powi(2)
+                        + (pos[2][ju] - p[2]).powi(2);
+                    if d2 < cut * cut {
+                        visit(j);
+                    }
+                }
+            });
+        };
+        let counts: Vec<u32> = (0..n)
             .into_par_iter()
             .map(|i| {
-                let mut out = Vec::new();
-                let p = [pos[0][i], pos[1][i], pos[2][i]];
-                grid.for_each_near(p, |j| {
-                    if j as usize == i {
-                        return;
-                    }
-                    let j = j as usize;
-                    let d2: f64 = (0..3).map(|c| (pos[c][j] - p[c]).powi(2)).sum();
-                    if d2 < cut * cut {
-                        let d0: f64 = (0..3)
-                            .map(|c| (x0[j][c] - x0[i][c]).powi(2))
-                            .sum::<f64>()
-                            .sqrt();
-                        out.push((j as u32, (0.9 * d0).min(cap)));
-                    }
-                });
-                out.sort_unstable_by_key(|e| e.0);
-                out
+                let mut c = 0u32;
+                near(i, Box::new(|_| c += 1));
+                c
             })
             .collect();
         self.offsets.clear();
-        self.nbr.clear();
-        self.reach.clear();
         self.offsets.push(0);
-        for l in &lists {
-            for &(j, d) in l {
-                self.nbr.push(j);
-                self.reach.push(d);
-            }
-            self.offsets.push(self.nbr.len() as u32);
+        let mut total = 0u32;
+        for c in &counts {
+            total += c;
+            self.offsets.push(total);
+        }
+        self.nbr.clear();
+        self.nbr.resize(total as usize, 0);
+        self.reach.clear();
+        self.reach.resize(total as usize, 0.0);
+        {
+            let nbr = Disjoint::new(&mut self.nbr);
+            let reach = Disjoint::new(&mut self.reach);
+            let offsets = &self.offsets;
+            (0..n).into_par_iter().for_each(|i| {
+                let (lo, hi) = (offsets[i] as usize, offsets[i + 1] as usize);
+                // SAFETY: the CSR ranges of distinct nodes are disjoint.
+                let (list, dist) = unsafe { (nbr.range(lo, hi), reach.range(lo, hi)) };
+                let mut k = 0;
+                near(
+                    i,
+                    Box::new(|j| {
+                        list[k] = j;
+                        k += 1;
+                    }),
+                );
+                list.sort_unstable();
+                for (d, &j) in dist.iter_mut().zip(list.iter()) {
+                    let j = j as usize;
+                    let d0 = ((x0[j][0] - x0[i][0]).powi(2)
+                        + (x0[j][1] - x0[i][1]).powi(2)
+                        + (x0[j][2] - x0[i][2]).powi(2))
+                    .sqrt();
+                    *d = (0.9 * d0).min(cap);
+                }
+            });
         }
         for c in 0..3 {
             self.built_at[c].clear();
@@ -104,7 +133,12 @@ impl NeighbourList {
         f: [&mut [f64]; 3],
     ) {
         let [fx, fy, fz] = f;
-        for (t, ((ax, ay), az)) in fx.iter_mut().zip(fy.iter_mut()).zip(fz.iter_mut()).enumerate() {
+        for (t, ((ax, ay), az)) in fx
+            .iter_mut()
+            .zip(fy.iter_mut())
+            .zip(fz.iter_mut())
+            .enumerate()
+        {
             let i = start + t;
             let (lo, hi) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
             let (xi, yi, zi) = (pos[0][i], pos[1][i], pos[2][i]);
@@ -128,7 +162,13 @@ impl NeighbourList {
 
     /// Elastic energy of the contact springs, ½·k·(d − r)²·V per pair (J), summed over nodes
     /// `start..end` (each pair seen from both ends, so each end counts half).
-    pub fn energy(&self, params: &ContactParams, pos: [&[f64]; 3], volume: f64, node: usize) -> f64 {
+    pub fn energy(
+        &self,
+        params: &ContactParams,
+        pos: [&[f64]; 3],
+        volume: f64,
+        node: usize,
+    ) -> f64 {
         let (lo, hi) = (self.offsets[node] as usize, self.offsets[node + 1] as usize);
         let mut e = 0.0;
         for (&j, &d) in self.nbr[lo..hi].iter().zip(&self.reach[lo..hi]) {
@@ -179,7 +219,8 @@ impl CellGrid {
         // Cells at least `cut` wide; grow them if debris spread the box too far (keeps memory bounded).
         let mut size = cut;
         let dims = loop {
-            let d: [usize; 3] = std::array::from_fn(|c| ((hi[c] - lo[c]) / size).floor() as usize + 1);
+            let d: [usize; 3] =
+                std::array::from_fn(|c| ((hi[c] - lo[c]) / size).floor() as usize + 1);
             if d[0] * d[1] * d[2] <= 4 * n + 1024 {
                 break d;
             }
@@ -227,7 +268,8 @@ impl CellGrid {
             for y in range(c[1], self.dims[1]) {
                 for x in range(c[0], self.dims[0]) {
                     let cell = (z * self.dims[1] + y) * self.dims[0] + x;
-                    for &j in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
+                    for &j in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
+                    {
                         visit(j);
                     }
                 }

@@ -22,6 +22,8 @@ pub struct BondInputs<'a> {
     pub alpha: f64,
     /// Node volume V (m³).
     pub volume: f64,
+    /// Current periodic box lengths (m), used with `Run::wrap`; 0 on non-periodic axes.
+    pub box_m: [f64; 3],
 }
 
 /// The group's slices of the arrays the kernel writes (node arrays indexed from the group's first node,
@@ -135,43 +137,108 @@ fn kernel<const RATE: bool>(input: &BondInputs, group: &Group, out: BondOutputs)
         } else {
             (&vx[..0], &vy[..0], &vz[..0], &vx[..0], &vy[..0], &vz[..0])
         };
-        for t in 0..n {
-            let dx = xj[t] - xi[t];
-            let dy = yj[t] - yi[t];
-            let dz = zj[t] - zi[t];
-            let r = (dx * dx + dy * dy + dz * dz).sqrt();
-            let inv_r = 1.0 / r;
-            // Stretch s = (‖y‖ − ‖ξ‖)/‖ξ‖ (Eq. 4).
-            let s = (r - l) * inv_l;
-            let was = ok[t] != 0;
-            let wasf = if was { 1.0 } else { 0.0 };
-            // Break test (Eq. 6, LAMMPS semantics [D6]): strict, against the previous evaluation's β.
-            let thr = s_crit + bi[t].min(bj[t]);
-            let brk = was & (s > thr);
-            let brkf = if brk { 1.0 } else { 0.0 };
-            smin[t] = if was { smin[t].min(s) } else { smin[t] };
-            ok[t] = (was & !brk) as u8;
-            cnt[t] -= brk as u32;
-            eb[t] += brkf * break_coef * s * s;
-            let mut total = s;
-            if RATE {
-                // Stretch rate ṡ = (η̇·y)/(‖ξ‖‖y‖) with the half-step velocities [D7].
-                let dvx = vxj[t] - vxi[t];
-                let dvy = vyj[t] - vyi[t];
-                let dvz = vzj[t] - vzi[t];
-                let sdot = (dvx * dx + dvy * dy + dvz * dz) * inv_l * inv_r;
-                total += chi * sdot;
-                pw[t] += wasf * damp_coef * sdot * sdot;
-            }
-            // The bond's force still acts in the evaluation in which it breaks.
-            let f = coef * total * inv_r * wasf;
-            ax[t] += f * dx;
-            ay[t] += f * dy;
-            az[t] += f * dz;
-        }
+        let coefs = RunCoefs {
+            shift: std::array::from_fn(|c| f64::from(run.wrap[c]) * input.box_m[c]),
+            l,
+            inv_l,
+            coef,
+            damp_coef,
+            break_coef,
+            s_crit,
+            chi,
+        };
+        run_loop::<RATE>(
+            &coefs,
+            [xi, yi, zi, xj, yj, zj],
+            [vxi, vyi, vzi, vxj, vyj, vzj],
+            [bi, bj],
+            [ax, ay, az],
+            smin,
+            cnt,
+            pw,
+            eb,
+            ok,
+        );
     }
     let alpha = input.alpha;
     for b in beta_next.iter_mut() {
-        *b = if b.is_finite() { -alpha * *b } else { f64::INFINITY };
+        *b = if b.is_finite() {
+            -alpha * *b
+        } else {
+            f64::INFINITY
+        };
+    }
+}
+
+/// Per-run constants of the inner loop.
+struct RunCoefs {
+    /// Periodic image shift added to x_j − x_i (m).
+    shift: [f64; 3],
+    l: f64,
+    inv_l: f64,
+    coef: f64,
+    damp_coef: f64,
+    break_coef: f64,
+    s_crit: f64,
+    chi: f64,
+}
+
+/// The bonds of one run. Every slice is a separate reference parameter so that the compiler knows they
+/// do not alias (which lets it vectorise without run-time overlap checks).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn run_loop<const RATE: bool>(
+    k: &RunCoefs,
+    [xi, yi, zi, xj, yj, zj]: [&[f64]; 6],
+    [vxi, vyi, vzi, vxj, vyj, vzj]: [&[f64]; 6],
+    [bi, bj]: [&[f64]; 2],
+    [ax, ay, az]: [&mut [f64]; 3],
+    smin: &mut [f64],
+    cnt: &mut [u32],
+    pw: &mut [f64],
+    eb: &mut [f64],
+    ok: &mut [u8],
+) {
+    let n = ok.len();
+    let (xi, yi, zi, xj, yj, zj) = (&xi[..n], &yi[..n], &zi[..n], &xj[..n], &yj[..n], &zj[..n]);
+    let (bi, bj) = (&bi[..n], &bj[..n]);
+    let (ax, ay, az) = (&mut ax[..n], &mut ay[..n], &mut az[..n]);
+    let (smin, cnt, pw, eb) = (&mut smin[..n], &mut cnt[..n], &mut pw[..n], &mut eb[..n]);
+    let vn = if RATE { n } else { 0 };
+    let (vxi, vyi, vzi) = (&vxi[..vn], &vyi[..vn], &vzi[..vn]);
+    let (vxj, vyj, vzj) = (&vxj[..vn], &vyj[..vn], &vzj[..vn]);
+    for t in 0..n {
+        let dx = xj[t] - xi[t] + k.shift[0];
+        let dy = yj[t] - yi[t] + k.shift[1];
+        let dz = zj[t] - zi[t] + k.shift[2];
+        let r = (dx * dx + dy * dy + dz * dz).sqrt();
+        let inv_r = 1.0 / r;
+        // Stretch s = (‖y‖ − ‖ξ‖)/‖ξ‖ (Eq. 4).
+        let s = (r - k.l) * k.inv_l;
+        let was = ok[t] != 0;
+        let wasf = if was { 1.0 } else { 0.0 };
+        // Break test (Eq. 6, LAMMPS semantics [D6]): strict, against the previous evaluation's β.
+        let thr = k.s_crit + bi[t].min(bj[t]);
+        let brk = was & (s > thr);
+        let brkf = if brk { 1.0 } else { 0.0 };
+        smin[t] = if was { smin[t].min(s) } else { smin[t] };
+        ok[t] = (was & !brk) as u8;
+        cnt[t] -= brk as u32;
+        eb[t] += brkf * k.break_coef * s * s;
+        let mut total = s;
+        if RATE {
+            // Stretch rate ṡ = (η̇·y)/(‖ξ‖‖y‖) with the half-step velocities [D7].
+            let dvx = vxj[t] - vxi[t];
+            let dvy = vyj[t] - vyi[t];
+            let dvz = vzj[t] - vzi[t];
+            let sdot = (dvx * dx + dvy * dy + dvz * dz) * k.inv_l * inv_r;
+            total += k.chi * sdot;
+            pw[t] += wasf * k.damp_coef * sdot * sdot;
+        }
+        // The bond's force still acts in the evaluation in which it breaks (Eq. 2/9).
+        let f = k.coef * total * inv_r * wasf;
+        ax[t] += f * dx;
+        ay[t] += f * dy;
+        az[t] += f * dz;
     }
 }

@@ -40,7 +40,9 @@ pub enum SimError {
         limit: f64,
     },
     /// A position or velocity became NaN or infinite.
-    #[error("non-finite state at step {step} (t = {time_s:e} s), node {node}: the run is unstable")]
+    #[error(
+        "non-finite state at step {step} (t = {time_s:e} s), node {node}: the run is unstable"
+    )]
     NonFinite { step: u64, time_s: f64, node: usize },
     #[error("cannot build a thread pool: {0}")]
     Threads(String),
@@ -308,7 +310,10 @@ impl Simulation {
 
     fn non_finite(&self) -> SimError {
         let node = (0..self.body.nodes())
-            .find(|&i| (0..3).any(|c| !self.state.pos[c][i].is_finite() || !self.state.vel[c][i].is_finite()))
+            .find(|&i| {
+                (0..3)
+                    .any(|c| !self.state.pos[c][i].is_finite() || !self.state.vel[c][i].is_finite())
+            })
             .unwrap_or(0);
         SimError::NonFinite {
             step: self.step + 1,
@@ -378,7 +383,11 @@ impl Simulation {
                     pz[t] += dt * vz[t];
                     if let Some(s) = &kinematic {
                         if let Some(q) = s.project_out([px[t], py[t], pz[t]]) {
-                            let vnew = [(q[0] - old[0]) / dt, (q[1] - old[1]) / dt, (q[2] - old[2]) / dt];
+                            let vnew = [
+                                (q[0] - old[0]) / dt,
+                                (q[1] - old[1]) / dt,
+                                (q[2] - old[2]) / dt,
+                            ];
                             momentum[0] += node_mass * (vnew[0] - vx[t]);
                             momentum[1] += node_mass * (vnew[1] - vy[t]);
                             momentum[2] += node_mass * (vnew[2] - vz[t]);
@@ -393,7 +402,11 @@ impl Simulation {
                 part.max_drift_sq =
                     neighbours.map_or(0.0, |l| l.max_drift_sq([&*px, &*py, &*pz], n0));
             });
-        if let Some(s) = self.sphere.as_mut().filter(|s| s.contact == ContactLaw::Kinematic) {
+        if let Some(s) = self
+            .sphere
+            .as_mut()
+            .filter(|s| s.contact == ContactLaw::Kinematic)
+        {
             let mut p = [0.0; 3];
             for part in &self.partials {
                 for c in 0..3 {
@@ -412,9 +425,17 @@ impl Simulation {
         let Some((params, list)) = self.contact.as_mut() else {
             return;
         };
-        let drift = self.partials.iter().map(|p| p.max_drift_sq).fold(0.0, f64::max);
+        let drift = self
+            .partials
+            .iter()
+            .map(|p| p.max_drift_sq)
+            .fold(0.0, f64::max);
         if drift > params.rebuild_sq() {
-            let pos = [&self.state.pos[0][..], &self.state.pos[1][..], &self.state.pos[2][..]];
+            let pos = [
+                &self.state.pos[0][..],
+                &self.state.pos[1][..],
+                &self.state.pos[2][..],
+            ];
             list.build(params, pos, &self.body.lattice.position);
         }
     }
@@ -431,6 +452,7 @@ impl Simulation {
             chi: self.chi,
             alpha: body.constants.alpha(),
             volume: body.node_volume_m3,
+            box_m: st.box_m,
         };
         let [f0, f1, f2] = &mut st.force;
         let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
@@ -520,7 +542,10 @@ impl Simulation {
                 s.in_contact = contact_nodes > 0;
                 self.max_force_n = self.max_force_n.max(sphere_force[2]);
             } else {
-                s.in_contact = self.partials.iter().any(|p| p.momentum_to_nodes != [0.0; 3]);
+                s.in_contact = self
+                    .partials
+                    .iter()
+                    .any(|p| p.momentum_to_nodes != [0.0; 3]);
                 s.force = [0.0; 3];
             }
         }

@@ -16,7 +16,13 @@ pub fn damage(sim: &Simulation) -> Vec<f64> {
         .initial_count
         .iter()
         .zip(&sim.state.intact_count)
-        .map(|(&n0, &n)| if n0 == 0 { 0.0 } else { 1.0 - f64::from(n) / f64::from(n0) })
+        .map(|(&n0, &n)| {
+            if n0 == 0 {
+                0.0
+            } else {
+                1.0 - f64::from(n) / f64::from(n0)
+            }
+        })
         .collect()
 }
 
@@ -34,13 +40,15 @@ pub fn strain_energy(sim: &Simulation) -> f64 {
                     let sten = &b.stencils[run.stencil as usize];
                     let c = b.families[run.family as usize].micromodulus * sten.nu;
                     let k = 0.25 * c * sten.len * v * v;
+                    let shift: [f64; 3] =
+                        std::array::from_fn(|c| f64::from(run.wrap[c]) * st.box_m[c]);
                     for t in 0..run.len as usize {
                         if st.intact[run.bond as usize + t] == 0 {
                             continue;
                         }
                         let (i, j) = (run.node as usize + t, run.nbr as usize + t);
                         let r = (0..3)
-                            .map(|c| (st.pos[c][j] - st.pos[c][i]).powi(2))
+                            .map(|c| (st.pos[c][j] - st.pos[c][i] + shift[c]).powi(2))
                             .sum::<f64>()
                             .sqrt();
                         let s = (r - sten.len) * sten.inv_len;
@@ -65,7 +73,11 @@ pub fn plate_kinetic_energy(sim: &Simulation) -> f64 {
 
 /// Energy stored in the penalty indenter and the short-range springs (J).
 pub fn contact_energy(sim: &Simulation) -> f64 {
-    let pos = [&sim.state.pos[0][..], &sim.state.pos[1][..], &sim.state.pos[2][..]];
+    let pos = [
+        &sim.state.pos[0][..],
+        &sim.state.pos[1][..],
+        &sim.state.pos[2][..],
+    ];
     let mut e = 0.0;
     if let Some(s) = sim
         .sphere
@@ -99,7 +111,12 @@ pub fn energy_budget(sim: &Simulation) -> EnergyBudget {
         balance_error: 0.0,
     };
     e.balance_error = e.projectile_kinetic_initial
-        - (e.projectile_kinetic + e.plate_kinetic + e.strain + e.broken_bonds + e.damping + e.contact);
+        - (e.projectile_kinetic
+            + e.plate_kinetic
+            + e.strain
+            + e.broken_bonds
+            + e.damping
+            + e.contact);
     e
 }
 
@@ -218,11 +235,10 @@ fn in_plane_bounds(body: &Body) -> (i32, i32, i32, i32) {
 /// Number of angular bins of the edge slice: arc length a at radius R − δ (MODEL.md §7).
 pub fn edge_bins(body: &Body) -> usize {
     match body.lattice.shape {
-        Shape::Plate { radius_m, .. } => {
-            ((2.0 * std::f64::consts::PI * (radius_m - body.horizon_m) / body.lattice.spacing_m).round()
-                as usize)
-                .max(1)
-        }
+        Shape::Plate { radius_m, .. } => ((2.0 * std::f64::consts::PI * (radius_m - body.horizon_m)
+            / body.lattice.spacing_m)
+            .round() as usize)
+            .max(1),
         Shape::Block { .. } => 0,
     }
 }
@@ -237,7 +253,9 @@ pub fn edge_bin(body: &Body, node: usize) -> Option<usize> {
         return None;
     }
     let [i, j, _] = body.lattice.ijk[node];
-    let theta = f64::from(j).atan2(f64::from(i)).rem_euclid(std::f64::consts::TAU);
+    let theta = f64::from(j)
+        .atan2(f64::from(i))
+        .rem_euclid(std::f64::consts::TAU);
     let n = edge_bins(body);
     Some(((theta / std::f64::consts::TAU * n as f64).floor() as usize).min(n - 1))
 }
@@ -256,7 +274,11 @@ pub fn edge_slice(body: &Body, phi: &[f64]) -> Grid {
     for (node, &f) in phi.iter().enumerate() {
         if let Some(bin) = edge_bin(body, node) {
             let cell = &mut g.values[body.lattice.layer(node) * n + bin];
-            *cell = if cell.is_nan() { f as f32 } else { cell.max(f as f32) };
+            *cell = if cell.is_nan() {
+                f as f32
+            } else {
+                cell.max(f as f32)
+            };
         }
     }
     g

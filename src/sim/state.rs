@@ -25,6 +25,9 @@ pub struct State {
     pub damping_power: Vec<f64>,
     /// Per-node elastic energy of bonds that broke in the last evaluation (J).
     pub broken_energy: Vec<f64>,
+    /// Current lengths of the periodic box (m; 0 on non-periodic axes). Tests that impose a homogeneous
+    /// deformation on a periodic block stretch it together with the positions.
+    pub box_m: [f64; 3],
 }
 
 impl State {
@@ -42,6 +45,7 @@ impl State {
             intact_count: body.bonds.initial_count.clone(),
             damping_power: vec![0.0; n],
             broken_energy: vec![0.0; n],
+            box_m: body.lattice.periods_m().map(|p| p.unwrap_or(0.0)),
         }
     }
 

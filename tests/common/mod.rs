@@ -1,0 +1,99 @@
+//! Helpers shared by the integration tests: building scenarios from TOML snippets and small probes.
+#![allow(dead_code)]
+
+use pdimpact::config::{self, Scenario};
+use pdimpact::sim::Simulation;
+
+/// A scenario from a TOML text (as a preset file would hold it), with `--set` style overrides.
+pub fn scenario(text: &str, overrides: &[&str]) -> Scenario {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    config::parse("test.toml", "test", text, &overrides).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A block of nx × ny × nz nodes (a = 0.5 mm), no projectile, no short-range contact.
+pub fn block(n: [usize; 3], periodic: [bool; 3], horizon_m: f64, extra: &str) -> String {
+    let a = 0.0005;
+    format!(
+        r#"
+[geometry]
+kind = "block"
+lx_m = {lx:e}
+ly_m = {ly:e}
+lz_m = {lz:e}
+periodic = [{px}, {py}, {pz}]
+spacing_m = {a:e}
+horizon_m = {horizon_m:e}
+
+[model]
+short_range_contact = false
+
+[projectile]
+enabled = false
+{extra}
+"#,
+        lx = n[0] as f64 * a,
+        ly = n[1] as f64 * a,
+        lz = n[2] as f64 * a,
+        px = periodic[0],
+        py = periodic[1],
+        pz = periodic[2],
+    )
+}
+
+/// Relative difference |a − b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// Impose x ↦ F·X (a homogeneous deformation gradient) on every node and on the periodic box.
+pub fn deform(sim: &mut Simulation, f: [[f64; 3]; 3]) {
+    let x0 = sim.body.lattice.position.clone();
+    let periods = sim.body.lattice.periods_m();
+    let st = sim.state_mut();
+    for (i, x) in x0.iter().enumerate() {
+        for r in 0..3 {
+            st.pos[r][i] = (0..3).map(|c| f[r][c] * x[c]).sum();
+        }
+    }
+    for c in 0..3 {
+        st.box_m[c] = periods[c].unwrap_or(0.0) * f[c][c];
+    }
+}
+
+/// Strain energy density of one node (J/m³): ½ Σ_j ½ c ν s² ‖ξ‖ V_j over its intact bonds, computed
+/// directly from the bond runs and the current positions (periodic shifts included).
+pub fn node_energy_density(sim: &Simulation, node: usize) -> f64 {
+    let b = &sim.body.bonds;
+    let st = &sim.state;
+    let v = sim.body.node_volume_m3;
+    let mut w = 0.0;
+    for run in &b.runs {
+        if !(run.node as usize..(run.node + run.len) as usize).contains(&node) {
+            continue;
+        }
+        let t = node - run.node as usize;
+        if st.intact[run.bond as usize + t] == 0 {
+            continue;
+        }
+        let j = run.nbr as usize + t;
+        let sten = &b.stencils[run.stencil as usize];
+        let c = b.families[run.family as usize].micromodulus * sten.nu;
+        let r: f64 = (0..3)
+            .map(|k| {
+                (st.pos[k][j] - st.pos[k][node] + f64::from(run.wrap[k]) * st.box_m[k]).powi(2)
+            })
+            .sum::<f64>()
+            .sqrt();
+        let s = (r - sten.len) / sten.len;
+        w += 0.25 * c * s * s * sten.len * v;
+    }
+    w
+}
+
+/// Node index at lattice coordinates (i, j, k).
+pub fn node(sim: &Simulation, ijk: [i32; 3]) -> usize {
+    sim.body
+        .lattice
+        .node_at(ijk[0], ijk[1], ijk[2])
+        .expect("node exists")
+}
