@@ -48,10 +48,10 @@ pub fn run_to_end(
             failure = Some(e);
             break;
         }
-        if sim.step_count() % every == 0 {
+        if sim.step_count().is_multiple_of(every) {
             take(sim, &mut history);
         }
-        if sim.step_count() % 10 == 0 {
+        if sim.step_count().is_multiple_of(10) {
             progress(sim);
         }
     }

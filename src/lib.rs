@@ -3,6 +3,9 @@
 //! Data flows one way (see `../shared/ARCHITECTURE.md`): `config` → `model` → `sim` → `snapshot` → `tui` /
 //! `export`. The physics (`model`, `sim`) does no I/O.
 
+// Structure-of-arrays code indexes several arrays with one node index; index loops say that best.
+#![allow(clippy::needless_range_loop)]
+
 pub mod batch;
 pub mod cli;
 pub mod config;

@@ -51,6 +51,9 @@ pub enum CliError {
     /// Bad user input: exit status 2.
     #[error("{0}")]
     Input(String),
+    /// The user stopped the run (Ctrl-C) after its results were written: exit status 130.
+    #[error("interrupted: the results written so far are marked \"interrupted\": true")]
+    Interrupted,
     /// Anything else: exit status 1.
     #[error(transparent)]
     Runtime(#[from] anyhow::Error),
@@ -93,6 +96,10 @@ pub fn main() -> ExitCode {
         Err(CliError::Input(msg)) => {
             eprintln!("error: {msg}");
             ExitCode::from(2)
+        }
+        Err(CliError::Interrupted) => {
+            eprintln!("{}", CliError::Interrupted);
+            ExitCode::from(130)
         }
         Err(CliError::Runtime(e)) => {
             eprintln!("error: {e:#}");

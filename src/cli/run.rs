@@ -75,6 +75,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     }
     match result.failure {
         Some(e) => Err(CliError::Runtime(e.into())),
+        None if result.interrupted => Err(CliError::Interrupted),
         None => Ok(()),
     }
 }

@@ -1,5 +1,5 @@
 //! Helpers shared by the integration tests: building scenarios from TOML snippets and small probes.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::needless_range_loop)]
 
 use pdimpact::config::{self, Scenario};
 use pdimpact::sim::Simulation;

@@ -1,0 +1,179 @@
+//! Properties of the engine on real plates: node and bond counts of the paper's plate, bond breaking
+//! symmetry, and bit-identical results for any thread count.
+
+mod common;
+
+use common::scenario;
+use pdimpact::config;
+use pdimpact::model::material::FamilyKind;
+use pdimpact::model::Body;
+use pdimpact::sim::{observe, Simulation};
+
+#[test]
+fn paper_plate_node_and_bond_counts() {
+    // Independent brute-force count (every node pair with 0 < |d|² ≤ 9 in lattice units, plate of 5,025
+    // nodes per layer × 6 layers): 2,886,248 directed bonds = 1,443,124 bonds.
+    let body = Body::build(&config::load("iso-60", &[]).unwrap()).unwrap();
+    assert_eq!(body.nodes(), 30_150);
+    assert_eq!(body.lattice.clamped_count(), 4_392);
+    assert_eq!(body.bonds.directed, 2_886_248);
+    assert_eq!(body.bonds.undirected(), 1_443_124);
+}
+
+fn family_bonds(body: &Body, kind: FamilyKind) -> usize {
+    body.bonds
+        .runs
+        .iter()
+        .filter(|r| body.bonds.families[r.family as usize].kind == kind)
+        .map(|r| r.len as usize)
+        .sum::<usize>()
+        / 2
+}
+
+#[test]
+fn laminate_bond_counts_per_family() {
+    // Independent brute-force counts on the paper plate (adjacent layers only for interlayer bonds;
+    // fibre = in-ply bonds parallel to the ply's lattice direction):
+    // [+45/-45/0]s: fibre 68,034, matrix 339,942, interlayer 609,365 (total 1,017,341);
+    // [0]6: fibre 87,570, matrix 320,406, interlayer 609,365.
+    let body = Body::build(&config::load("lam45-100", &[]).unwrap()).unwrap();
+    assert_eq!(family_bonds(&body, FamilyKind::Fibre), 68_034);
+    assert_eq!(family_bonds(&body, FamilyKind::Matrix), 339_942);
+    assert_eq!(family_bonds(&body, FamilyKind::Interlayer), 609_365);
+    assert_eq!(body.bonds.undirected(), 1_017_341);
+    let body = Body::build(&config::load("lam0-100", &[]).unwrap()).unwrap();
+    assert_eq!(family_bonds(&body, FamilyKind::Fibre), 87_570);
+    assert_eq!(family_bonds(&body, FamilyKind::Matrix), 320_406);
+    assert_eq!(family_bonds(&body, FamilyKind::Interlayer), 609_365);
+}
+
+const SMALL: &str = r#"
+[geometry]
+radius_m = 0.005
+thickness_m = 0.0015
+[projectile]
+radius_m = 0.002
+velocity_m_s = 150.0
+[run]
+dt_s = 1e-7
+end_time_s = 1.5e-5
+"#;
+
+#[test]
+fn both_halves_of_a_bond_break_together() {
+    let mut sim = Simulation::new(&scenario(SMALL, &[]), Some(2)).unwrap();
+    sim.advance(150).unwrap();
+    assert!(sim.broken_bonds() > 100, "the impact must break bonds");
+    let b = &sim.body.bonds;
+    // Map each directed bond (i, j) to its state; every (j, i) must agree.
+    let mut state = std::collections::HashMap::new();
+    for r in &b.runs {
+        for t in 0..r.len {
+            state.insert(
+                (r.node + t, r.nbr + t),
+                sim.state.intact[(r.bond + t) as usize],
+            );
+        }
+    }
+    for (&(i, j), &s) in &state {
+        assert_eq!(state[&(j, i)], s, "bond {i}–{j}");
+    }
+}
+
+#[test]
+fn damage_is_symmetric_under_the_lattice_symmetries() {
+    // The plate, the clamp and the load are invariant under x → −x, y → −y and x ↔ y. Floating-point
+    // sums run in different orders at mirrored nodes, so marginal bonds may break a step apart; allow
+    // 2% of the damaged nodes to differ by more than 0.05 at the end.
+    let mut sim = Simulation::new(&scenario(SMALL, &[]), Some(2)).unwrap();
+    sim.advance(150).unwrap();
+    let phi = observe::damage(&sim);
+    let lat = &sim.body.lattice;
+    let damaged = phi.iter().filter(|&&f| f > 0.0).count();
+    assert!(damaged > 50);
+    for map in [
+        |[i, j, k]: [i32; 3]| [-i, j, k],
+        |[i, j, k]: [i32; 3]| [i, -j, k],
+        |[i, j, k]: [i32; 3]| [j, i, k],
+    ] {
+        let mismatched = (0..lat.len())
+            .filter(|&n| {
+                let [i, j, k] = map(lat.ijk[n]);
+                let m = lat.node_at(i, j, k).expect("symmetric lattice");
+                (phi[n] - phi[m]).abs() > 0.05
+            })
+            .count();
+        assert!(
+            mismatched * 50 <= damaged,
+            "{mismatched} of {damaged} damaged nodes differ"
+        );
+    }
+}
+
+#[test]
+fn bit_identical_for_one_and_two_threads() {
+    let run = |threads| {
+        let mut sim = Simulation::new(&scenario(SMALL, &[]), Some(threads)).unwrap();
+        sim.advance(120).unwrap();
+        sim
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a.broken_bonds() > 0);
+    for c in 0..3 {
+        assert!(a.state.pos[c]
+            .iter()
+            .zip(&b.state.pos[c])
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a.state.vel[c]
+            .iter()
+            .zip(&b.state.vel[c])
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+    assert_eq!(a.state.intact, b.state.intact);
+    assert_eq!(
+        a.damping_energy_j().to_bits(),
+        b.damping_energy_j().to_bits()
+    );
+    let (sa, sb) = (a.sphere.unwrap(), b.sphere.unwrap());
+    assert_eq!(sa.center[2].to_bits(), sb.center[2].to_bits());
+}
+
+#[test]
+fn unstable_time_step_is_refused_with_both_numbers() {
+    let s = scenario(SMALL, &["run.dt_s=1e-6"]);
+    let err = Simulation::new(&s, Some(1)).err().expect("must refuse");
+    let msg = err.to_string();
+    assert!(msg.contains("Δt_crit") && msg.contains("Eq. 14"), "{msg}");
+    let s = scenario(SMALL, &["run.dt_s=1e-6", "run.allow_unstable_dt=true"]);
+    assert!(Simulation::new(&s, Some(1)).is_ok());
+}
+
+#[test]
+fn kinematic_contact_and_prescribed_motion_run() {
+    // The alternative contact law pushes nodes out of the sphere and slows the ball; prescribed motion
+    // keeps its velocity.
+    let mut sim =
+        Simulation::new(&scenario(SMALL, &["projectile.contact=kinematic"]), Some(2)).unwrap();
+    sim.advance(100).unwrap();
+    let s = sim.sphere.as_ref().unwrap();
+    assert!(
+        s.vel[2] > -150.0,
+        "kinematic contact must slow the ball: {}",
+        s.vel[2]
+    );
+    let centre = s.center;
+    for i in 0..sim.body.nodes() {
+        let d: f64 = (0..3)
+            .map(|c| (sim.state.pos[c][i] - centre[c]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            d >= s.radius * (1.0 - 1e-9) || sim.body.lattice.clamped[i],
+            "node {i} inside the ball"
+        );
+    }
+    let mut sim =
+        Simulation::new(&scenario(SMALL, &["projectile.motion=prescribed"]), Some(2)).unwrap();
+    sim.advance(100).unwrap();
+    assert_eq!(sim.sphere.as_ref().unwrap().vel[2], -150.0);
+}
