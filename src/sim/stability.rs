@@ -105,17 +105,20 @@ fn apply_stiffness(body: &Body, x: &[Vec<f64>; 3], y: &mut [Vec<f64>; 3]) {
         for o in out.iter_mut() {
             o.fill(0.0);
         }
+        let [o0, o1, o2] = &mut out;
         for run in &b.runs[g.runs.0 as usize..g.runs.1 as usize] {
             let st = &b.stencils[run.stencil as usize];
             let k = b.families[run.family as usize].micromodulus * st.nu * v / st.len / rho;
             let e = st.xi.map(|c| c * st.inv_len);
-            for t in 0..run.len as usize {
-                let (i, j) = (run.node as usize + t, run.nbr as usize + t);
-                let proj: f64 = (0..3).map(|c| e[c] * (x[c][i] - x[c][j])).sum();
-                for c in 0..3 {
-                    out[c][i - n0] += k * proj * e[c];
-                }
-            }
+            let (i, j, n) = (run.node as usize, run.nbr as usize, run.len as usize);
+            let l = i - n0;
+            stiffness_run(
+                k,
+                e,
+                [&x[0][i..i + n], &x[1][i..i + n], &x[2][i..i + n]],
+                [&x[0][j..j + n], &x[1][j..j + n], &x[2][j..j + n]],
+                [&mut o0[l..l + n], &mut o1[l..l + n], &mut o2[l..l + n]],
+            );
         }
         for (t, clamped) in body.lattice.clamped[n0..n1].iter().enumerate() {
             if *clamped {
@@ -125,6 +128,24 @@ fn apply_stiffness(body: &Body, x: &[Vec<f64>; 3], y: &mut [Vec<f64>; 3]) {
             }
         }
     });
+}
+
+/// One run of the linearised stiffness: out_i += k·e·(e·(x_i − x_j)). Separate slice parameters let
+/// the compiler vectorise.
+#[inline]
+fn stiffness_run(k: f64, e: [f64; 3], xi: [&[f64]; 3], xj: [&[f64]; 3], out: [&mut [f64]; 3]) {
+    let [o0, o1, o2] = out;
+    let n = o0.len();
+    let (xi0, xi1, xi2) = (&xi[0][..n], &xi[1][..n], &xi[2][..n]);
+    let (xj0, xj1, xj2) = (&xj[0][..n], &xj[1][..n], &xj[2][..n]);
+    let (o1, o2) = (&mut o1[..n], &mut o2[..n]);
+    for t in 0..n {
+        let proj = e[0] * (xi0[t] - xj0[t]) + e[1] * (xi1[t] - xj1[t]) + e[2] * (xi2[t] - xj2[t]);
+        let kp = k * proj;
+        o0[t] += kp * e[0];
+        o1[t] += kp * e[1];
+        o2[t] += kp * e[2];
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
