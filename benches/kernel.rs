@@ -1,1 +1,31 @@
-fn main() {}
+//! Criterion benchmarks on the paper's plate (30,150 nodes): the force evaluation (bond kernel with
+//! short-range contact and the projectile) and a whole velocity-Verlet step, PMB and rate-dependent.
+//! Throughput is reported in directed bond updates (elements) per second.
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use pdimpact::config;
+use pdimpact::sim::Simulation;
+
+fn plate(preset: &str, constitutive: &str) -> Simulation {
+    let scenario = config::load(preset, &[format!("model.constitutive={constitutive}")])
+        .expect("embedded preset");
+    let mut sim = Simulation::new(&scenario, None).expect("stable preset");
+    // Bring the ball into contact so the penalty and contact terms are exercised.
+    sim.advance(40).expect("finite");
+    sim
+}
+
+fn benches(c: &mut Criterion) {
+    for (preset, model) in [("iso-60", "pmb"), ("iso-60", "rate"), ("lam45-100", "rate")] {
+        let mut sim = plate(preset, model);
+        let mut group = c.benchmark_group(format!("{preset}-{model}"));
+        group.throughput(Throughput::Elements(sim.body.bonds.directed as u64));
+        group.sample_size(20);
+        group.bench_function("force_evaluation", |b| b.iter(|| sim.evaluate_forces()));
+        group.bench_function("whole_step", |b| b.iter(|| sim.step().expect("finite")));
+        group.finish();
+    }
+}
+
+criterion_group!(kernel, benches);
+criterion_main!(kernel);

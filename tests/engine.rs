@@ -177,3 +177,66 @@ fn kinematic_contact_and_prescribed_motion_run() {
     sim.advance(100).unwrap();
     assert_eq!(sim.sphere.as_ref().unwrap().vel[2], -150.0);
 }
+
+#[test]
+fn zero_degree_laminate_damage_is_mirror_symmetric() {
+    // A (0)3 plate is invariant under x → −x and y → −y (not x ↔ y: the fibres run along x). Same
+    // tolerance and reason as the isotropic symmetry test.
+    let text = r#"
+[geometry]
+radius_m = 0.005
+thickness_m = 0.0015
+[material]
+kind = "laminate"
+layup = "[0]3"
+[projectile]
+radius_m = 0.002
+velocity_m_s = 150.0
+[run]
+dt_s = 5e-8
+"#;
+    let mut sim = Simulation::new(&scenario(text, &[]), Some(2)).unwrap();
+    sim.advance(300).unwrap();
+    let phi = observe::damage(&sim);
+    let lat = &sim.body.lattice;
+    let damaged = phi.iter().filter(|&&f| f > 0.0).count();
+    assert!(damaged > 50, "{damaged}");
+    for map in [
+        |[i, j, k]: [i32; 3]| [-i, j, k],
+        |[i, j, k]: [i32; 3]| [i, -j, k],
+    ] {
+        let mismatched = (0..lat.len())
+            .filter(|&n| {
+                let [i, j, k] = map(lat.ijk[n]);
+                (phi[n] - phi[lat.node_at(i, j, k).unwrap()]).abs() > 0.05
+            })
+            .count();
+        assert!(mismatched * 50 <= damaged, "{mismatched} of {damaged}");
+    }
+    assert!(!observe::delamination_maps(&sim, 0.3).0.is_empty());
+}
+
+#[test]
+fn early_stop_after_a_rebound() {
+    // A slow ball rebounds without breaking bonds; with early_stop the run ends 20 µs after the
+    // contact ends instead of at 300 µs.
+    let mut sim = Simulation::new(
+        &scenario(
+            SMALL,
+            &[
+                "projectile.velocity_m_s=3",
+                "run.early_stop=true",
+                "run.end_time_s=3e-4",
+            ],
+        ),
+        Some(2),
+    )
+    .unwrap();
+    while !sim.is_finished() {
+        sim.step().unwrap();
+    }
+    assert!(sim.stopped_early(), "t = {}", sim.time_s());
+    assert!(sim.time_s() < 2.9e-4);
+    let p = observe::projectile_sample(&sim);
+    assert!(p.rebounded && p.vz_m_s > 0.0, "{p:?}");
+}

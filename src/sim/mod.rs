@@ -85,6 +85,7 @@ pub struct Simulation {
     broken_total: u64,
     max_force_n: f64,
     last_contact_s: f64,
+    had_contact: bool,
     last_break_s: f64,
     stopped_early: bool,
     partials: Vec<GroupPartial>,
@@ -182,6 +183,7 @@ impl Simulation {
             broken_total: 0,
             max_force_n: 0.0,
             last_contact_s: 0.0,
+            had_contact: false,
             last_break_s: 0.0,
             stopped_early: false,
             pool,
@@ -296,9 +298,13 @@ impl Simulation {
         if let Some(s) = &self.sphere {
             if s.in_contact {
                 self.last_contact_s = self.time;
+                self.had_contact = true;
             }
         }
+        // The quiet period counts only after the first contact (a slow ball may take longer than 20 µs
+        // to cross the initial gap).
         if self.scenario.spec.run.early_stop
+            && self.had_contact
             && self.sphere.as_ref().is_some_and(|s| !s.in_contact)
             && self.time - self.last_contact_s >= EARLY_STOP_QUIET_S
             && self.time - self.last_break_s >= EARLY_STOP_QUIET_S
