@@ -44,16 +44,7 @@ impl Sphere {
     /// the stored energy `K_p (Rp − r)³/3` (J); `None` outside the sphere.
     #[inline]
     pub fn penalty_force(&self, p: [f64; 3]) -> Option<([f64; 3], f64)> {
-        let d = [
-            p[0] - self.center[0],
-            p[1] - self.center[1],
-            p[2] - self.center[2],
-        ];
-        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        if r2 >= self.radius * self.radius {
-            return None;
-        }
-        let r = r2.sqrt();
+        let (d, r) = self.inside(p)?;
         let depth = self.radius - r;
         if r == 0.0 {
             return Some(([0.0; 3], self.penalty * depth.powi(3) / 3.0));
@@ -69,16 +60,7 @@ impl Sphere {
     /// `p` is outside.
     #[inline]
     pub fn project_out(&self, p: [f64; 3]) -> Option<[f64; 3]> {
-        let d = [
-            p[0] - self.center[0],
-            p[1] - self.center[1],
-            p[2] - self.center[2],
-        ];
-        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        if r2 >= self.radius * self.radius {
-            return None;
-        }
-        let r = r2.sqrt();
+        let (d, r) = self.inside(p)?;
         // A node exactly at the centre is pushed straight down, the direction of travel.
         let n = if r > 0.0 {
             [d[0] / r, d[1] / r, d[2] / r]
@@ -86,6 +68,18 @@ impl Sphere {
             [0.0, 0.0, -1.0]
         };
         Some(std::array::from_fn(|c| self.center[c] + self.radius * n[c]))
+    }
+
+    /// The offset of `p` from the centre and its length, when `p` is strictly inside the sphere.
+    #[inline]
+    fn inside(&self, p: [f64; 3]) -> Option<([f64; 3], f64)> {
+        let d = [
+            p[0] - self.center[0],
+            p[1] - self.center[1],
+            p[2] - self.center[2],
+        ];
+        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        (r2 < self.radius * self.radius).then(|| (d, r2.sqrt()))
     }
 
     /// Kinetic energy ½MV² (J).
