@@ -1,6 +1,7 @@
 //! Running a simulation to its end without a UI: sampling the time series, reporting progress, and
 //! stopping cleanly on request. Used by `run`, `sweep` and `compare`.
 
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use crate::sim::{observe, SimError, Simulation};
@@ -27,6 +28,18 @@ pub fn run_to_end(
     stop: &dyn Fn() -> bool,
     progress: &mut dyn FnMut(&Simulation),
 ) -> BatchResult {
+    run_to_end_with(sim, stop, progress, &mut |_| ControlFlow::Continue(()))
+}
+
+/// [`run_to_end`] with a hook called after every step (and once before the first), for exports that
+/// must see exact steps (VTU frames every N steps). The hook returning `Break` ends the run as an
+/// interruption; the caller keeps the reason (e.g. the I/O error).
+pub fn run_to_end_with(
+    sim: &mut Simulation,
+    stop: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(&Simulation),
+    on_step: &mut dyn FnMut(&Simulation) -> ControlFlow<()>,
+) -> BatchResult {
     let every = sim.scenario.spec.run.sample_every_steps;
     let start = Instant::now();
     let mut sampling = 0.0;
@@ -37,9 +50,9 @@ pub fn run_to_end(
     };
     let mut history = Vec::new();
     take(sim, &mut history);
-    let mut interrupted = false;
+    let mut interrupted = on_step(sim).is_break();
     let mut failure = None;
-    while !sim.is_finished() {
+    while !interrupted && !sim.is_finished() {
         if stop() {
             interrupted = true;
             break;
@@ -48,11 +61,14 @@ pub fn run_to_end(
             failure = Some(e);
             break;
         }
-        if sim.step_count() % every == 0 {
+        if sim.step_count().is_multiple_of(every) {
             take(sim, &mut history);
         }
-        if sim.step_count() % 10 == 0 {
+        if sim.step_count().is_multiple_of(10) {
             progress(sim);
+        }
+        if on_step(sim).is_break() {
+            interrupted = true;
         }
     }
     if history.last().map(|s| s.t_s) != Some(sim.time_s()) {

@@ -1,24 +1,45 @@
-//! Writing results to files: heatmap PNGs of the slice grids, VTK point clouds for ParaView, and the
-//! helpers they share.
+//! Writing results to files: heatmap PNGs of the slice grids, VTK point clouds for ParaView, the run
+//! manifest, the sweep and comparison tables and the sweep plot, and the helpers they share.
 //!
-//! Everything here takes plain data ([`Grid`](crate::snapshot::Grid)s, slices of node values) and knows
-//! nothing of the solver. Every file is written atomically ([`write_atomic`]): a reader polling the output
-//! folder during a run sees either the previous file or the complete new one, and a failed export leaves
-//! nothing behind.
+//! The low-level writers take plain data ([`Grid`](crate::snapshot::Grid)s, a
+//! [`Snapshot`](crate::snapshot::Snapshot), slices of node values, table rows); only [`fields`] reads a
+//! running [`Simulation`](crate::sim::Simulation), to copy its node arrays out. Every file is written
+//! atomically ([`write_atomic`]): a reader polling the output folder during a run sees either the
+//! previous file or the complete new one, and a failed export leaves nothing behind.
 //!
 //! - [`atomic`]: temp-file-and-rename writes.
 //! - [`colormap`]: value → colour maps, shared with the terminal UI.
 //! - [`png`]: side-by-side heatmap panels with colour bar, labels and scale bar, drawn with an embedded
-//!   bitmap font so output is deterministic.
-//! - [`vtu`]: ASCII VTK UnstructuredGrid (`.vtu`) point clouds and `.pvd` time collections.
+//!   bitmap font so output is deterministic; [`figure`] stacks rows of them under a caption.
+//! - [`maps`]: the pictures of a run (`damage.png`, `delamination.png`) and A | B | B − A comparisons.
+//! - [`vtu`]: ASCII VTK UnstructuredGrid (`.vtu`) point clouds and `.pvd` time collections;
+//!   [`fields`] builds them from a simulation ([`write_vtu_for`]) and [`series`] writes a run's frames.
+//! - [`manifest`]: `manifest.json`, which records a case so that `run --from` repeats it bit for bit.
+//! - [`tables`]: `sweep.csv`, `compare.csv`, `compare.md` from the runs' `summary.json`.
+//! - [`plot`]: the sweep plot (`sweep.svg`, `sweep.png`).
 
 pub mod atomic;
 pub mod colormap;
+pub mod fields;
+pub mod figure;
 mod font;
+pub mod manifest;
+pub mod maps;
+pub mod plot;
 pub mod png;
+pub mod series;
+pub mod tables;
 pub mod vtu;
 
 pub use self::atomic::{write_atomic, write_atomic_with};
 pub use self::colormap::{normalize, ColorMap};
-pub use self::png::{encode_png, encode_png_to, render_heatmaps, write_png, HeatmapPng, RgbImage};
+pub use self::fields::{write_vtu_for, NodeFields, VTU_ARRAYS};
+pub use self::figure::Figure;
+pub use self::manifest::{read_manifest, write_manifest, Manifest, Program};
+pub use self::maps::{comparison_figure, damage_figure, write_snapshot_pngs};
+pub use self::png::{
+    encode_png, encode_png_to, render_heatmaps, render_heatmaps_placed, write_png, HeatmapPng,
+    MapPlacement, RgbImage,
+};
+pub use self::series::VtuSeries;
 pub use self::vtu::{write_pvd, write_pvd_to, write_vtu, write_vtu_to, PointCloud, PointData};

@@ -14,14 +14,14 @@ use crate::snapshot::Grid;
 /// Colour of the image background, and of grid cells without a node (`NaN`).
 pub const BACKGROUND: [u8; 3] = [255, 255, 255];
 /// Colour of text, ticks and the scale bar.
-const INK: [u8; 3] = [32, 32, 32];
+pub(super) const INK: [u8; 3] = [32, 32, 32];
 /// Thin frame marking the extent of the grid, so a round plate on white still shows its bounding box.
 const MAP_FRAME: [u8; 3] = [200, 200, 200];
 
 /// Image pixels per font pixel.
-const FONT_SCALE: u32 = 2;
+pub(super) const FONT_SCALE: u32 = 2;
 /// Blank border around the whole image.
-const MARGIN: u32 = 12;
+pub(super) const MARGIN: u32 = 12;
 /// Horizontal space between panels.
 const PANEL_GAP: u32 = 32;
 /// Space between the parts of a panel (title, map, colour bar, footer).
@@ -89,6 +89,25 @@ impl RgbImage {
         }
     }
 
+    /// Copies `src` into this image with its top-left corner at (x, y), clipping at the edges.
+    pub fn paste(&mut self, src: &RgbImage, x: u32, y: u32) {
+        for sy in 0..src.height {
+            let ty = y + sy;
+            if ty >= self.height {
+                break;
+            }
+            let w = src.width.min(self.width.saturating_sub(x));
+            if w == 0 {
+                break;
+            }
+            let (Some(s0), Some(t0)) = (src.index(0, sy), self.index(x, ty)) else {
+                continue;
+            };
+            let n = w as usize * 3;
+            self.pixels[t0..t0 + n].copy_from_slice(&src.pixels[s0..s0 + n]);
+        }
+    }
+
     fn index(&self, x: u32, y: u32) -> Option<usize> {
         (x < self.width && y < self.height)
             .then(|| (y as usize * self.width as usize + x as usize) * 3)
@@ -130,8 +149,8 @@ impl RgbImage {
         );
     }
 
-    /// Draws `text` with its top-left corner at (x, y).
-    fn text(&mut self, x: u32, y: u32, text: &str, rgb: [u8; 3]) {
+    /// Draws `text` in the embedded font with its top-left corner at (x, y).
+    pub(super) fn text(&mut self, x: u32, y: u32, text: &str, rgb: [u8; 3]) {
         font::for_each_lit_pixel(text, FONT_SCALE, |dx, dy| {
             let square = Rect {
                 x: x + dx,
@@ -206,18 +225,69 @@ struct PanelLayout {
 /// Renders the panels side by side on a white background, `scale_px_per_cell` pixels per grid cell
 /// (at least 1).
 pub fn render_heatmaps(panels: &[HeatmapPng], scale_px_per_cell: u32) -> RgbImage {
+    render_heatmaps_placed(panels, scale_px_per_cell).0
+}
+
+/// Where one panel's map cells were drawn in an image, so that callers (and tests) can find the pixel
+/// of a grid cell without knowing the layout rules.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MapPlacement {
+    /// Left edge of the map's first column (pixels from the image's left edge).
+    pub x: u32,
+    /// Top edge of the map's top row (pixels from the image's top edge).
+    pub y: u32,
+    /// Pixels per grid cell along each axis.
+    pub scale: u32,
+    /// Grid cells per row.
+    pub cols: u32,
+    /// Grid rows.
+    pub rows: u32,
+}
+
+impl MapPlacement {
+    /// Top-left pixel of cell (col, row); row 0 is the grid's bottom row, drawn lowest.
+    pub fn cell_pixel(&self, col: u32, row: u32) -> (u32, u32) {
+        (
+            self.x + col * self.scale,
+            self.y + (self.rows.saturating_sub(1) - row) * self.scale,
+        )
+    }
+
+    /// The same placement moved by (dx, dy) pixels, for images pasted into a larger one.
+    pub fn offset(self, dx: u32, dy: u32) -> MapPlacement {
+        MapPlacement {
+            x: self.x + dx,
+            y: self.y + dy,
+            ..self
+        }
+    }
+}
+
+/// [`render_heatmaps`], also returning where each panel's map went (one entry per panel, in order).
+pub fn render_heatmaps_placed(
+    panels: &[HeatmapPng],
+    scale_px_per_cell: u32,
+) -> (RgbImage, Vec<MapPlacement>) {
     let scale = scale_px_per_cell.max(1);
     let layouts: Vec<PanelLayout> = panels.iter().map(|p| layout_panel(p, scale)).collect();
     let gaps = PANEL_GAP * (layouts.len().saturating_sub(1) as u32);
     let width = 2 * MARGIN + gaps + layouts.iter().map(|l| l.width).sum::<u32>();
     let height = 2 * MARGIN + layouts.iter().map(|l| l.height).max().unwrap_or(0);
     let mut img = RgbImage::new(width, height, BACKGROUND);
+    let mut placements = Vec::with_capacity(panels.len());
     let mut x = MARGIN;
     for (panel, layout) in panels.iter().zip(&layouts) {
         draw_panel(&mut img, panel, layout, scale, (x, MARGIN));
+        placements.push(MapPlacement {
+            x: x + layout.map.x,
+            y: MARGIN + layout.map.y,
+            scale,
+            cols: to_u32(panel.grid.width),
+            rows: to_u32(panel.grid.height),
+        });
         x += layout.width + PANEL_GAP;
     }
-    img
+    (img, placements)
 }
 
 /// Encodes `img` as an 8-bit RGB PNG in memory.
