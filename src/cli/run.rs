@@ -1,25 +1,53 @@
-//! `pdimpact run`: one preset, headless, with a progress bar and the result files.
+//! `pdimpact run`: one preset, headless, with a progress bar and the result files; and the case
+//! runner that `sweep` and `compare` share ([`execute`]).
 
-use std::path::PathBuf;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{load_case, sim_error, CaseArgs, CliError};
-use crate::batch;
+use crate::batch::{self, BatchResult};
+use crate::config::Scenario;
+use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
+use crate::export::{self, VtuSeries};
 use crate::report::{self, Summary};
-use crate::sim::Simulation;
+use crate::sim::{observe, SimError, Simulation};
 
 /// Arguments of `pdimpact run`.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    #[command(flatten)]
-    pub case: CaseArgs,
-    /// Folder for summary.json, timeseries.csv and damage.csv (created if missing).
+    /// Embedded preset name (see `pdimpact presets`) or path to a TOML file.
+    #[arg(
+        long,
+        short = 'p',
+        required_unless_present = "from",
+        conflicts_with = "from"
+    )]
+    pub preset: Option<String>,
+    /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Re-run the case recorded in DIR/manifest.json, bit for bit (`--set` makes a variation of it).
+    #[arg(long, value_name = "DIR")]
+    pub from: Option<PathBuf>,
+    /// Folder for summary.json, timeseries.csv, damage.csv, damage.png, final.vtu and manifest.json
+    /// (created if missing; nothing is written unless the run starts).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also write vtu/step-NNNNNN.vtu every T µs of simulated time, listed in run.pvd (needs --out).
+    #[arg(long, value_name = "T", requires = "out")]
+    pub export_every_us: Option<f64>,
+    /// Do not write final.vtu.
+    #[arg(long)]
+    pub no_vtu: bool,
     /// No progress bar.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -28,51 +56,285 @@ pub struct RunArgs {
 /// The default job until the terminal explorer exists: the paper's first isotropic case.
 pub fn run_default() -> Result<(), CliError> {
     run(&RunArgs {
-        case: CaseArgs {
-            preset: "iso-60".into(),
-            overrides: Vec::new(),
-            threads: None,
-        },
+        preset: Some("iso-60".into()),
+        overrides: Vec::new(),
+        threads: None,
+        from: None,
         out: None,
+        export_every_us: None,
+        no_vtu: false,
         quiet: false,
     })
 }
 
 /// Run the case, print the summary, write the files.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    let scenario = load_case(&args.case)?;
-    let mut sim = Simulation::new(&scenario, args.case.threads).map_err(|e| sim_error(&scenario, e))?;
+    let started = Instant::now();
+    let scenario = match (&args.from, &args.preset) {
+        (Some(dir), _) => scenario_from(dir, &args.overrides)?,
+        (None, Some(preset)) => load_case(&CaseArgs {
+            preset: preset.clone(),
+            overrides: args.overrides.clone(),
+            threads: args.threads,
+        })?,
+        (None, None) => return Err(CliError::Input("give --preset NAME or --from DIR".into())),
+    };
+    let outputs = Outputs {
+        dir: args.out.as_deref(),
+        vtu: !args.no_vtu,
+        export_every_us: args.export_every_us,
+    };
+    let stop = interrupt_flag();
+    let mut bar: Option<ProgressBar> = None;
+    let outcome = execute(
+        &scenario,
+        args.threads,
+        &outputs,
+        &|| stop.load(Ordering::SeqCst),
+        &mut |s| {
+            let b = bar.get_or_insert_with(|| progress_bar(s, args.quiet));
+            b.set_position(s.step_count());
+            b.set_message(format!("t = {:7.2} µs", s.time_s() * 1e6));
+        },
+        started,
+    )?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    print!("{}", outcome.summary.text());
     if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create output folder {}", dir.display()))?;
+        println!("  wrote {}/{{{}}}", dir.display(), outcome.files.join(", "));
+        if let Some((frames, every)) = outcome.frames {
+            println!(
+                "  wrote {frames} VTU frames every {every} steps ({:.3} µs) into {}/{}, listed in {}",
+                every as f64 * outcome.summary.dt_s * 1e6,
+                dir.display(),
+                export::series::FRAMES_DIR,
+                dir.join(export::series::COLLECTION).display()
+            );
+        }
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second handler cannot be installed (e.g. in tests running several commands); then Ctrl-C
-        // simply ends the process as usual.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
-    let bar = progress_bar(&sim, args.quiet);
-    let result = batch::run_to_end(&mut sim, &|| stop.load(Ordering::SeqCst), &mut |s| {
-        bar.set_position(s.step_count());
-        bar.set_message(format!("t = {:7.2} µs", s.time_s() * 1e6));
-    });
-    bar.finish_and_clear();
-    let summary = Summary::new(&sim, &result);
-    print!("{}", summary.text());
-    if let Some(dir) = &args.out {
-        report::write_summary(&dir.join("summary.json"), &summary)
-            .context("cannot write summary.json")?;
-        report::write_timeseries(&dir.join("timeseries.csv"), &result.history)
-            .context("cannot write timeseries.csv")?;
-        report::write_damage(&dir.join("damage.csv"), &sim).context("cannot write damage.csv")?;
-        println!("  wrote {}/{{summary.json, timeseries.csv, damage.csv}}", dir.display());
-    }
-    match result.failure {
+    match outcome.failure {
         Some(e) => Err(CliError::Runtime(e.into())),
         None => Ok(()),
     }
+}
+
+/// The scenario recorded in `dir/manifest.json`, with `overrides` applied on top.
+fn scenario_from(dir: &Path, overrides: &[String]) -> Result<Scenario, CliError> {
+    let stored = export::read_manifest(dir)
+        .map_err(|e| CliError::Input(format!("--from {}: {e}", dir.display())))?;
+    let here = Program::current();
+    if stored.program != here {
+        eprintln!(
+            "note: {} was written by {}; this is {}: results can differ if the physics changed in between",
+            dir.display(),
+            stored.program.describe(),
+            here.describe()
+        );
+    }
+    let label = dir.join(manifest::MANIFEST).display().to_string();
+    Ok(stored.scenario(&label, overrides)?)
+}
+
+/// Ctrl-C sets this flag (the handler is installed once per process; runs poll the flag every step).
+pub(super) fn interrupt_flag() -> Arc<AtomicBool> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let handler_flag = flag.clone();
+        // Installing fails only if another handler exists; then Ctrl-C ends the process as usual.
+        let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::SeqCst));
+        flag
+    })
+    .clone()
+}
+
+/// What to write for one case.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Outputs<'a> {
+    /// Result folder; `None` writes nothing.
+    pub dir: Option<&'a Path>,
+    /// Write `final.vtu`.
+    pub vtu: bool,
+    /// Write a VTU frame every this many µs of simulated time.
+    pub export_every_us: Option<f64>,
+}
+
+/// What [`execute`] produced.
+#[derive(Debug)]
+pub(super) struct CaseOutcome {
+    pub summary: Summary,
+    /// Files written into the result folder, relative to it (frames not listed).
+    pub files: Vec<String>,
+    /// (frames written, steps between frames) with `--export-every-us`.
+    pub frames: Option<(usize, u64)>,
+    /// The run stopped on a non-finite state; everything up to then is written.
+    pub failure: Option<SimError>,
+}
+
+/// Build the simulation, run it to its end (or until `stop()`), and write the result folder:
+/// `timeseries.csv`, `damage.csv`, `damage.png` (+ `delamination.png`), `final.vtu`, `manifest.json`,
+/// and `summary.json` last, so a folder with a summary is complete. Nothing is written when the case
+/// cannot start. `progress` is called every few steps.
+pub(super) fn execute(
+    scenario: &Scenario,
+    threads: Option<usize>,
+    out: &Outputs,
+    stop: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(&Simulation),
+    started: Instant,
+) -> Result<CaseOutcome, CliError> {
+    let started_unix_s = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let mut sim = Simulation::new(scenario, threads).map_err(|e| sim_error(scenario, e))?;
+    let every_steps = out
+        .export_every_us
+        .map(|t| frame_interval(t, sim.dt_s()))
+        .transpose()?;
+    let mut series = None;
+    if let Some(dir) = out.dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create output folder {}", dir.display()))?;
+        if let Some(every) = every_steps {
+            series = Some(VtuSeries::new(dir, every).with_context(|| {
+                format!(
+                    "cannot create {}/{}",
+                    dir.display(),
+                    export::series::FRAMES_DIR
+                )
+            })?);
+        }
+    }
+    let mut export_error = None;
+    let result = batch::run_to_end_with(&mut sim, stop, progress, &mut |s| match series
+        .as_mut()
+        .map(|v| v.observe(s))
+    {
+        Some(Err(e)) => {
+            export_error = Some(e);
+            ControlFlow::Break(())
+        }
+        _ => ControlFlow::Continue(()),
+    });
+    if let Some(e) = export_error {
+        return Err(CliError::Runtime(
+            anyhow::Error::new(e).context("cannot write a VTU frame"),
+        ));
+    }
+    if let Some(v) = series.as_mut() {
+        v.finish(&sim).context("cannot write the last VTU frame")?;
+    }
+    let summary = Summary::new(&sim, &result);
+    let mut files = Vec::new();
+    if let Some(dir) = out.dir {
+        files = write_results(
+            dir,
+            &sim,
+            &result,
+            &summary,
+            out.vtu,
+            started,
+            started_unix_s,
+        )?;
+    }
+    Ok(CaseOutcome {
+        summary,
+        files,
+        frames: series.map(|v| (v.frames(), v.every_steps())),
+        failure: result.failure,
+    })
+}
+
+/// Steps between VTU frames for an interval of `t_us` µs: at least one time step.
+fn frame_interval(t_us: f64, dt_s: f64) -> Result<u64, CliError> {
+    let dt_us = dt_s * 1e6;
+    if !(t_us.is_finite() && t_us > 0.0) || t_us < dt_us * (1.0 - 1e-9) {
+        return Err(CliError::Input(format!(
+            "--export-every-us {t_us}: allowed a finite interval ≥ the time step dt_s = {dt_s:e} s ({} µs)",
+            (dt_us * 1e6).round() / 1e6
+        )));
+    }
+    Ok(((t_us / dt_us).round() as u64).max(1))
+}
+
+/// Writes the result files; returns their names in writing order (`summary.json` last).
+fn write_results(
+    dir: &Path,
+    sim: &Simulation,
+    result: &BatchResult,
+    summary: &Summary,
+    vtu: bool,
+    started: Instant,
+    started_unix_s: u64,
+) -> Result<Vec<String>, CliError> {
+    let mut files = Vec::new();
+    let mut done = |name: &str| files.push(name.to_string());
+    report::write_timeseries(&dir.join("timeseries.csv"), &result.history)
+        .context("cannot write timeseries.csv")?;
+    done("timeseries.csv");
+    report::write_damage(&dir.join("damage.csv"), sim).context("cannot write damage.csv")?;
+    done("damage.csv");
+    let snapshot = observe::snapshot(sim, 0, &result.history);
+    let label = format!(
+        "{} at {} m/s",
+        sim.scenario.name, sim.scenario.spec.projectile.velocity_m_s
+    );
+    for path in
+        export::write_snapshot_pngs(dir, &snapshot, &label).context("cannot write damage.png")?
+    {
+        done(
+            &path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+        );
+    }
+    if vtu {
+        export::write_vtu_for(&dir.join("final.vtu"), sim).context("cannot write final.vtu")?;
+        done("final.vtu");
+    }
+    done(manifest::MANIFEST);
+    done("summary.json");
+    let scenario = &sim.scenario;
+    let m = Manifest {
+        format: manifest::FORMAT,
+        program: Program::current(),
+        case: CaseInfo {
+            name: scenario.name.clone(),
+            source: scenario.source.label.clone(),
+            overrides: scenario.source.overrides.clone(),
+        },
+        preset: &scenario.spec,
+        preset_toml: manifest::preset_toml(&scenario.spec)
+            .context("cannot write the preset as TOML")?,
+        constants: &sim.body.constants,
+        time_step: TimeStep {
+            dt_s: sim.dt_s(),
+            dt_crit_s: sim.stability.dt_crit_s,
+            dt_eq14_s: sim.stability.dt_eq14_s,
+            omega_max_rad_s: sim.stability.omega_max_rad_s,
+        },
+        run: RunInfo {
+            nodes: summary.nodes,
+            bonds: summary.bonds,
+            steps: summary.steps,
+            time_s: summary.time_s,
+            end_time_s: summary.end_time_s,
+            threads: summary.threads,
+            wall_time_s: summary.wall_time_s,
+            total_wall_time_s: started.elapsed().as_secs_f64(),
+            started_unix_s,
+            interrupted: summary.interrupted,
+            failure: summary.failure.clone(),
+        },
+        files: files.clone(),
+    };
+    export::write_manifest(dir, &m).context("cannot write manifest.json")?;
+    report::write_summary(&dir.join("summary.json"), summary)
+        .context("cannot write summary.json")?;
+    Ok(files)
 }
 
 fn progress_bar(sim: &Simulation, quiet: bool) -> ProgressBar {
@@ -87,4 +349,20 @@ fn progress_bar(sim: &Simulation, quiet: bool) -> ProgressBar {
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_interval_rounds_to_steps_and_rejects_bad_values() {
+        assert_eq!(frame_interval(10.0, 2e-7).ok(), Some(50));
+        assert_eq!(frame_interval(0.2, 2e-7).ok(), Some(1));
+        assert_eq!(frame_interval(0.6, 2e-7).ok(), Some(3));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 0.1] {
+            let e = frame_interval(bad, 2e-7).expect_err("rejected");
+            assert!(e.to_string().contains("--export-every-us"), "{e}");
+        }
+    }
 }
