@@ -4,6 +4,7 @@
 mod bench;
 mod presets;
 mod run;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -39,6 +40,8 @@ pub struct CaseArgs {
 pub enum Command {
     /// Run a preset headless, with a progress bar, and write summary.json, timeseries.csv, damage.csv.
     Run(run::RunArgs),
+    /// Run a preset at many impact velocities: sweep.csv, sweep.png (Fig. 9) and one folder per point.
+    Sweep(sweep::SweepArgs),
     /// List the embedded presets, or print one (`presets show NAME [--derived]`).
     Presets(presets::PresetsArgs),
     /// Measure the force kernel and the whole step: directed bond updates per second.
@@ -84,6 +87,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Run(args)) => run::run(&args),
+        Some(Command::Sweep(args)) => sweep::sweep(&args),
         Some(Command::Presets(args)) => presets::presets(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
         None => run::run_default(),

@@ -1,0 +1,349 @@
+//! Running many cases ("points") into their own folders, `--jobs` at a time, skipping the ones already
+//! complete: the engine of `sweep` and `compare`.
+//!
+//! A point is complete when its folder holds a `summary.json` of a run that reached its end and a
+//! `manifest.json` whose preset equals the point's resolved preset. Results are read back from
+//! `summary.json` for fresh and skipped points alike, and each point's physics does not depend on the
+//! thread count, so tables do not depend on `--jobs`, `--threads` or on how often a sweep was resumed.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::super::run::{execute, interrupt_flag, Outputs};
+use super::super::CliError;
+use crate::config::{PresetFile, Scenario};
+use crate::export::read_manifest;
+use crate::export::tables::{SummaryRecord, SUMMARY};
+
+/// One case to run into its own folder.
+#[derive(Debug, Clone)]
+pub struct Point {
+    /// Short name for messages, e.g. `v060` or `v060/lam45-100`.
+    pub label: String,
+    /// The resolved case.
+    pub scenario: Scenario,
+    /// Its result folder.
+    pub dir: PathBuf,
+}
+
+impl Point {
+    /// Steps the point's run takes (without an early stop).
+    fn total_steps(&self) -> u64 {
+        let run = &self.scenario.spec.run;
+        let end = run.end_time_s.unwrap_or(0.0);
+        (end / run.dt_s - 1e-9).ceil().max(0.0) as u64
+    }
+}
+
+/// Whether a point has to run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Status {
+    /// Complete: the run's summary.
+    Done(Box<SummaryRecord>),
+    /// Has to run; with the reason when the folder holds something that cannot be reused.
+    Todo(Option<String>),
+}
+
+/// Looks at a point's folder.
+pub fn status(point: &Point) -> Status {
+    if !point.dir.join(SUMMARY).exists() {
+        let leftover = point
+            .dir
+            .exists()
+            .then(|| "the folder holds no summary.json".to_string());
+        return Status::Todo(leftover);
+    }
+    let summary = match SummaryRecord::read(&point.dir) {
+        Ok(s) => s,
+        Err(e) => return Status::Todo(Some(format!("summary.json is unreadable ({e})"))),
+    };
+    if summary.interrupted {
+        return Status::Todo(Some("the previous run was interrupted".into()));
+    }
+    if let Some(f) = &summary.failure {
+        return Status::Todo(Some(format!("the previous run failed ({f})")));
+    }
+    let stored = match read_manifest(&point.dir) {
+        Ok(m) => m,
+        Err(e) => return Status::Todo(Some(e.to_string())),
+    };
+    match stored.scenario(&point.dir.join("manifest.json").display().to_string(), &[]) {
+        Ok(s) if s.spec == point.scenario.spec => Status::Done(Box::new(summary)),
+        Ok(s) => Status::Todo(Some(format!(
+            "it holds results of a different case ({} differ)",
+            differing_fields(&s.spec, &point.scenario.spec).join(", ")
+        ))),
+        Err(e) => Status::Todo(Some(format!("its manifest does not load ({e})"))),
+    }
+}
+
+/// Dotted names of the preset fields that differ between `a` and `b` (at most five).
+pub fn differing_fields(a: &PresetFile, b: &PresetFile) -> Vec<String> {
+    fn flatten(prefix: &str, v: &toml::Value, out: &mut Vec<(String, String)>) {
+        match v {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    flatten(&key, v, out);
+                }
+            }
+            other => out.push((prefix.to_string(), other.to_string())),
+        }
+    }
+    let flat = |p: &PresetFile| {
+        let mut out = Vec::new();
+        if let Ok(v) = toml::Value::try_from(p) {
+            flatten("", &v, &mut out);
+        }
+        out
+    };
+    let (fa, fb) = (flat(a), flat(b));
+    let mut keys: Vec<String> = fa.iter().chain(&fb).map(|(k, _)| k.clone()).collect();
+    keys.sort();
+    keys.dedup();
+    let value =
+        |f: &[(String, String)], k: &str| f.iter().find(|(x, _)| x == k).map(|(_, v)| v.clone());
+    let mut diff: Vec<String> = keys
+        .into_iter()
+        .filter(|k| value(&fa, k) != value(&fb, k))
+        .collect();
+    if diff.is_empty() {
+        diff.push("a value".into());
+    }
+    diff.truncate(5);
+    diff
+}
+
+/// How to run the points.
+#[derive(Debug, Clone, Copy)]
+pub struct PoolOptions {
+    /// Points run at the same time (≥ 1).
+    pub jobs: usize,
+    /// Threads of each point's simulation; `None` gives each job an equal share of the cores.
+    pub threads: Option<usize>,
+    /// Write each point's `final.vtu`.
+    pub vtu: bool,
+    /// No progress bars.
+    pub quiet: bool,
+}
+
+/// What happened to the points.
+#[derive(Debug, Clone, Default)]
+pub struct PoolReport {
+    /// Summary of every complete point, by point index (`None`: not complete).
+    pub results: Vec<Option<SummaryRecord>>,
+    /// Points skipped because they were complete.
+    pub skipped: usize,
+    /// Points run to their end now.
+    pub ran: usize,
+    /// (label, reason) of points whose run failed.
+    pub failed: Vec<(String, String)>,
+    /// Ctrl-C stopped the run; unfinished points stay incomplete.
+    pub interrupted: bool,
+}
+
+/// What a worker reports back for one point.
+enum Outcome {
+    Ran(Box<SummaryRecord>, f64),
+    Interrupted,
+    Failed(String),
+    BadInput(String),
+}
+
+/// Called with the summaries of the complete points (by point index) whenever one more completes.
+pub type OnChange<'a> = dyn FnMut(&[Option<SummaryRecord>]) -> Result<(), CliError> + 'a;
+
+/// Runs every incomplete point, `jobs` at a time; calls `on_change(results)` after each point that
+/// completes (and once up front when some were complete already) so the caller can rewrite its table.
+/// Bad input (a case that cannot start) stops everything and is returned as the error; a point that
+/// fails while running is reported in [`PoolReport::failed`] and the others go on.
+pub fn run_points(
+    points: &[Point],
+    opts: &PoolOptions,
+    on_change: &mut OnChange,
+) -> Result<PoolReport, CliError> {
+    let multi = if opts.quiet {
+        MultiProgress::with_draw_target(ProgressDrawTarget::hidden())
+    } else {
+        MultiProgress::new()
+    };
+    let log = |line: String| multi.suspend(|| println!("{line}"));
+    let mut report = PoolReport {
+        results: vec![None; points.len()],
+        ..PoolReport::default()
+    };
+    let mut todo = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        match status(p) {
+            Status::Done(s) => {
+                log(format!(
+                    "{}: complete in {}, skipped",
+                    p.label,
+                    p.dir.display()
+                ));
+                report.results[i] = Some(*s);
+                report.skipped += 1;
+            }
+            Status::Todo(reason) => {
+                if let Some(r) = reason {
+                    log(format!(
+                        "{}: re-running: {} ({r})",
+                        p.label,
+                        p.dir.display()
+                    ));
+                }
+                todo.push(i);
+            }
+        }
+    }
+    if report.skipped > 0 {
+        on_change(&report.results)?;
+    }
+    if todo.is_empty() {
+        return Ok(report);
+    }
+    let jobs = opts.jobs.max(1).min(todo.len());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = opts.threads.unwrap_or((cores / jobs).max(1));
+    let total_steps: u64 = todo.iter().map(|&i| points[i].total_steps()).sum();
+    let overall = multi.add(ProgressBar::new(total_steps));
+    overall.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}  ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let done_points = AtomicUsize::new(0);
+    let point_message = |done: usize| format!("{done}/{} points to run", todo.len());
+    overall.set_message(point_message(0));
+    let interrupt = interrupt_flag();
+    let abort = AtomicBool::new(false);
+    let next = AtomicUsize::new(0);
+    let stop = || interrupt.load(Ordering::SeqCst) || abort.load(Ordering::SeqCst);
+    let (tx, rx) = mpsc::channel::<(usize, Outcome)>();
+    let mut first_error = None;
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            let tx = tx.clone();
+            let (todo, next, stop, overall, multi) = (&todo, &next, &stop, &overall, &multi);
+            scope.spawn(move || loop {
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                if k >= todo.len() || stop() {
+                    break;
+                }
+                let i = todo[k];
+                let outcome = run_one(&points[i], threads, opts, stop, overall, multi);
+                if tx.send((i, outcome)).is_err() {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        for (i, outcome) in rx {
+            let p = &points[i];
+            match outcome {
+                Outcome::Ran(s, wall) => {
+                    log(format!(
+                        "{}: done in {wall:.2} s: {}",
+                        p.label,
+                        describe(&s)
+                    ));
+                    report.results[i] = Some(*s);
+                    report.ran += 1;
+                    let n = done_points.fetch_add(1, Ordering::SeqCst) + 1;
+                    overall.set_message(point_message(n));
+                    if let Err(e) = on_change(&report.results) {
+                        abort.store(true, Ordering::SeqCst);
+                        first_error.get_or_insert(e);
+                    }
+                }
+                Outcome::Interrupted => report.interrupted = true,
+                Outcome::Failed(why) => {
+                    log(format!("{}: FAILED: {why}", p.label));
+                    report.failed.push((p.label.clone(), why));
+                }
+                Outcome::BadInput(msg) => {
+                    abort.store(true, Ordering::SeqCst);
+                    first_error.get_or_insert(CliError::Input(msg));
+                }
+            }
+        }
+    });
+    overall.finish_and_clear();
+    if let Some(e) = first_error {
+        return Err(e);
+    }
+    report.interrupted |= interrupt.load(Ordering::SeqCst);
+    Ok(report)
+}
+
+/// Runs one point with its own progress bar; reads its summary back from disk.
+fn run_one(
+    point: &Point,
+    threads: usize,
+    opts: &PoolOptions,
+    stop: &(dyn Fn() -> bool + Sync),
+    overall: &ProgressBar,
+    multi: &MultiProgress,
+) -> Outcome {
+    let bar = multi.insert_before(overall, ProgressBar::new(point.total_steps()));
+    bar.set_style(
+        ProgressStyle::with_template("  {prefix:>12} {bar:30} {pos}/{len} steps  {per_sec}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(point.label.clone());
+    let mut counted = 0;
+    let outputs = Outputs {
+        dir: Some(&point.dir),
+        vtu: opts.vtu,
+        export_every_us: None,
+    };
+    let result = execute(
+        &point.scenario,
+        Some(threads),
+        &outputs,
+        stop,
+        &mut |s| {
+            bar.set_position(s.step_count());
+            overall.inc(s.step_count().saturating_sub(counted));
+            counted = counted.max(s.step_count());
+        },
+        Instant::now(),
+    );
+    bar.finish_and_clear();
+    multi.remove(&bar);
+    // An early stop ends a point before its planned steps: count the rest as done.
+    overall.inc(point.total_steps().saturating_sub(counted));
+    match result {
+        Err(CliError::Input(msg)) => Outcome::BadInput(msg),
+        Err(CliError::Runtime(e)) => Outcome::Failed(format!("{e:#}")),
+        Ok(o) if o.summary.interrupted => Outcome::Interrupted,
+        Ok(o) => match o.failure {
+            Some(f) => Outcome::Failed(f.to_string()),
+            None => match SummaryRecord::read(&point.dir) {
+                Ok(s) => Outcome::Ran(Box::new(s), o.summary.wall_time_s),
+                Err(e) => Outcome::Failed(format!("cannot read back summary.json: {e}")),
+            },
+        },
+    }
+}
+
+/// One line about a finished point.
+pub fn describe(s: &SummaryRecord) -> String {
+    let d = &s.damage;
+    let p = &s.projectile;
+    format!(
+        "top {:.2} mm², bottom {:.2} mm², edge {:.2} mm², residual {:.1} m/s{}",
+        d.top_area_mm2,
+        d.bottom_area_mm2,
+        d.edge_area_mm2,
+        p.v_final_m_s,
+        if p.perforated { ", perforated" } else { "" }
+    )
+}
