@@ -2,6 +2,7 @@
 //! [`main`]. Exit status: 0 success, 1 runtime failure, 2 bad input (preset, override or arguments).
 
 mod bench;
+mod compare;
 mod presets;
 mod run;
 mod sweep;
@@ -42,6 +43,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Run a preset at many impact velocities: sweep.csv, sweep.png (Fig. 9) and one folder per point.
     Sweep(sweep::SweepArgs),
+    /// Run two presets side by side: A | B | B − A damage pictures, compare.csv and compare.md.
+    Compare(compare::CompareArgs),
     /// List the embedded presets, or print one (`presets show NAME [--derived]`).
     Presets(presets::PresetsArgs),
     /// Measure the force kernel and the whole step: directed bond updates per second.
@@ -88,6 +91,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Sweep(args)) => sweep::sweep(&args),
+        Some(Command::Compare(args)) => compare::compare(&args),
         Some(Command::Presets(args)) => presets::presets(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
         None => run::run_default(),
