@@ -159,9 +159,8 @@ pub fn compare(args: &CompareArgs) -> Result<(), CliError> {
         );
     }
     if report.interrupted {
-        return Err(CliError::Runtime(anyhow::anyhow!(
-            "interrupted: run the same command again to resume"
-        )));
+        eprintln!("interrupted: run the same command again to resume");
+        return Err(CliError::Interrupted);
     }
     if !report.failed.is_empty() {
         let list: Vec<String> = report

@@ -116,6 +116,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     }
     match outcome.failure {
         Some(e) => Err(CliError::Runtime(e.into())),
+        None if outcome.summary.interrupted => Err(CliError::Interrupted),
         None => Ok(()),
     }
 }

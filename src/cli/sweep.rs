@@ -181,10 +181,11 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         }
     );
     if report.interrupted {
-        return Err(CliError::Runtime(anyhow::anyhow!(
-            "interrupted: run the same command again to resume ({} points left)",
+        eprintln!(
+            "interrupted with {} points left: run the same command again to resume",
             points.len() - done
-        )));
+        );
+        return Err(CliError::Interrupted);
     }
     if !report.failed.is_empty() {
         let list: Vec<String> = report

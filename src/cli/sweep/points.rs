@@ -323,6 +323,7 @@ fn run_one(
     match result {
         Err(CliError::Input(msg)) => Outcome::BadInput(msg),
         Err(CliError::Runtime(e)) => Outcome::Failed(format!("{e:#}")),
+        Err(CliError::Interrupted) => Outcome::Interrupted,
         Ok(o) if o.summary.interrupted => Outcome::Interrupted,
         Ok(o) => match o.failure {
             Some(f) => Outcome::Failed(f.to_string()),
