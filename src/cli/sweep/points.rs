@@ -2,7 +2,7 @@
 //! complete: the engine of `sweep` and `compare`.
 //!
 //! A point is complete when its folder holds a `summary.json` of a run that reached its end and a
-//! `manifest.json` whose preset equals the point's resolved preset. Results are read back from
+//! `manifest.json` whose preset equals the point's resolved preset (all but the description). Results are read back from
 //! `summary.json` for fresh and skipped points alike, and each point's physics does not depend on the
 //! thread count, so tables do not depend on `--jobs`, `--threads` or on how often a sweep was resumed.
 
@@ -72,13 +72,23 @@ pub fn status(point: &Point) -> Status {
         Err(e) => return Status::Todo(Some(e.to_string())),
     };
     match stored.scenario(&point.dir.join("manifest.json").display().to_string(), &[]) {
-        Ok(s) if s.spec == point.scenario.spec => Status::Done(Box::new(summary)),
+        Ok(s) if same_case(&s.spec, &point.scenario.spec) => Status::Done(Box::new(summary)),
         Ok(s) => Status::Todo(Some(format!(
             "it holds results of a different case ({} differ)",
             differing_fields(&s.spec, &point.scenario.spec).join(", ")
         ))),
         Err(e) => Status::Todo(Some(format!("its manifest does not load ({e})"))),
     }
+}
+
+/// Whether two resolved presets describe the same case: every field equal but the free-text
+/// `description` (so `lam45-60` at 100 m/s reuses a run of `lam45-100`).
+pub fn same_case(a: &PresetFile, b: &PresetFile) -> bool {
+    let plain = |p: &PresetFile| PresetFile {
+        description: String::new(),
+        ..p.clone()
+    };
+    plain(a) == plain(b)
 }
 
 /// Dotted names of the preset fields that differ between `a` and `b` (at most five).
@@ -113,7 +123,7 @@ pub fn differing_fields(a: &PresetFile, b: &PresetFile) -> Vec<String> {
         |f: &[(String, String)], k: &str| f.iter().find(|(x, _)| x == k).map(|(_, v)| v.clone());
     let mut diff: Vec<String> = keys
         .into_iter()
-        .filter(|k| value(&fa, k) != value(&fb, k))
+        .filter(|k| k != "description" && value(&fa, k) != value(&fb, k))
         .collect();
     if diff.is_empty() {
         diff.push("a value".into());
@@ -347,4 +357,21 @@ pub fn describe(s: &SummaryRecord) -> String {
         p.v_final_m_s,
         if p.perforated { ", perforated" } else { "" }
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config;
+
+    #[test]
+    fn the_description_does_not_make_another_case() {
+        let a = config::load("lam45-60", &["projectile.velocity_m_s=100".into()]).expect("preset");
+        let b = config::load("lam45-100", &[]).expect("preset");
+        assert_ne!(a.spec.description, b.spec.description);
+        assert!(same_case(&a.spec, &b.spec));
+        let c = config::load("lam45-pmb-100", &[]).expect("preset");
+        assert!(!same_case(&b.spec, &c.spec));
+        assert_eq!(differing_fields(&b.spec, &c.spec), ["model.constitutive"]);
+    }
 }
