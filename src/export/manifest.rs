@@ -112,7 +112,9 @@ pub struct RunInfo {
 pub struct Manifest<'a> {
     /// [`FORMAT`].
     pub format: &'static str,
+    /// The program that wrote the result.
     pub program: Program,
+    /// The case as the user named it.
     pub case: CaseInfo,
     /// Every parameter after defaults.
     pub preset: &'a PresetFile,
@@ -120,7 +122,9 @@ pub struct Manifest<'a> {
     pub preset_toml: String,
     /// Derived material constants (micromoduli, critical stretches, …).
     pub constants: &'a Constants,
+    /// Time step and stability limits.
     pub time_step: TimeStep,
+    /// How the run went.
     pub run: RunInfo,
     /// Files of the result folder, relative to it.
     pub files: Vec<String>,
@@ -141,7 +145,9 @@ pub fn write_manifest(dir: &Path, manifest: &Manifest) -> io::Result<()> {
 /// What a stored manifest says about its case: enough to rebuild it.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct StoredCase {
+    /// The program that wrote it.
     pub program: Program,
+    /// The case as the user named it.
     pub case: CaseInfo,
     /// The resolved preset as TOML.
     pub preset_toml: String,
@@ -153,13 +159,20 @@ pub enum ManifestError {
     /// No manifest, or it cannot be read.
     #[error("cannot read {path}: {source}")]
     Read {
+        /// The manifest's path.
         path: String,
+        /// The I/O error.
         #[source]
         source: io::Error,
     },
     /// Not JSON, or not a pdimpact manifest.
     #[error("{path} is not a pdimpact manifest: {message}")]
-    Invalid { path: String, message: String },
+    Invalid {
+        /// The manifest's path.
+        path: String,
+        /// What is wrong with it.
+        message: String,
+    },
     /// The stored preset does not validate (e.g. written by a version with other fields).
     #[error(transparent)]
     Preset(#[from] ConfigError),
