@@ -2,8 +2,10 @@
 //! [`main`]. Exit status: 0 success, 1 runtime failure, 2 bad input (preset, override or arguments).
 
 mod bench;
+mod compare;
 mod presets;
 mod run;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -39,6 +41,10 @@ pub struct CaseArgs {
 pub enum Command {
     /// Run a preset headless, with a progress bar, and write summary.json, timeseries.csv, damage.csv.
     Run(run::RunArgs),
+    /// Run a preset at many impact velocities: sweep.csv, sweep.png (Fig. 9) and one folder per point.
+    Sweep(sweep::SweepArgs),
+    /// Run two presets side by side: A | B | B − A damage pictures, compare.csv and compare.md.
+    Compare(compare::CompareArgs),
     /// List the embedded presets, or print one (`presets show NAME [--derived]`).
     Presets(presets::PresetsArgs),
     /// Measure the force kernel and the whole step: directed bond updates per second.
@@ -87,6 +93,8 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Run(args)) => run::run(&args),
+        Some(Command::Sweep(args)) => sweep::sweep(&args),
+        Some(Command::Compare(args)) => compare::compare(&args),
         Some(Command::Presets(args)) => presets::presets(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
         None => run::run_default(),
