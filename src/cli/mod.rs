@@ -39,7 +39,8 @@ pub struct CaseArgs {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a preset headless, with a progress bar, and write summary.json, timeseries.csv, damage.csv.
+    /// Run a preset headless, with a progress bar: summary.json, timeseries.csv, damage.csv, damage.png,
+    /// final.vtu and manifest.json.
     Run(run::RunArgs),
     /// Run a preset at many impact velocities: sweep.csv, sweep.png (Fig. 9) and one folder per point.
     Sweep(sweep::SweepArgs),
