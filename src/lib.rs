@@ -9,6 +9,7 @@ pub mod config;
 pub mod export;
 pub mod model;
 pub mod report;
+pub mod runner;
 pub mod sim;
 pub mod snapshot;
 pub mod tui;
