@@ -262,7 +262,52 @@ fn block_extent(symbol: &str) -> Option<[f32; 4]> {
         "█" => Some([0.0, 0.0, 1.0, 1.0]),
         "▌" => Some([0.0, 0.0, 0.5, 1.0]),
         "▐" => Some([0.5, 0.0, 1.0, 1.0]),
+        "▏" => Some([0.0, 0.0, 0.125, 1.0]),
+        "▎" => Some([0.0, 0.0, 0.25, 1.0]),
+        "▍" => Some([0.0, 0.0, 0.375, 1.0]),
+        "▋" => Some([0.0, 0.0, 0.625, 1.0]),
+        "▊" => Some([0.0, 0.0, 0.75, 1.0]),
+        "▉" => Some([0.0, 0.0, 0.875, 1.0]),
         _ => None,
+    }
+}
+
+/// The raised dots of a braille pattern (U+2800–U+28FF, as drawn by chart markers), one bit per dot in
+/// Unicode's order: dots 1–3 down the left column, 4–6 down the right, then 7 and 8 on the bottom row.
+fn braille_dots(symbol: &str) -> Option<u8> {
+    let mut chars = symbol.chars();
+    let c = chars.next()?;
+    if chars.next().is_some() {
+        return None;
+    }
+    let code = u32::from(c);
+    (0x2800..=0x28FF)
+        .contains(&code)
+        .then(|| (code - 0x2800) as u8)
+}
+
+/// Column and row (of a 2 × 4 grid) of each braille dot bit.
+const BRAILLE_DOTS: [(u8, u8); 8] = [
+    (0, 0),
+    (0, 1),
+    (0, 2),
+    (1, 0),
+    (1, 1),
+    (1, 2),
+    (0, 3),
+    (1, 3),
+];
+
+/// The dots of one braille cell as small squares, the way a terminal font draws them.
+fn write_braille(svg: &mut String, g: &CellGeometry, left: f32, top: f32, dots: u8, fg: Rgb) {
+    let size = (g.w * 0.36).min(g.h * 0.2).max(1.0);
+    for (bit, (col, row)) in BRAILLE_DOTS.iter().enumerate() {
+        if dots & (1 << bit) == 0 {
+            continue;
+        }
+        let cx = left + (0.27 + 0.46 * f32::from(*col)) * g.w;
+        let cy = top + (0.125 + 0.25 * f32::from(*row)) * g.h;
+        write_rect(svg, cx - size / 2.0, cy - size / 2.0, size, size, fg);
     }
 }
 
@@ -306,6 +351,8 @@ fn write_blocks(svg: &mut String, g: &CellGeometry, y: u16, row: &[Painted]) {
     for (col, cell) in row.iter().enumerate() {
         if let Some(arms) = box_arms(cell.symbol) {
             write_box(svg, g, col as f32 * g.w, top, arms, cell.fg);
+        } else if let Some(dots) = braille_dots(cell.symbol) {
+            write_braille(svg, g, col as f32 * g.w, top, dots, cell.fg);
         }
     }
 }
@@ -343,6 +390,7 @@ fn is_glyph(cell: &Painted) -> bool {
         && !cell.symbol.trim().is_empty()
         && block_extent(cell.symbol).is_none()
         && box_arms(cell.symbol).is_none()
+        && braille_dots(cell.symbol).is_none()
 }
 
 /// The text of row `y`: one `<text>` per run of equally styled single-character cells, each character
@@ -472,6 +520,24 @@ mod tests {
         assert!(svg.contains(">Hi</text>"));
         assert!(svg.contains(">&lt;&amp;&gt;</text>"));
         assert!(svg.contains(FONT_FAMILY));
+    }
+
+    #[test]
+    fn braille_and_eighth_blocks_are_drawn_as_shapes() {
+        let mut buf = Buffer::empty(Rect::new(0, 0, 2, 1));
+        // Dots 1 and 8: top left and bottom right.
+        buf[(0, 0)]
+            .set_symbol("\u{2881}")
+            .set_fg(Color::Rgb(255, 0, 0));
+        buf[(1, 0)].set_symbol("▎").set_fg(Color::Rgb(0, 0, 255));
+        let svg = buffer_to_svg(&buf, 10.0, 20.0);
+        assert!(!svg.contains("<text"), "no glyphs: {svg}");
+        assert_eq!(svg.matches(r##"fill="#ff0000""##).count(), 2, "two dots");
+        assert!(svg.contains(r##"<rect x="10" y="0" width="2.5" height="20" fill="#0000ff"/>"##));
+        let image = decode(&buffer_to_png(&buf, 10.0, 20.0).unwrap());
+        assert_eq!(pixel(&image, 2, 2), (255, 0, 0), "dot 1");
+        assert_eq!(pixel(&image, 7, 17), (255, 0, 0), "dot 8");
+        assert_eq!(pixel(&image, 7, 2), DEFAULT_BG, "no dot 4");
     }
 
     #[test]

@@ -103,7 +103,20 @@ pub enum ColorMap {
     /// Diverging blue-white-red (ColorBrewer RdBu, reversed) for signed differences: `t = 0.5` is zero,
     /// blue is negative, red positive. Use it with a symmetric range such as −1..1.
     RedBlue,
+    /// Diverging blue–dark grey–orange for dark terminals: zero is a dark grey that sits quietly on a
+    /// dark background instead of glaring white, blue is negative, orange positive; both ends are bright.
+    /// Use it with a symmetric range such as −1..1.
+    IceFire,
 }
+
+/// Stops of [`ColorMap::IceFire`], evenly spaced over 0..1.
+const ICE_FIRE: [Rgb; 5] = [
+    (125, 205, 255),
+    (45, 115, 215),
+    (50, 50, 62),
+    (205, 75, 40),
+    (255, 195, 95),
+];
 
 /// Where [`ColorMap::Inferno`] starts: its first colours are indistinguishable from black.
 const INFERNO_START: f64 = 0.12;
@@ -122,13 +135,14 @@ impl ColorMap {
             }
             ColorMap::Viridis => colorous::VIRIDIS.eval_continuous(t),
             ColorMap::RedBlue => colorous::RED_BLUE.eval_continuous(1.0 - t),
+            ColorMap::IceFire => return piecewise(&ICE_FIRE, t),
         };
         color.as_tuple()
     }
 
     /// Whether the map is diverging (centred on the middle of its range) rather than sequential.
     pub fn is_diverging(self) -> bool {
-        matches!(self, ColorMap::RedBlue)
+        matches!(self, ColorMap::RedBlue | ColorMap::IceFire)
     }
 
     /// The value range the map is meant for: 0..1 (damage) for sequential maps, −1..1 for diverging.
@@ -146,8 +160,20 @@ impl ColorMap {
             ColorMap::Inferno => (0, 255, 255),
             ColorMap::Viridis => (255, 0, 255),
             ColorMap::RedBlue => (0, 200, 0),
+            ColorMap::IceFire => (60, 255, 120),
         }
     }
+}
+
+/// Linear interpolation between evenly spaced colour stops at `t` in 0..1.
+fn piecewise(stops: &[Rgb], t: f64) -> Rgb {
+    let n = stops.len().saturating_sub(1).max(1);
+    let x = t.clamp(0.0, 1.0) * n as f64;
+    let i = (x.floor() as usize).min(n - 1);
+    let f = x - i as f64;
+    let (a, b) = (stops[i], stops[(i + 1).min(stops.len() - 1)]);
+    let lerp = |p: u8, q: u8| (f64::from(p) + (f64::from(q) - f64::from(p)) * f).round() as u8;
+    (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
 }
 
 /// The colour of a normalised value in `map`, quantised to `depth`.
@@ -475,7 +501,12 @@ mod tests {
     fn data_colours_avoid_the_background() {
         for i in 0..=20 {
             let t = i as f32 / 20.0;
-            for map in [ColorMap::Inferno, ColorMap::Viridis, ColorMap::RedBlue] {
+            for map in [
+                ColorMap::Inferno,
+                ColorMap::Viridis,
+                ColorMap::RedBlue,
+                ColorMap::IceFire,
+            ] {
                 assert_ne!(color_for(ColorDepth::Ansi16, t, map), Color::Black);
                 assert_ne!(color_for(ColorDepth::Ansi256, t, map), Color::Indexed(16));
             }
@@ -501,6 +532,22 @@ mod tests {
         let (r, _, b) = ColorMap::RedBlue.rgb(1.0);
         assert!(r > b, "positive is red");
         assert_eq!(ColorMap::RedBlue.default_range(), (-1.0, 1.0));
+    }
+
+    #[test]
+    fn dark_diverging_map_is_dark_in_the_middle_and_bright_at_the_ends() {
+        let luma =
+            |(r, g, b): Rgb| 0.2126 * f32::from(r) + 0.7152 * f32::from(g) + 0.0722 * f32::from(b);
+        let map = ColorMap::IceFire;
+        assert!(map.is_diverging());
+        assert!(luma(map.rgb(0.5)) < 60.0);
+        assert!(luma(map.rgb(0.0)) > 150.0 && luma(map.rgb(1.0)) > 150.0);
+        let (r, _, b) = map.rgb(0.1);
+        assert!(b > r, "negative is blue");
+        let (r, _, b) = map.rgb(0.9);
+        assert!(r > b, "positive is orange");
+        assert_eq!(map.rgb(0.0), ICE_FIRE[0]);
+        assert_eq!(map.rgb(1.0), ICE_FIRE[4]);
     }
 
     #[test]
