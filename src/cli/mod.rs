@@ -3,7 +3,12 @@
 
 mod bench;
 mod presets;
+// `run::run_default` lost its caller when `pdimpact` without arguments became the explorer; its
+// owner removes it (and this allow).
+#[allow(dead_code)]
 mod run;
+mod screenshots;
+mod tui;
 
 use std::process::ExitCode;
 
@@ -43,6 +48,10 @@ pub enum Command {
     Presets(presets::PresetsArgs),
     /// Measure the force kernel and the whole step: directed bond updates per second.
     Bench(bench::BenchArgs),
+    /// The terminal explorer: watch a run live, edit it, compare bond models, export (the default).
+    Tui(tui::TuiArgs),
+    /// Render explorer states of short real runs to PNG, without a display.
+    Screenshots(screenshots::ScreenshotsArgs),
 }
 
 /// A failure of a command, with the exit status it maps to.
@@ -86,7 +95,9 @@ pub fn main() -> ExitCode {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Presets(args)) => presets::presets(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
-        None => run::run_default(),
+        Some(Command::Tui(args)) => tui::tui(&args),
+        Some(Command::Screenshots(args)) => screenshots::screenshots(&args),
+        None => tui::tui(&tui::TuiArgs::default()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,16 +1,39 @@
-//! The terminal explorer's rendering building blocks.
+//! The terminal explorer: watch a run live, edit its parameters, compare bond models, export results.
 //!
-//! These modules know nothing of the simulation beyond [`crate::snapshot::Grid`]; the app (state, key
-//! bindings, layout) builds on them.
+//! The layers, from data to screen:
 //!
 //! - [`theme`]: colour depth detection (`NO_COLOR`, `COLORTERM`, `TERM`, `--color`), colour maps for
 //!   damage and differences quantised to that depth, and the UI styles.
 //! - [`heatmap`]: a half-block [`heatmap::Heatmap`] widget that draws a grid at its physical aspect ratio
 //!   (max-pooled so thin cracks survive downsampling, with hover hit-testing), and a
 //!   [`heatmap::ColorBar`].
+//! - [`app`]: the state and how keys, mouse and runner updates change it — pure, tested directly;
+//!   [`form`] is its parameter editor and [`keymap`] the one table of key bindings behind both
+//!   dispatch and the help.
+//! - [`ui`]: the layout per terminal size, with one render function per region in [`maps`],
+//!   [`panels`] and [`overlay`].
+//! - [`event_loop`]: terminal, runners ([`crate::runner`]) and app wired together; [`term`] restores
+//!   the terminal on every way out; [`log`] keeps diagnostics off the screen.
+//! - [`export`]: the `e` key's export folder.
 //! - [`screenshot`]: a rendered [`ratatui::buffer::Buffer`] to SVG and PNG, with an embedded font, for the
 //!   README screenshots and for visual checks in tests.
 
+pub mod app;
+pub mod event_loop;
+pub mod export;
+pub mod form;
 pub mod heatmap;
+pub mod keymap;
+pub mod log;
+pub mod maps;
+pub mod overlay;
+pub mod panels;
 pub mod screenshot;
+pub mod term;
 pub mod theme;
+pub mod ui;
+
+/// The preset the explorer opens when none is given (`pdimpact` with no arguments).
+pub const DEFAULT_PRESET: &str = "iso-100";
+
+pub use event_loop::{run, Options};

@@ -1,0 +1,269 @@
+//! `pdimpact screenshots`: render real explorer states to PNG without a display.
+//!
+//! Short runs of the default case (mid-run and final, in the large and the 80×24 layout, the
+//! cross-section view and the help), a laminate when one is available, and compare mode are stepped
+//! on this thread, fed to the explorer's [`App`] exactly as the runner would, drawn into a ratatui
+//! `TestBackend` and painted with [`crate::tui::screenshot::buffer_to_png`]. The steps per second in
+//! the status lines are the ones measured while stepping.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use ratatui::backend::TestBackend;
+use ratatui::buffer::Buffer;
+use ratatui::Terminal;
+
+use super::{sim_error, CliError};
+use crate::config::{self, Scenario};
+use crate::export::write_atomic;
+use crate::runner::{step_sampled, RunInfo, RunState, RunStats, Update};
+use crate::sim::{observe, Simulation};
+use crate::snapshot::{Sample, Snapshot};
+use crate::tui::app::{App, Layer, MapId, Source, Target, View};
+use crate::tui::keymap::Action;
+use crate::tui::screenshot::buffer_to_png;
+use crate::tui::theme::{ColorDepth, Theme};
+use crate::tui::{ui, DEFAULT_PRESET};
+
+/// Arguments of `pdimpact screenshots`.
+#[derive(Debug, clap::Args)]
+pub struct ScreenshotsArgs {
+    /// Folder for the PNGs (created if missing).
+    #[arg(long, default_value = "screenshots")]
+    pub out: PathBuf,
+    /// The case to show [default: the explorer's default preset].
+    #[arg(long, short = 'p')]
+    pub preset: Option<String>,
+    /// Laminate preset for the laminate shots (skipped when it cannot be run).
+    #[arg(long, default_value = "lam45-100")]
+    pub laminate: String,
+    /// Simulated time of the short runs (µs).
+    #[arg(long, default_value_t = 60.0)]
+    pub end_us: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Size of the large shots in terminal cells, WIDTHxHEIGHT.
+    #[arg(long, default_value = "160x48", value_parser = parse_size)]
+    pub size: (u16, u16),
+}
+
+fn parse_size(s: &str) -> Result<(u16, u16), String> {
+    let (w, h) = s
+        .split_once(['x', '×'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got {s:?}"))?;
+    let parse = |v: &str| v.trim().parse::<u16>().map_err(|e| format!("{v:?}: {e}"));
+    Ok((parse(w)?, parse(h)?))
+}
+
+/// Pixels per terminal cell in the PNGs.
+const CELL_PX: (f32, f32) = (10.0, 20.0);
+
+/// A run being stepped for the shots.
+struct ShotRun {
+    sim: Simulation,
+    history: Vec<Sample>,
+    build_s: f64,
+    /// Steps and wall time of the last [`ShotRun::advance`], for an honest steps-per-second figure.
+    last: (u64, Duration),
+}
+
+impl ShotRun {
+    fn new(scenario: &Scenario, threads: Option<usize>) -> Result<ShotRun, CliError> {
+        let start = Instant::now();
+        let sim = Simulation::new(scenario, threads).map_err(|e| sim_error(scenario, e))?;
+        let history = vec![observe::sample(&sim)];
+        Ok(ShotRun {
+            sim,
+            history,
+            build_s: start.elapsed().as_secs_f64(),
+            last: (0, Duration::ZERO),
+        })
+    }
+
+    /// Step to simulated time `t_us` (or the end).
+    fn advance_to(&mut self, t_us: f64) -> Result<(), CliError> {
+        let target = (t_us * 1e-6 / self.sim.dt_s()).round() as u64;
+        let steps = target.saturating_sub(self.sim.step_count());
+        let start = Instant::now();
+        let before = self.sim.step_count();
+        step_sampled(&mut self.sim, &mut self.history, steps)
+            .map_err(|e| CliError::Runtime(e.into()))?;
+        self.last = (self.sim.step_count() - before, start.elapsed());
+        Ok(())
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        observe::snapshot(&self.sim, 0, &self.history)
+    }
+
+    /// Feed the current state to `app` as `target`'s runner would.
+    fn feed(&self, app: &mut App, target: Target) {
+        let Some(run_id) = app.run(target).map(|r| r.run_id) else {
+            return;
+        };
+        let mut snapshot = self.snapshot();
+        snapshot.run_id = run_id;
+        let state = if self.sim.is_finished() {
+            RunState::Finished
+        } else {
+            RunState::Running
+        };
+        let info = Arc::new(RunInfo::of(&self.sim, self.build_s));
+        let t0 = Instant::now();
+        let (steps, wall) = self.last;
+        let update = |snapshot: Snapshot, state: RunState| Update {
+            run_id,
+            state,
+            snapshot: Some(Arc::new(snapshot)),
+            info: Some(info.clone()),
+            stats: RunStats::default(),
+        };
+        if state == RunState::Running && steps > 0 {
+            let mut earlier = snapshot.clone();
+            earlier.step = snapshot.step - steps;
+            app.on_update(target, update(earlier, RunState::Running), t0);
+        }
+        app.on_update(target, update(snapshot, state), t0 + wall);
+    }
+}
+
+/// Draw `app` into a `width`×`height` buffer (and record its hit boxes, for hovering).
+fn draw(app: &mut App, width: u16, height: u16) -> anyhow::Result<Buffer> {
+    let mut terminal = Terminal::new(TestBackend::new(width, height))?;
+    let mut hits = None;
+    terminal.draw(|frame| hits = Some(ui::draw(frame, app)))?;
+    app.hitboxes = hits.unwrap_or_default();
+    Ok(terminal.backend().buffer().clone())
+}
+
+/// Draw and write one PNG.
+fn shot(
+    app: &mut App,
+    (width, height): (u16, u16),
+    out: &Path,
+    name: &str,
+) -> Result<(), CliError> {
+    let buffer = draw(app, width, height)?;
+    let png = buffer_to_png(&buffer, CELL_PX.0, CELL_PX.1)
+        .map_err(|e| CliError::Runtime(anyhow::anyhow!("{name}: {e}")))?;
+    let path = out.join(name);
+    write_atomic(&path, &png).with_context(|| format!("cannot write {}", path.display()))?;
+    println!("  wrote {} ({width}×{height})", path.display());
+    Ok(())
+}
+
+/// Point the mouse at the most damaged cell of the top face (after a draw placed the maps).
+fn hover_damage(app: &mut App, size: (u16, u16)) -> anyhow::Result<()> {
+    draw(app, size.0, size.1)?;
+    let id = MapId {
+        source: Source::Main,
+        layer: Layer::Top,
+    };
+    let Some(grid) = app.grid(id) else {
+        return Ok(());
+    };
+    let Some((_, area, stretch)) = app.hitboxes.maps.iter().find(|(m, _, _)| *m == id).copied()
+    else {
+        return Ok(());
+    };
+    // A node half-way between the centre and the rim along +x, on the centre row.
+    let (col, row) = (grid.width * 5 / 8, grid.height / 2);
+    let heatmap = crate::tui::heatmap::Heatmap::new(&grid).y_stretch(stretch);
+    if let Some(p) = heatmap.position_of(area, col, row) {
+        app.hover = app.hover_at(p);
+    }
+    Ok(())
+}
+
+/// The explorer for a scenario, as `pdimpact tui` opens it.
+fn app_for(preset: &str, overrides: &[String], scenario: &Scenario) -> App {
+    App::new(
+        Theme::new(ColorDepth::TrueColor),
+        preset,
+        overrides,
+        scenario.clone(),
+    )
+}
+
+/// Render every screenshot into `args.out`.
+pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let preset = args
+        .preset
+        .clone()
+        .unwrap_or_else(|| DEFAULT_PRESET.to_string());
+    let overrides = vec![format!("run.end_time_s={:e}", args.end_us * 1e-6)];
+    let scenario = config::load(&preset, &overrides)?;
+    let large = args.size;
+    let small = (80, 24);
+    let mid_us = (args.end_us * 0.4).round();
+
+    println!("{preset}: stepping to {mid_us} µs and {} µs…", args.end_us);
+    let mut run = ShotRun::new(&scenario, args.threads)?;
+    let mut app = app_for(&preset, &overrides, &scenario);
+    run.advance_to(mid_us)?;
+    run.feed(&mut app, Target::Main);
+    hover_damage(&mut app, large)?;
+    shot(&mut app, large, &args.out, "default-mid.png")?;
+    app.hover = None;
+    run.advance_to(args.end_us)?;
+    run.feed(&mut app, Target::Main);
+    shot(&mut app, large, &args.out, "default-final.png")?;
+    app.view = View::CrossSection;
+    shot(&mut app, large, &args.out, "cross-section.png")?;
+    app.view = View::Faces;
+    // The compact layout, with an edited-but-unapplied velocity.
+    app.form.focus = crate::tui::form::FieldId::Velocity;
+    app.apply(Action::Increase);
+    app.apply(Action::Increase);
+    shot(&mut app, small, &args.out, "default-80x24.png")?;
+    app.apply(Action::Revert);
+    app.apply(Action::ToggleHelp);
+    shot(&mut app, small, &args.out, "help-80x24.png")?;
+    app.apply(Action::ToggleHelp);
+    drop(run);
+
+    match config::load(&args.laminate, &overrides) {
+        Ok(laminate) => match ShotRun::new(&laminate, args.threads) {
+            Ok(mut run) => {
+                println!("{}: stepping to {} µs…", args.laminate, args.end_us);
+                let mut app = app_for(&args.laminate, &overrides, &laminate);
+                run.advance_to(args.end_us)?;
+                run.feed(&mut app, Target::Main);
+                shot(&mut app, large, &args.out, "laminate.png")?;
+                app.view = View::Delamination;
+                shot(&mut app, large, &args.out, "delamination.png")?;
+            }
+            Err(e) => println!("  skipped the laminate shots: {}", error_text(&e)),
+        },
+        Err(e) => println!("  skipped the laminate shots: {e}"),
+    }
+
+    let compare_us = mid_us;
+    println!("{preset}: compare mode, PMB and rate to {compare_us} µs…");
+    let mut app = app_for(&preset, &overrides, &scenario);
+    app.apply(Action::ToggleCompare);
+    for target in [Target::Pmb, Target::Rate] {
+        let Some(s) = app.run(target).map(|r| r.scenario.clone()) else {
+            continue;
+        };
+        let mut run = ShotRun::new(&s, args.threads)?;
+        run.advance_to(compare_us)?;
+        run.feed(&mut app, target);
+    }
+    app.notice = None;
+    shot(&mut app, large, &args.out, "compare.png")?;
+    shot(&mut app, small, &args.out, "compare-80x24.png")?;
+    Ok(())
+}
+
+fn error_text(e: &CliError) -> String {
+    match e {
+        CliError::Input(m) => m.clone(),
+        CliError::Runtime(e) => format!("{e:#}"),
+    }
+}

@@ -1,0 +1,69 @@
+//! `pdimpact tui` (and `pdimpact` with no arguments): the terminal explorer.
+
+use std::io::IsTerminal;
+
+use super::CliError;
+use crate::config;
+use crate::tui::theme::ColorChoice;
+use crate::tui::{self, DEFAULT_PRESET};
+
+/// Arguments of `pdimpact tui`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TuiArgs {
+    /// Embedded preset name (see `pdimpact presets`) or path to a TOML file [default: the paper's
+    /// first case].
+    #[arg(long, short = 'p')]
+    pub preset: Option<String>,
+    /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Worker threads per simulation (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Colour depth: auto detects from NO_COLOR, COLORTERM and TERM.
+    #[arg(long, value_enum, default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+    /// Most frames per second (the screen is redrawn only when something changed).
+    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..=120))]
+    pub fps: u32,
+}
+
+impl Default for TuiArgs {
+    fn default() -> Self {
+        TuiArgs {
+            preset: None,
+            overrides: Vec::new(),
+            threads: None,
+            color: ColorChoice::Auto,
+            fps: 15,
+        }
+    }
+}
+
+/// Open the explorer. The preset is checked before the terminal is taken over, so bad input is
+/// reported as usual (exit status 2).
+pub fn tui(args: &TuiArgs) -> Result<(), CliError> {
+    let preset = args
+        .preset
+        .clone()
+        .unwrap_or_else(|| DEFAULT_PRESET.to_string());
+    let scenario = config::load(&preset, &args.overrides)?;
+    if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
+        return Err(CliError::Input(
+            "the explorer needs an interactive terminal (stdin and stdout are not both a TTY); \
+             use `pdimpact run --preset NAME` for a headless run"
+                .to_string(),
+        ));
+    }
+    if args.threads == Some(0) {
+        return Err(CliError::Input("--threads must be at least 1".to_string()));
+    }
+    let options = tui::Options {
+        preset,
+        overrides: args.overrides.clone(),
+        threads: args.threads,
+        depth: args.color.resolve(&|key| std::env::var(key).ok()),
+        fps: args.fps,
+    };
+    tui::run(options, scenario).map_err(CliError::Runtime)
+}

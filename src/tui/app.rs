@@ -1,0 +1,941 @@
+//! The explorer's state and how input changes it: pure functions from keys, mouse events and runner
+//! updates to a new state plus a list of [`Effect`]s for the event loop to carry out. Nothing here
+//! touches the terminal, the clock (times are passed in) or the file system, so it is tested directly.
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKind};
+use ratatui::layout::{Position, Rect};
+
+use super::form::{FieldId, Form, Problem};
+use super::heatmap::Heatmap;
+use super::keymap::{self, Action, Context};
+use super::theme::Theme;
+use crate::config::{presets, Scenario};
+use crate::runner::{Command, NoReport, Report, RunFailure, RunInfo, RunState, RunStats, Update};
+use crate::snapshot::{Grid, Snapshot};
+
+/// The main area's content.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum View {
+    /// Top and bottom faces and the unrolled edge slice.
+    #[default]
+    Faces,
+    /// The diametral cross-section y = 0 (z stretched).
+    CrossSection,
+    /// Per-interface delamination maps (laminates).
+    Delamination,
+}
+
+impl View {
+    /// The view after this one (wrapping).
+    pub fn next(self) -> View {
+        match self {
+            View::Faces => View::CrossSection,
+            View::CrossSection => View::Delamination,
+            View::Delamination => View::Faces,
+        }
+    }
+
+    /// Name for the hint line.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Faces => "faces",
+            View::CrossSection => "cross-section",
+            View::Delamination => "delamination",
+        }
+    }
+}
+
+/// A window over the main screen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Overlay {
+    /// None.
+    #[default]
+    None,
+    /// The key bindings.
+    Help,
+    /// The preset list, with the selected row.
+    Presets {
+        /// Index into [`presets::PRESETS`].
+        selected: usize,
+    },
+}
+
+/// Which simulation thread a command or update concerns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Target {
+    /// The main run.
+    Main,
+    /// Compare mode: the PMB run.
+    Pmb,
+    /// Compare mode: the rate-dependent run.
+    Rate,
+}
+
+/// Something the event loop must do for the app.
+#[derive(Debug, Clone)]
+pub enum Effect {
+    /// Send a command to a runner (compare runners are spawned on their first command).
+    Send(Target, Command),
+    /// End compare mode: drop the two compare runners.
+    StopCompare,
+    /// Write an export folder in the background; report back with [`App::on_export_done`].
+    WriteExport(ExportJob),
+}
+
+/// What to export: one report (or two in compare mode) and a folder name stem.
+#[derive(Debug, Clone)]
+pub struct ExportJob {
+    /// Folder name stem, e.g. the preset name (a timestamp is appended).
+    pub name: String,
+    /// `(label, report)`: one part with an empty label, or `pmb` and `rate` in compare mode.
+    pub parts: Vec<(String, Report)>,
+}
+
+/// Steps per second measured from the step counts of snapshots and the wall time they arrived at.
+#[derive(Debug, Clone, Default)]
+pub struct SpeedMeter {
+    points: VecDeque<(Instant, u64)>,
+}
+
+/// Time span over which [`SpeedMeter`] averages.
+const SPEED_WINDOW: Duration = Duration::from_secs(3);
+
+impl SpeedMeter {
+    /// Record that the run was at `step` at `at`.
+    pub fn push(&mut self, at: Instant, step: u64) {
+        if self.points.back().is_some_and(|&(_, s)| s > step) {
+            self.points.clear();
+        }
+        self.points.push_back((at, step));
+        while self.points.len() > 2
+            && self
+                .points
+                .front()
+                .is_some_and(|&(t, _)| at.duration_since(t) > SPEED_WINDOW)
+        {
+            self.points.pop_front();
+        }
+    }
+
+    /// Forget everything (a new run, or a pause: the time not stepping must not count).
+    pub fn reset(&mut self) {
+        self.points.clear();
+    }
+
+    /// Steps per second over the window, once two points are at least 0.2 s apart.
+    pub fn steps_per_s(&self) -> Option<f64> {
+        let (t0, s0) = *self.points.front()?;
+        let (t1, s1) = *self.points.back()?;
+        let dt = t1.duration_since(t0).as_secs_f64();
+        (dt >= 0.2 && s1 > s0).then(|| (s1 - s0) as f64 / dt)
+    }
+}
+
+/// What the app knows about one simulation thread.
+#[derive(Debug, Clone)]
+pub struct RunView {
+    /// Run id of the run shown; updates of other runs are dropped.
+    pub run_id: u64,
+    /// The scenario of that run.
+    pub scenario: Scenario,
+    /// What the thread last said it was doing.
+    pub state: RunState,
+    /// The latest snapshot of the run.
+    pub snapshot: Option<Arc<Snapshot>>,
+    /// Facts about the run.
+    pub info: Option<Arc<RunInfo>>,
+    /// Wall-time accounting of the runner.
+    pub stats: RunStats,
+    /// Steps per second, measured here.
+    pub speed: SpeedMeter,
+    /// Whether the user wants it to run (space toggles this; the runner's state follows).
+    pub wants_running: bool,
+    /// Updates dropped because they belonged to an older run.
+    pub stale_dropped: u64,
+}
+
+impl RunView {
+    /// A view of a run about to start.
+    pub fn new(run_id: u64, scenario: Scenario) -> RunView {
+        RunView {
+            run_id,
+            scenario,
+            state: RunState::Building,
+            snapshot: None,
+            info: None,
+            stats: RunStats::default(),
+            speed: SpeedMeter::default(),
+            wants_running: true,
+            stale_dropped: 0,
+        }
+    }
+
+    /// Take an update if it belongs to the run shown; returns whether it did.
+    pub fn accept(&mut self, update: Update, now: Instant) -> bool {
+        if update.run_id != self.run_id {
+            self.stale_dropped += 1;
+            return false;
+        }
+        if update.state == RunState::Running {
+            if let Some(s) = &update.snapshot {
+                self.speed.push(now, s.step);
+            }
+        } else {
+            self.speed.reset();
+        }
+        if update.snapshot.is_some() {
+            self.snapshot = update.snapshot;
+        }
+        if update.info.is_some() {
+            self.info = update.info;
+        }
+        self.state = update.state;
+        self.stats = update.stats;
+        true
+    }
+
+    /// The run's failure, if it failed.
+    pub fn failure(&self) -> Option<&RunFailure> {
+        match &self.state {
+            RunState::Failed(f) => Some(f),
+            _ => None,
+        }
+    }
+}
+
+/// Compare mode: the same case with PMB and with rate-dependent bonds.
+#[derive(Debug, Clone)]
+pub struct Compare {
+    /// The PMB run (χ = 0).
+    pub pmb: RunView,
+    /// The rate-dependent run.
+    pub rate: RunView,
+    /// Whether the main run was running when compare mode started (it is paused meanwhile).
+    resume_main: bool,
+}
+
+/// Where a heat map comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Source {
+    /// The main run.
+    Main,
+    /// Compare mode: PMB.
+    Pmb,
+    /// Compare mode: rate.
+    Rate,
+    /// Compare mode: rate − PMB.
+    Difference,
+}
+
+/// Which grid of a snapshot a heat map shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Layer {
+    /// Top (impacted) face.
+    Top,
+    /// Bottom face.
+    Bottom,
+    /// Unrolled edge slice.
+    Edge,
+    /// Diametral cross-section.
+    Cross,
+    /// Delamination of interface k|k+1.
+    Delamination(usize),
+}
+
+/// A heat map on screen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct MapId {
+    /// Whose data.
+    pub source: Source,
+    /// Which grid.
+    pub layer: Layer,
+}
+
+/// Where the last frame drew the things the mouse can point at.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Hitboxes {
+    /// Heat maps: id, the area given to the widget, and its vertical stretch.
+    pub maps: Vec<(MapId, Rect, u16)>,
+    /// Parameter rows.
+    pub fields: Vec<(FieldId, Rect)>,
+    /// Preset list rows (index into the preset list).
+    pub presets: Vec<(usize, Rect)>,
+}
+
+/// The grid cell under the mouse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Hover {
+    /// The heat map.
+    pub map: MapId,
+    /// Grid cell `(col, row)`, row 0 at the bottom.
+    pub cell: (usize, usize),
+}
+
+/// A message in the bottom line until the next key press.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Notice {
+    /// The text.
+    pub text: String,
+    /// Whether it reports a problem.
+    pub error: bool,
+}
+
+/// An export waiting for its reports.
+#[derive(Debug, Clone)]
+struct PendingExport {
+    waiting: Vec<(Target, u64)>,
+    parts: Vec<(String, Report)>,
+}
+
+/// The whole state of the explorer.
+#[derive(Debug, Clone)]
+pub struct App {
+    /// Styles for the colour depth in use.
+    pub theme: Theme,
+    /// The parameter editor.
+    pub form: Form,
+    /// The scenario the form was last applied with (what `r` started).
+    pub applied: Scenario,
+    /// The main run.
+    pub main: RunView,
+    /// Compare mode, when on.
+    pub compare: Option<Compare>,
+    /// The main area's content.
+    pub view: View,
+    /// The open overlay.
+    pub overlay: Overlay,
+    /// The cell under the mouse.
+    pub hover: Option<Hover>,
+    /// The message in the bottom line.
+    pub notice: Option<Notice>,
+    /// Where the last frame put things (set by the event loop after drawing).
+    pub hitboxes: Hitboxes,
+    /// Set when the state changed in a way that needs a redraw; the event loop clears it.
+    pub dirty: bool,
+    /// Set when the user asked to quit.
+    pub quit: bool,
+    next_run_id: u64,
+    pending_export: Option<PendingExport>,
+}
+
+impl App {
+    /// An app about to run `scenario` (loaded from `preset` with the command line's `overrides`).
+    /// Carry out [`App::start`]'s effects to start it.
+    pub fn new(theme: Theme, preset: &str, overrides: &[String], scenario: Scenario) -> App {
+        App {
+            theme,
+            form: Form::new(preset, overrides, &scenario),
+            applied: scenario.clone(),
+            main: RunView::new(1, scenario),
+            compare: None,
+            view: View::Faces,
+            overlay: Overlay::None,
+            hover: None,
+            notice: None,
+            hitboxes: Hitboxes::default(),
+            dirty: true,
+            quit: false,
+            next_run_id: 2,
+            pending_export: None,
+        }
+    }
+
+    /// The effects that start the main run.
+    pub fn start(&self) -> Vec<Effect> {
+        vec![Effect::Send(
+            Target::Main,
+            Command::Restart(Box::new(self.main.scenario.clone()), self.main.run_id),
+        )]
+    }
+
+    fn new_run_id(&mut self) -> u64 {
+        let id = self.next_run_id;
+        self.next_run_id += 1;
+        id
+    }
+
+    /// The run view of a target (`None` for a compare target outside compare mode).
+    pub fn run(&self, target: Target) -> Option<&RunView> {
+        match target {
+            Target::Main => Some(&self.main),
+            Target::Pmb => self.compare.as_ref().map(|c| &c.pmb),
+            Target::Rate => self.compare.as_ref().map(|c| &c.rate),
+        }
+    }
+
+    fn run_mut(&mut self, target: Target) -> Option<&mut RunView> {
+        match target {
+            Target::Main => Some(&mut self.main),
+            Target::Pmb => self.compare.as_mut().map(|c| &mut c.pmb),
+            Target::Rate => self.compare.as_mut().map(|c| &mut c.rate),
+        }
+    }
+
+    /// The targets the run keys act on: the main run, or both compare runs.
+    fn active_targets(&self) -> Vec<Target> {
+        if self.compare.is_some() {
+            vec![Target::Pmb, Target::Rate]
+        } else {
+            vec![Target::Main]
+        }
+    }
+
+    /// Where keys go now.
+    pub fn context(&self) -> Context {
+        if self.form.editing.is_some() {
+            Context::Editing
+        } else {
+            match self.overlay {
+                Overlay::Help => Context::Help,
+                Overlay::Presets { .. } => Context::Picker,
+                Overlay::None => Context::Main,
+            }
+        }
+    }
+
+    fn say(&mut self, text: impl Into<String>, error: bool) {
+        self.notice = Some(Notice {
+            text: text.into(),
+            error,
+        });
+    }
+
+    /// A key press.
+    pub fn handle_key(&mut self, key: &KeyEvent) -> Vec<Effect> {
+        let context = self.context();
+        let Some(action) = keymap::lookup(context, key) else {
+            if context == Context::Editing {
+                if let KeyCode::Char(c) = key.code {
+                    if !key
+                        .modifiers
+                        .intersects(KeyModifiers::CONTROL | KeyModifiers::ALT)
+                    {
+                        if let Some(input) = self.form.editing.as_mut() {
+                            input.insert(c);
+                            self.dirty = true;
+                        }
+                    }
+                }
+            }
+            return Vec::new();
+        };
+        self.notice = None;
+        self.dirty = true;
+        self.apply(action)
+    }
+
+    /// Carry out an action (what a key is bound to).
+    pub fn apply(&mut self, action: Action) -> Vec<Effect> {
+        match action {
+            Action::Quit => {
+                self.quit = true;
+                Vec::new()
+            }
+            Action::TogglePause => self.toggle_pause(),
+            Action::Step => self
+                .active_targets()
+                .into_iter()
+                .map(|t| {
+                    if let Some(run) = self.run_mut(t) {
+                        run.wants_running = false;
+                    }
+                    Effect::Send(t, Command::Step)
+                })
+                .collect(),
+            Action::Restart => self.restart(),
+            Action::ToggleCompare => self.toggle_compare(),
+            Action::Export => self.export(),
+            Action::ToggleHelp => {
+                self.overlay = if self.overlay == Overlay::Help {
+                    Overlay::None
+                } else {
+                    Overlay::Help
+                };
+                Vec::new()
+            }
+            Action::NextView => {
+                self.view = self.view.next();
+                self.hover = None;
+                Vec::new()
+            }
+            Action::ShowView(v) => {
+                self.view = v;
+                self.hover = None;
+                Vec::new()
+            }
+            Action::FocusNext => {
+                self.form.move_focus(1);
+                Vec::new()
+            }
+            Action::FocusPrev => {
+                self.form.move_focus(-1);
+                Vec::new()
+            }
+            Action::Increase => {
+                self.form.nudge(true);
+                Vec::new()
+            }
+            Action::Decrease => {
+                self.form.nudge(false);
+                Vec::new()
+            }
+            Action::Activate => {
+                if self.form.focus == FieldId::Preset {
+                    self.open_presets();
+                } else if !self.form.activate() {
+                    self.say(
+                        "this plate is isotropic: it has no ply stack (choose a laminate preset)",
+                        true,
+                    );
+                }
+                Vec::new()
+            }
+            Action::OpenPresets => {
+                self.open_presets();
+                Vec::new()
+            }
+            Action::Revert => {
+                self.form.revert();
+                Vec::new()
+            }
+            Action::CloseOverlay => {
+                self.overlay = Overlay::None;
+                Vec::new()
+            }
+            Action::PickerUp | Action::PickerDown => {
+                if let Overlay::Presets { selected } = &mut self.overlay {
+                    let n = presets::PRESETS.len().max(1);
+                    *selected = if action == Action::PickerUp {
+                        (*selected + n - 1) % n
+                    } else {
+                        (*selected + 1) % n
+                    };
+                }
+                Vec::new()
+            }
+            Action::PickerChoose => {
+                if let Overlay::Presets { selected } = self.overlay {
+                    self.choose_preset(selected);
+                }
+                Vec::new()
+            }
+            Action::EditCommit => {
+                self.form.commit_edit();
+                Vec::new()
+            }
+            Action::EditCancel => {
+                self.form.cancel_edit();
+                Vec::new()
+            }
+            Action::EditLeft | Action::EditRight => {
+                if let Some(input) = self.form.editing.as_mut() {
+                    input.move_by(if action == Action::EditLeft { -1 } else { 1 });
+                }
+                Vec::new()
+            }
+            Action::EditHome | Action::EditEnd => {
+                if let Some(input) = self.form.editing.as_mut() {
+                    input.jump(action == Action::EditEnd);
+                }
+                Vec::new()
+            }
+            Action::EditBackspace => {
+                if let Some(input) = self.form.editing.as_mut() {
+                    input.backspace();
+                }
+                Vec::new()
+            }
+            Action::EditDelete => {
+                if let Some(input) = self.form.editing.as_mut() {
+                    input.delete();
+                }
+                Vec::new()
+            }
+        }
+    }
+
+    fn open_presets(&mut self) {
+        let selected = presets::PRESETS
+            .iter()
+            .position(|(n, _)| *n == self.form.preset())
+            .unwrap_or(0);
+        self.overlay = Overlay::Presets { selected };
+    }
+
+    fn choose_preset(&mut self, index: usize) {
+        if let Some((name, _)) = presets::PRESETS.get(index) {
+            self.form.choose_preset(name);
+            self.form.focus = FieldId::Preset;
+            self.say(
+                format!("preset {name} loaded into the form: r runs it"),
+                false,
+            );
+        }
+        self.overlay = Overlay::None;
+    }
+
+    fn toggle_pause(&mut self) -> Vec<Effect> {
+        let mut effects = Vec::new();
+        for target in self.active_targets() {
+            let Some(run) = self.run_mut(target) else {
+                continue;
+            };
+            match run.state {
+                RunState::Finished => {
+                    self.say("the run has finished: r starts it again", false);
+                    return effects;
+                }
+                RunState::Failed(_) => {
+                    self.say("the run failed: fix the parameters and press r", true);
+                    return effects;
+                }
+                _ => {}
+            }
+            run.wants_running = !run.wants_running;
+            let command = if run.wants_running {
+                Command::Resume
+            } else {
+                Command::Pause
+            };
+            effects.push(Effect::Send(target, command));
+        }
+        effects
+    }
+
+    /// The notice for a form problem that blocks a restart or compare.
+    fn refuse(&mut self, what: &str, problem: &Problem) {
+        if let Some(field) = problem.field() {
+            self.form.focus = field;
+        }
+        let first = problem.lines().into_iter().next().unwrap_or_default();
+        self.say(format!("cannot {what}: {first}"), true);
+    }
+
+    fn restart(&mut self) -> Vec<Effect> {
+        let scenario = match self.form.scenario() {
+            Ok(s) => s,
+            Err(p) => {
+                self.refuse("restart", &p);
+                return Vec::new();
+            }
+        };
+        self.form.set_applied(&scenario);
+        self.applied = scenario.clone();
+        self.hover = None;
+        if let Some(resume) = self.compare.as_ref().map(|c| c.resume_main) {
+            return match self.compare_scenarios() {
+                Ok((pmb, rate)) => self.start_compare(pmb, rate, resume),
+                Err(p) => {
+                    self.refuse("compare", &p);
+                    Vec::new()
+                }
+            };
+        }
+        let id = self.new_run_id();
+        self.main = RunView::new(id, scenario.clone());
+        vec![Effect::Send(
+            Target::Main,
+            Command::Restart(Box::new(scenario), id),
+        )]
+    }
+
+    /// The PMB and rate variants of the edited case.
+    fn compare_scenarios(&self) -> Result<(Scenario, Scenario), Problem> {
+        let pmb = self
+            .form
+            .scenario_with(&["model.constitutive=pmb".to_string()])?;
+        let rate = self
+            .form
+            .scenario_with(&["model.constitutive=rate".to_string()])?;
+        Ok((pmb, rate))
+    }
+
+    /// Start (or restart) the two compare runs.
+    fn start_compare(&mut self, pmb: Scenario, rate: Scenario, resume_main: bool) -> Vec<Effect> {
+        let (id_pmb, id_rate) = (self.new_run_id(), self.new_run_id());
+        self.compare = Some(Compare {
+            pmb: RunView::new(id_pmb, pmb.clone()),
+            rate: RunView::new(id_rate, rate.clone()),
+            resume_main,
+        });
+        vec![
+            Effect::Send(Target::Pmb, Command::Restart(Box::new(pmb), id_pmb)),
+            Effect::Send(Target::Rate, Command::Restart(Box::new(rate), id_rate)),
+        ]
+    }
+
+    fn toggle_compare(&mut self) -> Vec<Effect> {
+        self.hover = None;
+        match self.compare.take() {
+            None => {
+                let (pmb, rate) = match self.compare_scenarios() {
+                    Ok(pair) => pair,
+                    Err(p) => {
+                        self.refuse("compare", &p);
+                        return Vec::new();
+                    }
+                };
+                let mut effects = Vec::new();
+                let resume = self.main.wants_running
+                    && matches!(self.main.state, RunState::Running | RunState::Building);
+                if resume {
+                    // The two compare runs get the cores; the main run waits.
+                    self.main.wants_running = false;
+                    effects.push(Effect::Send(Target::Main, Command::Pause));
+                }
+                effects.extend(self.start_compare(pmb, rate, resume));
+                self.say(
+                    "compare mode: the case with PMB and with rate bonds; c leaves",
+                    false,
+                );
+                effects
+            }
+            Some(compare) => {
+                let mut effects = vec![Effect::StopCompare];
+                if self.main.scenario != self.applied {
+                    // The case was edited and restarted in compare mode: run it.
+                    let id = self.new_run_id();
+                    self.main = RunView::new(id, self.applied.clone());
+                    effects.push(Effect::Send(
+                        Target::Main,
+                        Command::Restart(Box::new(self.applied.clone()), id),
+                    ));
+                } else if compare.resume_main {
+                    self.main.wants_running = true;
+                    effects.push(Effect::Send(Target::Main, Command::Resume));
+                }
+                effects
+            }
+        }
+    }
+
+    fn export(&mut self) -> Vec<Effect> {
+        if self.pending_export.is_some() {
+            self.say("an export is already being written", false);
+            return Vec::new();
+        }
+        let targets = self.active_targets();
+        let mut waiting = Vec::new();
+        for &t in &targets {
+            match self.run(t) {
+                Some(run) if run.snapshot.is_some() => waiting.push((t, run.run_id)),
+                _ => {
+                    self.say("nothing to export yet: the run has not started", true);
+                    return Vec::new();
+                }
+            }
+        }
+        self.pending_export = Some(PendingExport {
+            waiting,
+            parts: Vec::new(),
+        });
+        self.say("exporting…", false);
+        targets
+            .into_iter()
+            .map(|t| Effect::Send(t, Command::Report))
+            .collect()
+    }
+
+    /// An answer to [`Command::Report`] from a runner.
+    pub fn on_report(&mut self, target: Target, report: Result<Report, NoReport>) -> Vec<Effect> {
+        let Some(pending) = self.pending_export.as_mut() else {
+            return Vec::new();
+        };
+        self.dirty = true;
+        let report = match report {
+            Ok(r) => r,
+            Err(no) => {
+                self.pending_export = None;
+                self.say(format!("export failed: {}", no.reason), true);
+                return Vec::new();
+            }
+        };
+        let Some(i) = pending
+            .waiting
+            .iter()
+            .position(|&(t, id)| t == target && id == report.run_id)
+        else {
+            return Vec::new();
+        };
+        pending.waiting.remove(i);
+        let label = match target {
+            Target::Main => "",
+            Target::Pmb => "pmb",
+            Target::Rate => "rate",
+        };
+        pending.parts.push((label.to_string(), report));
+        if !pending.waiting.is_empty() {
+            return Vec::new();
+        }
+        let Some(done) = self.pending_export.take() else {
+            return Vec::new();
+        };
+        let name = export_stem(self.form.applied_value(FieldId::Preset));
+        let name = if done.parts.len() > 1 {
+            format!("{name}-compare")
+        } else {
+            name
+        };
+        vec![Effect::WriteExport(ExportJob {
+            name,
+            parts: done.parts,
+        })]
+    }
+
+    /// The export writer finished: where it wrote, or why it failed.
+    pub fn on_export_done(&mut self, result: Result<PathBuf, String>) {
+        self.dirty = true;
+        match result {
+            Ok(dir) => self.say(format!("exported to {}/", dir.display()), false),
+            Err(e) => self.say(format!("export failed: {e}"), true),
+        }
+    }
+
+    /// An update from a runner; updates of runs no longer shown are dropped.
+    pub fn on_update(&mut self, target: Target, update: Update, now: Instant) {
+        let Some(run) = self.run_mut(target) else {
+            return;
+        };
+        if run.accept(update, now) {
+            self.dirty = true;
+        }
+    }
+
+    /// A mouse event: hover over heat maps, wheel to change the focused value, click to focus.
+    pub fn handle_mouse(&mut self, event: &MouseEvent) -> Vec<Effect> {
+        let at = Position::new(event.column, event.row);
+        match event.kind {
+            MouseEventKind::Moved | MouseEventKind::Drag(_) => {
+                let hover = self.hover_at(at);
+                if hover != self.hover {
+                    self.hover = hover;
+                    self.dirty = true;
+                }
+            }
+            MouseEventKind::ScrollUp | MouseEventKind::ScrollDown => {
+                if self.context() != Context::Main {
+                    return Vec::new();
+                }
+                if let Some(&(field, _)) = self.hitboxes.fields.iter().find(|(_, r)| r.contains(at))
+                {
+                    self.form.editing = None;
+                    self.form.focus = field;
+                }
+                self.form.nudge(event.kind == MouseEventKind::ScrollUp);
+                self.dirty = true;
+            }
+            MouseEventKind::Down(_) => {
+                if let Overlay::Presets { .. } = self.overlay {
+                    if let Some(&(i, _)) =
+                        self.hitboxes.presets.iter().find(|(_, r)| r.contains(at))
+                    {
+                        self.choose_preset(i);
+                        self.dirty = true;
+                    }
+                    return Vec::new();
+                }
+                if self.context() != Context::Main {
+                    return Vec::new();
+                }
+                if let Some(&(field, _)) = self.hitboxes.fields.iter().find(|(_, r)| r.contains(at))
+                {
+                    self.form.editing = None;
+                    self.form.focus = field;
+                    self.dirty = true;
+                }
+            }
+            _ => {}
+        }
+        Vec::new()
+    }
+
+    /// The grid cell under a terminal position, if a heat map is there.
+    pub fn hover_at(&self, at: Position) -> Option<Hover> {
+        self.hitboxes
+            .maps
+            .iter()
+            .filter(|(_, area, _)| area.contains(at))
+            .find_map(|&(map, area, stretch)| {
+                let grid = self.grid(map)?;
+                let cell = Heatmap::new(&grid)
+                    .y_stretch(stretch)
+                    .cell_at(area, at.x, at.y)?;
+                Some(Hover { map, cell })
+            })
+    }
+
+    /// The snapshot a source shows (`None` for the difference, which is computed).
+    pub fn snapshot(&self, source: Source) -> Option<&Arc<Snapshot>> {
+        match source {
+            Source::Main => self.main.snapshot.as_ref(),
+            Source::Pmb => self.compare.as_ref()?.pmb.snapshot.as_ref(),
+            Source::Rate => self.compare.as_ref()?.rate.snapshot.as_ref(),
+            Source::Difference => None,
+        }
+    }
+
+    /// The grid a heat map shows (the difference is computed from the two compare snapshots).
+    pub fn grid(&self, map: MapId) -> Option<Grid> {
+        if map.source == Source::Difference {
+            let a = layer_grid(self.snapshot(Source::Pmb)?, map.layer)?;
+            let b = layer_grid(self.snapshot(Source::Rate)?, map.layer)?;
+            return difference(a, b);
+        }
+        layer_grid(self.snapshot(map.source)?, map.layer).cloned()
+    }
+}
+
+/// The grid of a layer of a snapshot.
+pub fn layer_grid(s: &Snapshot, layer: Layer) -> Option<&Grid> {
+    match layer {
+        Layer::Top => Some(&s.top),
+        Layer::Bottom => Some(&s.bottom),
+        Layer::Edge => Some(&s.edge),
+        Layer::Cross => Some(&s.cross_section),
+        Layer::Delamination(k) => s.delamination.get(k),
+    }
+}
+
+/// `b − a` cell by cell (NaN where either has no node); `None` when the grids differ in size.
+pub fn difference(a: &Grid, b: &Grid) -> Option<Grid> {
+    if a.width != b.width || a.height != b.height {
+        return None;
+    }
+    let mut out = b.clone();
+    for (o, x) in out.values.iter_mut().zip(&a.values) {
+        *o = if o.is_finite() && x.is_finite() {
+            *o - *x
+        } else {
+            f32::NAN
+        };
+    }
+    Some(out)
+}
+
+/// A folder-name-safe stem of a preset name or path.
+pub fn export_stem(preset: &str) -> String {
+    let stem = std::path::Path::new(preset)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("run");
+    let clean: String = stem
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if clean.is_empty() {
+        "run".to_string()
+    } else {
+        clean
+    }
+}

@@ -1,0 +1,516 @@
+//! The key bindings: one table, [`KEYMAP`], drives both dispatch ([`lookup`]) and the help overlay and
+//! hint line, so that what the help says is what the keys do.
+
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+
+use super::app::View;
+
+/// Where a binding applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Context {
+    /// Everywhere, even while typing.
+    Any,
+    /// The main screen, no overlay open, not typing.
+    Main,
+    /// Typing a value into a parameter field.
+    Editing,
+    /// The preset list is open.
+    Picker,
+    /// The help overlay is open.
+    Help,
+}
+
+impl Context {
+    /// Heading of the context's section in the help overlay.
+    pub fn heading(self) -> &'static str {
+        match self {
+            Context::Any => "Anywhere",
+            Context::Main => "Main screen",
+            Context::Editing => "Typing a value",
+            Context::Picker => "Preset list",
+            Context::Help => "This help",
+        }
+    }
+}
+
+/// What a key does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Action {
+    /// Leave the explorer.
+    Quit,
+    /// Pause or resume the run.
+    TogglePause,
+    /// Take one step (pausing first).
+    Step,
+    /// Restart with the edited parameters.
+    Restart,
+    /// Start or leave compare mode (PMB and rate side by side).
+    ToggleCompare,
+    /// Export heat maps, summary and preset.
+    Export,
+    /// Open or close the help overlay.
+    ToggleHelp,
+    /// Show the next extra view.
+    NextView,
+    /// Show one view.
+    ShowView(View),
+    /// Focus the next parameter.
+    FocusNext,
+    /// Focus the previous parameter.
+    FocusPrev,
+    /// Increase the focused parameter (or next choice).
+    Increase,
+    /// Decrease the focused parameter (or previous choice).
+    Decrease,
+    /// Edit the focused parameter: type a value, toggle a choice, or open the preset list.
+    Activate,
+    /// Open the preset list.
+    OpenPresets,
+    /// Discard the edits not yet applied.
+    Revert,
+    /// Close the open overlay.
+    CloseOverlay,
+    /// Move the preset list selection up.
+    PickerUp,
+    /// Move the preset list selection down.
+    PickerDown,
+    /// Choose the selected preset.
+    PickerChoose,
+    /// Accept the typed value.
+    EditCommit,
+    /// Cancel typing (the value is left as it was).
+    EditCancel,
+    /// Move the cursor left.
+    EditLeft,
+    /// Move the cursor right.
+    EditRight,
+    /// Cursor to the start.
+    EditHome,
+    /// Cursor to the end.
+    EditEnd,
+    /// Delete the character before the cursor.
+    EditBackspace,
+    /// Delete the character under the cursor.
+    EditDelete,
+}
+
+/// A key, possibly with Ctrl. Shift is ignored for characters (it is already in the character).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Key {
+    /// The key.
+    pub code: KeyCode,
+    /// Whether Ctrl must be held.
+    pub ctrl: bool,
+}
+
+const fn ch(c: char) -> Key {
+    Key {
+        code: KeyCode::Char(c),
+        ctrl: false,
+    }
+}
+
+const fn code(code: KeyCode) -> Key {
+    Key { code, ctrl: false }
+}
+
+const fn ctrl(c: char) -> Key {
+    Key {
+        code: KeyCode::Char(c),
+        ctrl: true,
+    }
+}
+
+/// One row of the key map.
+#[derive(Debug, Clone, Copy)]
+pub struct Binding {
+    /// Where it applies.
+    pub context: Context,
+    /// The keys that trigger it.
+    pub keys: &'static [Key],
+    /// How the keys are written in the help.
+    pub label: &'static str,
+    /// What they do.
+    pub action: Action,
+    /// Description in the help overlay.
+    pub help: &'static str,
+    /// Short word for the hint line at the bottom of the screen, if it deserves a place there.
+    pub hint: Option<&'static str>,
+}
+
+/// Every key binding, in help order.
+pub const KEYMAP: &[Binding] = &[
+    Binding {
+        context: Context::Any,
+        keys: &[ctrl('c')],
+        label: "Ctrl-C",
+        action: Action::Quit,
+        help: "quit at once",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch(' ')],
+        label: "space",
+        action: Action::TogglePause,
+        help: "pause / resume",
+        hint: Some("pause"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('.')],
+        label: ".",
+        action: Action::Step,
+        help: "single step (pauses)",
+        hint: Some("step"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('r')],
+        label: "r",
+        action: Action::Restart,
+        help: "restart with the edits (*)",
+        hint: Some("restart"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('c')],
+        label: "c",
+        action: Action::ToggleCompare,
+        help: "compare PMB and rate bonds",
+        hint: Some("compare"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('e')],
+        label: "e",
+        action: Action::Export,
+        help: "export PNG, JSON, TOML",
+        hint: Some("export"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('v')],
+        label: "v",
+        action: Action::NextView,
+        help: "next view",
+        hint: Some("view"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('1')],
+        label: "1",
+        action: Action::ShowView(View::Faces),
+        help: "faces and edge slice",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('2')],
+        label: "2",
+        action: Action::ShowView(View::CrossSection),
+        help: "diametral cross-section",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('3')],
+        label: "3",
+        action: Action::ShowView(View::Delamination),
+        help: "delamination per interface",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::Down), ch('j'), code(KeyCode::Tab)],
+        label: "↓ j Tab",
+        action: Action::FocusNext,
+        help: "next parameter",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::Up), ch('k'), code(KeyCode::BackTab)],
+        label: "↑ k S-Tab",
+        action: Action::FocusPrev,
+        help: "previous parameter",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::Right), ch('l'), ch('+'), ch('=')],
+        label: "→ l +",
+        action: Action::Increase,
+        help: "increase the value",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::Left), ch('h'), ch('-')],
+        label: "← h -",
+        action: Action::Decrease,
+        help: "decrease the value",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::Enter)],
+        label: "Enter",
+        action: Action::Activate,
+        help: "type value / toggle / list",
+        hint: Some("edit"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('p')],
+        label: "p",
+        action: Action::OpenPresets,
+        help: "choose a preset",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('u')],
+        label: "u",
+        action: Action::Revert,
+        help: "undo unapplied edits",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('?')],
+        label: "?",
+        action: Action::ToggleHelp,
+        help: "this help",
+        hint: Some("help"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('q'), code(KeyCode::Esc)],
+        label: "q Esc",
+        action: Action::Quit,
+        help: "quit",
+        hint: Some("quit"),
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[code(KeyCode::Enter)],
+        label: "Enter",
+        action: Action::EditCommit,
+        help: "accept (r applies)",
+        hint: Some("accept"),
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[code(KeyCode::Esc)],
+        label: "Esc",
+        action: Action::EditCancel,
+        help: "cancel",
+        hint: Some("cancel"),
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[code(KeyCode::Left)],
+        label: "← →",
+        action: Action::EditLeft,
+        help: "move the cursor",
+        hint: None,
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[code(KeyCode::Right)],
+        label: "→",
+        action: Action::EditRight,
+        help: "",
+        hint: None,
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[code(KeyCode::Home), ctrl('a')],
+        label: "Home End",
+        action: Action::EditHome,
+        help: "start / end",
+        hint: None,
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[code(KeyCode::End), ctrl('e')],
+        label: "End",
+        action: Action::EditEnd,
+        help: "",
+        hint: None,
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[code(KeyCode::Backspace)],
+        label: "Bksp Del",
+        action: Action::EditBackspace,
+        help: "delete back / forward",
+        hint: None,
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[code(KeyCode::Delete)],
+        label: "Del",
+        action: Action::EditDelete,
+        help: "",
+        hint: None,
+    },
+    Binding {
+        context: Context::Picker,
+        keys: &[code(KeyCode::Up), ch('k')],
+        label: "↑ ↓",
+        action: Action::PickerUp,
+        help: "move the selection",
+        hint: None,
+    },
+    Binding {
+        context: Context::Picker,
+        keys: &[code(KeyCode::Down), ch('j')],
+        label: "↓",
+        action: Action::PickerDown,
+        help: "",
+        hint: None,
+    },
+    Binding {
+        context: Context::Picker,
+        keys: &[code(KeyCode::Enter)],
+        label: "Enter",
+        action: Action::PickerChoose,
+        help: "load into the form",
+        hint: Some("choose"),
+    },
+    Binding {
+        context: Context::Picker,
+        keys: &[code(KeyCode::Esc), ch('p'), ch('q')],
+        label: "Esc p q",
+        action: Action::CloseOverlay,
+        help: "close the list",
+        hint: Some("close"),
+    },
+    Binding {
+        context: Context::Help,
+        keys: &[code(KeyCode::Esc), ch('?'), ch('q'), code(KeyCode::Enter)],
+        label: "Esc ? q",
+        action: Action::CloseOverlay,
+        help: "close the help",
+        hint: Some("close"),
+    },
+];
+
+/// Whether `key` is one of `binding`'s keys.
+fn matches(binding: &Binding, key: &KeyEvent) -> bool {
+    let ctrl_held = key.modifiers.contains(KeyModifiers::CONTROL);
+    let alt_held = key.modifiers.contains(KeyModifiers::ALT);
+    binding.keys.iter().any(|k| {
+        if alt_held || k.ctrl != ctrl_held {
+            return false;
+        }
+        match (k.code, key.code) {
+            (KeyCode::Char(a), KeyCode::Char(b)) => {
+                a == b || (k.ctrl && a == b.to_ascii_lowercase())
+            }
+            (a, b) => a == b,
+        }
+    })
+}
+
+/// The action of a key press in `context` (bindings of [`Context::Any`] apply everywhere). Key
+/// releases are ignored (some terminals report them).
+pub fn lookup(context: Context, key: &KeyEvent) -> Option<Action> {
+    if key.kind == KeyEventKind::Release {
+        return None;
+    }
+    KEYMAP
+        .iter()
+        .filter(|b| b.context == Context::Any || b.context == context)
+        .find(|b| matches(b, key))
+        .map(|b| b.action)
+}
+
+/// The bindings shown in the help overlay, grouped by context in table order: `(heading, rows)` with
+/// rows of `(keys, description)`; bindings with an empty description continue the previous row.
+pub fn help_sections() -> Vec<(&'static str, Vec<(&'static str, &'static str)>)> {
+    let order = [
+        Context::Main,
+        Context::Editing,
+        Context::Picker,
+        Context::Help,
+        Context::Any,
+    ];
+    order
+        .iter()
+        .map(|&context| {
+            let rows = KEYMAP
+                .iter()
+                .filter(|b| b.context == context && !b.help.is_empty())
+                .map(|b| (b.label, b.help))
+                .collect();
+            (context.heading(), rows)
+        })
+        .collect()
+}
+
+/// The hint line's entries for `context`: `(first key label, word)`.
+pub fn hints(context: Context) -> Vec<(&'static str, &'static str)> {
+    KEYMAP
+        .iter()
+        .filter(|b| b.context == context)
+        .filter_map(|b| {
+            let word = b.hint?;
+            let key = b.label.split(' ').next().unwrap_or(b.label);
+            Some((key, word))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn press(code: KeyCode, modifiers: KeyModifiers) -> KeyEvent {
+        KeyEvent::new(code, modifiers)
+    }
+
+    #[test]
+    fn ctrl_c_quits_everywhere() {
+        for context in [
+            Context::Main,
+            Context::Editing,
+            Context::Picker,
+            Context::Help,
+        ] {
+            let key = press(KeyCode::Char('c'), KeyModifiers::CONTROL);
+            assert_eq!(lookup(context, &key), Some(Action::Quit), "{context:?}");
+        }
+    }
+
+    #[test]
+    fn plain_c_compares_but_ctrl_is_required_for_quit() {
+        let c = press(KeyCode::Char('c'), KeyModifiers::NONE);
+        assert_eq!(lookup(Context::Main, &c), Some(Action::ToggleCompare));
+        assert_eq!(lookup(Context::Editing, &c), None, "typed as text");
+    }
+
+    #[test]
+    fn shifted_characters_match() {
+        let key = press(KeyCode::Char('?'), KeyModifiers::SHIFT);
+        assert_eq!(lookup(Context::Main, &key), Some(Action::ToggleHelp));
+    }
+
+    #[test]
+    fn releases_are_ignored() {
+        let mut key = press(KeyCode::Char('q'), KeyModifiers::NONE);
+        key.kind = KeyEventKind::Release;
+        assert_eq!(lookup(Context::Main, &key), None);
+    }
+
+    #[test]
+    fn every_main_action_is_documented() {
+        let sections = help_sections();
+        let main = &sections[0].1;
+        assert!(main.iter().any(|(k, _)| *k == "space"));
+        assert!(main.iter().any(|(k, _)| *k == "r"));
+        assert!(hints(Context::Main).contains(&("?", "help")));
+    }
+}

@@ -1,0 +1,84 @@
+//! Taking over the terminal and always giving it back: raw mode, the alternate screen, mouse capture
+//! and a hidden cursor are undone by [`TerminalGuard`]'s `Drop` (normal exit and errors) and by a panic
+//! hook (panics on the UI thread). A panic on another thread (a simulation runner) must not tear the
+//! screen down under a UI that goes on, so the hook only logs those.
+
+use std::io::{self, stdout, Stdout};
+use std::sync::{Once, OnceLock};
+use std::thread::ThreadId;
+
+use ratatui::backend::CrosstermBackend;
+use ratatui::crossterm::cursor::{Hide, Show};
+use ratatui::crossterm::event::{DisableMouseCapture, EnableMouseCapture};
+use ratatui::crossterm::execute;
+use ratatui::crossterm::terminal::{
+    disable_raw_mode, enable_raw_mode, EnterAlternateScreen, LeaveAlternateScreen,
+};
+use ratatui::Terminal;
+
+use super::log;
+
+/// The thread that owns the terminal.
+static UI_THREAD: OnceLock<ThreadId> = OnceLock::new();
+static HOOK: Once = Once::new();
+
+/// Put the terminal back: mouse capture off, main screen, cursor shown, raw mode off. Every step is
+/// tried even if an earlier one fails; the first error is returned.
+pub fn restore() -> io::Result<()> {
+    let screen = execute!(stdout(), DisableMouseCapture, LeaveAlternateScreen, Show);
+    let raw = disable_raw_mode();
+    screen.and(raw)
+}
+
+/// Chain a panic hook that restores the terminal before the default report when the UI thread
+/// panics, and logs (without printing) panics of other threads.
+fn install_panic_hook() {
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let on_ui = UI_THREAD.get() == Some(&std::thread::current().id());
+            if on_ui {
+                let _ = restore();
+                previous(info);
+            } else {
+                let name = std::thread::current().name().unwrap_or("?").to_string();
+                log::line(&format!("panic on thread {name}: {info}"));
+            }
+        }));
+    });
+}
+
+/// The terminal in explorer mode; dropping it restores the terminal.
+pub struct TerminalGuard {
+    /// The ratatui terminal to draw on.
+    pub terminal: Terminal<CrosstermBackend<Stdout>>,
+}
+
+impl TerminalGuard {
+    /// Enter raw mode and the alternate screen, capture the mouse, hide the cursor. On failure the
+    /// terminal is restored before the error is returned.
+    pub fn new() -> io::Result<TerminalGuard> {
+        let _ = UI_THREAD.set(std::thread::current().id());
+        install_panic_hook();
+        let setup = (|| {
+            enable_raw_mode()?;
+            execute!(stdout(), EnterAlternateScreen, EnableMouseCapture, Hide)?;
+            Terminal::new(CrosstermBackend::new(stdout()))
+        })();
+        match setup {
+            Ok(terminal) => Ok(TerminalGuard { terminal }),
+            Err(e) => {
+                let _ = restore();
+                Err(e)
+            }
+        }
+    }
+}
+
+impl Drop for TerminalGuard {
+    fn drop(&mut self) {
+        if let Err(e) = restore() {
+            log::line(&format!("restoring the terminal failed: {e}"));
+        }
+    }
+}

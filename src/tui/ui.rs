@@ -1,0 +1,355 @@
+//! The screen: layout per terminal size and one render function per region.
+//!
+//! Three layouts: *compact* (80×24 up to 119 columns or 35 rows) keeps the two face maps, the edge
+//! slice, a small chart, the parameters and the energy budget; *medium* gives the maps room; *large*
+//! (160×45 and up) adds the cross-section under the edge slice and moves the chart to the right column.
+//! Below [`MIN_WIDTH`]×[`MIN_HEIGHT`] a message says how much room is needed. [`draw`] returns where it
+//! put the things the mouse can point at.
+
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, BorderType, Paragraph, Wrap};
+use ratatui::Frame;
+
+use super::app::{App, Hitboxes, Overlay, View};
+use super::keymap::{self, Context};
+use super::theme::{quantize, ColorDepth, Rgb, Theme};
+use super::{maps, overlay, panels};
+use crate::runner::RunState;
+
+/// Narrowest terminal the explorer draws in.
+pub const MIN_WIDTH: u16 = 64;
+/// Shortest terminal the explorer draws in.
+pub const MIN_HEIGHT: u16 = 20;
+
+/// How much room there is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Tier {
+    /// Up to 119×35: everything essential, tightly.
+    Compact,
+    /// Roomier maps.
+    Medium,
+    /// 160×45 and up: cross-section strip and a tall chart as well.
+    Large,
+}
+
+impl Tier {
+    /// The tier of a terminal area.
+    pub fn of(area: Rect) -> Tier {
+        if area.width >= 160 && area.height >= 45 {
+            Tier::Large
+        } else if area.width >= 120 && area.height >= 36 {
+            Tier::Medium
+        } else {
+            Tier::Compact
+        }
+    }
+}
+
+/// Colours of the plotted quantities, shared by the chart, the energy bars and the legends.
+pub mod palette {
+    use super::Rgb;
+    /// Projectile velocity / kinetic energy.
+    pub const PROJECTILE: Rgb = (110, 190, 255);
+    /// Contact force.
+    pub const FORCE: Rgb = (250, 200, 90);
+    /// Plate kinetic energy.
+    pub const PLATE: Rgb = (120, 220, 160);
+    /// Strain energy.
+    pub const STRAIN: Rgb = (240, 160, 70);
+    /// Damping dissipation.
+    pub const DAMPING: Rgb = (190, 140, 255);
+    /// Energy of broken bonds, and damaged area of the top face.
+    pub const BROKEN: Rgb = (255, 105, 105);
+    /// Contact energy.
+    pub const CONTACT: Rgb = (170, 170, 185);
+    /// Damaged area of the bottom face.
+    pub const BOTTOM: Rgb = (255, 170, 210);
+    /// Damaged area of the edge slice.
+    pub const EDGE: Rgb = (140, 230, 230);
+    /// Edited-but-unapplied values.
+    pub const EDITED: Rgb = (255, 215, 90);
+}
+
+/// A foreground style for a palette colour at the theme's depth; without colour, `fallback` modifiers.
+pub fn fg(theme: &Theme, rgb: Rgb, fallback: Modifier) -> Style {
+    match theme.depth {
+        ColorDepth::NoColor => Style::new().add_modifier(fallback),
+        depth => Style::new().fg(quantize(depth, rgb)),
+    }
+}
+
+/// The style of edited-but-unapplied values.
+pub fn edited_style(theme: &Theme) -> Style {
+    fg(theme, palette::EDITED, Modifier::UNDERLINED).add_modifier(Modifier::BOLD)
+}
+
+/// A bordered block with the theme's border and title styles.
+pub fn block<'a>(theme: &Theme, title: impl Into<Line<'a>>) -> Block<'a> {
+    Block::bordered()
+        .border_type(BorderType::Rounded)
+        .border_style(theme.border)
+        .title(title.into().style(theme.title))
+}
+
+/// Draw the whole screen; returns the hit boxes for the mouse.
+pub fn draw(frame: &mut Frame, app: &App) -> Hitboxes {
+    let area = frame.area();
+    let mut hits = Hitboxes::default();
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        render_too_small(frame, area, &app.theme);
+        return hits;
+    }
+    let tier = Tier::of(area);
+    let [status, body, hints] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Fill(1),
+        Constraint::Length(1),
+    ])
+    .areas(area);
+    render_status(frame, status, app);
+    render_hints(frame, hints, app);
+    let right_width = match tier {
+        Tier::Compact => 30,
+        Tier::Medium => 36,
+        Tier::Large => (area.width / 4).clamp(44, 60),
+    };
+    let [left, right] =
+        Layout::horizontal([Constraint::Fill(1), Constraint::Length(right_width)]).areas(body);
+    if app.compare.is_some() {
+        maps::render_compare(frame, left, app, tier, &mut hits);
+        panels::render_compare_side(frame, right, app, tier, &mut hits);
+    } else {
+        render_main_left(frame, left, app, tier, &mut hits);
+        render_main_right(frame, right, app, tier, &mut hits);
+    }
+    match app.overlay {
+        Overlay::Help => overlay::render_help(frame, area, &app.theme),
+        Overlay::Presets { selected } => {
+            overlay::render_presets(frame, area, app, selected, &mut hits)
+        }
+        Overlay::None => {}
+    }
+    hits
+}
+
+/// Left column of the main screen: the maps of the current view, and the chart when it fits there.
+fn render_main_left(frame: &mut Frame, area: Rect, app: &App, tier: Tier, hits: &mut Hitboxes) {
+    let chart_height = match tier {
+        Tier::Large => 0,
+        Tier::Medium => 11,
+        Tier::Compact => (area.height / 4).clamp(5, 7),
+    };
+    let [maps_area, chart] =
+        Layout::vertical([Constraint::Fill(1), Constraint::Length(chart_height)]).areas(area);
+    match app.view {
+        View::Faces => maps::render_faces(frame, maps_area, app, tier, hits),
+        View::CrossSection => maps::render_cross_section_view(frame, maps_area, app, hits),
+        View::Delamination => maps::render_delamination(frame, maps_area, app, hits),
+    }
+    if chart_height > 0 {
+        panels::render_chart(frame, chart, app, tier);
+    }
+}
+
+/// Right column of the main screen: parameters, energy budget, (chart,) run facts.
+fn render_main_right(frame: &mut Frame, area: Rect, app: &App, tier: Tier, hits: &mut Hitboxes) {
+    let params_height = panels::params_height(app, area.width).min(area.height.saturating_sub(6));
+    let energy_height = 10.min(area.height.saturating_sub(params_height));
+    let chart_height = if tier == Tier::Large {
+        area.height
+            .saturating_sub(params_height + energy_height + 6)
+    } else {
+        0
+    };
+    let [params, energy, chart, info] = Layout::vertical([
+        Constraint::Length(params_height),
+        Constraint::Length(energy_height),
+        Constraint::Length(chart_height),
+        Constraint::Fill(1),
+    ])
+    .areas(area);
+    panels::render_params(frame, params, app, hits);
+    panels::render_energy(frame, energy, app);
+    if chart_height > 0 {
+        panels::render_chart(frame, chart, app, tier);
+    }
+    panels::render_info(frame, info, app);
+}
+
+/// Steps per second to show: measured, or the state's reason for not having a rate.
+fn speed_text(run: &super::app::RunView) -> String {
+    match (&run.state, run.speed.steps_per_s()) {
+        (RunState::Running, Some(rate)) if rate >= 100.0 => format!("{rate:.0} st/s"),
+        (RunState::Running, Some(rate)) => format!("{rate:.1} st/s"),
+        (RunState::Running, None) => "… st/s".to_string(),
+        _ => "– st/s".to_string(),
+    }
+}
+
+/// The badge for a run state: text and whether it is alarming.
+fn badge(state: &RunState) -> (&'static str, bool) {
+    match state {
+        RunState::Idle => (" IDLE ", false),
+        RunState::Building => (" BUILD ", false),
+        RunState::Running => (" ▶ RUN ", false),
+        RunState::Paused => (" ‖ PAUSED ", false),
+        RunState::Finished => (" ■ DONE ", false),
+        RunState::Failed(_) => (" ✗ FAILED ", true),
+    }
+}
+
+/// The status line: run state, time, step, speed, projectile velocity and contact force.
+fn render_status(frame: &mut Frame, area: Rect, app: &App) {
+    let theme = &app.theme;
+    let wide = area.width >= 110;
+    let sep = Span::styled(if wide { " │ " } else { " " }, theme.border);
+    let mut spans: Vec<Span> = Vec::new();
+    let badge_span = |state: &RunState| {
+        let (text, alarming) = badge(state);
+        let style = if alarming {
+            theme.warn.add_modifier(Modifier::REVERSED)
+        } else {
+            theme
+                .accent
+                .add_modifier(Modifier::REVERSED | Modifier::BOLD)
+        };
+        Span::styled(text, style)
+    };
+    if let Some(compare) = &app.compare {
+        for (label, run) in [("PMB", &compare.pmb), ("rate", &compare.rate)] {
+            if !spans.is_empty() {
+                spans.push(sep.clone());
+            }
+            spans.push(badge_span(&run.state));
+            spans.push(Span::styled(format!(" {label} "), theme.title));
+            if let Some(s) = &run.snapshot {
+                spans.push(Span::raw(format!(
+                    "t {:.1}/{:.0} µs  v {:.1} m/s  ",
+                    s.time_s * 1e6,
+                    s.end_time_s * 1e6,
+                    -s.current.projectile.vz_m_s
+                )));
+            }
+            spans.push(Span::styled(speed_text(run), theme.dim));
+        }
+        frame.render_widget(Paragraph::new(Line::from(spans)), area);
+        return;
+    }
+    let run = &app.main;
+    spans.push(badge_span(&run.state));
+    spans.push(Span::styled(
+        format!(" {} ", app.form.applied_value(super::form::FieldId::Preset)),
+        theme.title,
+    ));
+    if let Some(s) = &run.snapshot {
+        let total = run.info.as_ref().map_or(0, |i| i.total_steps);
+        let p = &s.current.projectile;
+        spans.push(sep.clone());
+        spans.push(Span::raw(format!(
+            "t {:.1}/{:.0} µs",
+            s.time_s * 1e6,
+            s.end_time_s * 1e6
+        )));
+        spans.push(sep.clone());
+        spans.push(Span::raw(if wide {
+            format!("step {}/{total}", s.step)
+        } else {
+            format!("{}/{total}", s.step)
+        }));
+        spans.push(sep.clone());
+        spans.push(Span::styled(speed_text(run), theme.dim));
+        spans.push(sep.clone());
+        spans.push(Span::styled(
+            format!("v {:.1} m/s", -p.vz_m_s),
+            fg(theme, palette::PROJECTILE, Modifier::empty()),
+        ));
+        spans.push(sep.clone());
+        spans.push(Span::styled(
+            format!("F {:.2} kN", p.contact_force_n * 1e-3),
+            fg(theme, palette::FORCE, Modifier::empty()),
+        ));
+        let flag = if p.perforated {
+            Some("PERFORATED")
+        } else if p.rebounded {
+            Some("rebounded")
+        } else if p.in_contact && wide {
+            Some("in contact")
+        } else {
+            None
+        };
+        if let Some(flag) = flag {
+            spans.push(sep.clone());
+            spans.push(Span::styled(
+                flag,
+                if p.perforated { theme.warn } else { theme.dim },
+            ));
+        }
+    } else if let RunState::Failed(f) = &run.state {
+        spans.push(Span::styled(f.message.clone(), theme.warn));
+    } else {
+        spans.push(Span::styled("building the lattice and bonds…", theme.dim));
+    }
+    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+}
+
+/// The bottom line: a notice, or the keys of the current context.
+fn render_hints(frame: &mut Frame, area: Rect, app: &App) {
+    let theme = &app.theme;
+    if let Some(notice) = &app.notice {
+        let style = if notice.error {
+            theme.warn
+        } else {
+            theme.accent
+        };
+        frame.render_widget(
+            Paragraph::new(Line::from(Span::styled(notice.text.clone(), style))),
+            area,
+        );
+        return;
+    }
+    if let Some(f) = app.main.failure().filter(|_| app.compare.is_none()) {
+        let text = f.message.lines().next().unwrap_or_default().to_string();
+        frame.render_widget(
+            Paragraph::new(Line::from(Span::styled(text, theme.warn))),
+            area,
+        );
+        return;
+    }
+    let context = app.context();
+    let mut spans = Vec::new();
+    if context == Context::Main && app.form.is_dirty() {
+        spans.push(Span::styled("* edited: r applies  ", edited_style(theme)));
+    }
+    for (key, word) in keymap::hints(context) {
+        spans.push(Span::styled(key, theme.accent.add_modifier(Modifier::BOLD)));
+        spans.push(Span::styled(format!(" {word}  "), theme.dim));
+    }
+    if context == Context::Main && area.width >= 120 {
+        spans.push(Span::styled(format!("[{}]", app.view.name()), theme.dim));
+    }
+    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+}
+
+/// What to show when the terminal is too small for any layout.
+fn render_too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
+    let text = vec![
+        Line::styled("pdimpact", theme.title),
+        Line::raw(format!(
+            "needs at least {MIN_WIDTH}×{MIN_HEIGHT}; this terminal is {}×{}.",
+            area.width, area.height
+        )),
+        Line::styled(
+            "Enlarge the window or use a smaller font. q quits.",
+            theme.dim,
+        ),
+    ];
+    let height = (text.len() as u16).min(area.height);
+    let top = area.y + area.height.saturating_sub(height) / 2;
+    let message = Rect::new(area.x, top, area.width, height);
+    frame.render_widget(
+        Paragraph::new(text).centered().wrap(Wrap { trim: true }),
+        message,
+    );
+}

@@ -1,0 +1,358 @@
+//! The explorer's update logic as pure functions: keys and runner updates in, state and effects out.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use ratatui::crossterm::event::{
+    KeyCode, KeyEvent, KeyModifiers, MouseButton, MouseEvent, MouseEventKind,
+};
+
+use pdimpact::config::{self, Constitutive};
+use pdimpact::runner::{Command, RunState, RunStats, Update};
+use pdimpact::snapshot::{Grid, Sample, Snapshot};
+use pdimpact::tui::app::{App, Effect, Overlay, Target, View};
+use pdimpact::tui::form::FieldId;
+use pdimpact::tui::theme::Theme;
+
+fn app() -> App {
+    let scenario = config::load("small-plate", &[]).expect("preset");
+    App::new(Theme::default(), "small-plate", &[], scenario)
+}
+
+fn key(code: KeyCode) -> KeyEvent {
+    KeyEvent::new(code, KeyModifiers::NONE)
+}
+
+fn ch(c: char) -> KeyEvent {
+    key(KeyCode::Char(c))
+}
+
+fn press(app: &mut App, keys: &[KeyEvent]) -> Vec<Effect> {
+    keys.iter().flat_map(|k| app.handle_key(k)).collect()
+}
+
+/// A minimal snapshot of run `run_id` at `step`.
+fn snapshot(run_id: u64, step: u64) -> Snapshot {
+    let grid = Grid::empty(3, 3, 1e-3, 1e-3);
+    Snapshot {
+        run_id,
+        step,
+        time_s: step as f64 * 2e-7,
+        end_time_s: 2e-5,
+        dt_s: 2e-7,
+        finished: false,
+        current: Sample::default(),
+        history: vec![Sample::default()],
+        top: grid.clone(),
+        bottom: grid.clone(),
+        edge: grid.clone(),
+        cross_section: grid,
+        delamination: Vec::new(),
+        delamination_mm2: Vec::new(),
+    }
+}
+
+fn update(run_id: u64, step: u64, state: RunState) -> Update {
+    Update {
+        run_id,
+        state,
+        snapshot: Some(Arc::new(snapshot(run_id, step))),
+        info: None,
+        stats: RunStats::default(),
+    }
+}
+
+fn commands(effects: &[Effect]) -> Vec<(Target, &Command)> {
+    effects
+        .iter()
+        .filter_map(|e| match e {
+            Effect::Send(t, c) => Some((*t, c)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn start_restarts_the_main_run_with_id_1() {
+    let app = app();
+    let effects = app.start();
+    match commands(&effects).as_slice() {
+        [(Target::Main, Command::Restart(s, 1))] => assert_eq!(s.name, "small-plate"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn space_pauses_and_resumes() {
+    let mut app = app();
+    app.on_update(
+        Target::Main,
+        update(1, 5, RunState::Running),
+        Instant::now(),
+    );
+    let effects = press(&mut app, &[ch(' ')]);
+    assert!(matches!(
+        commands(&effects)[..],
+        [(Target::Main, Command::Pause)]
+    ));
+    assert!(!app.main.wants_running);
+    app.on_update(Target::Main, update(1, 6, RunState::Paused), Instant::now());
+    let effects = press(&mut app, &[ch(' ')]);
+    assert!(matches!(
+        commands(&effects)[..],
+        [(Target::Main, Command::Resume)]
+    ));
+}
+
+#[test]
+fn dot_single_steps() {
+    let mut app = app();
+    let effects = press(&mut app, &[ch('.')]);
+    assert!(matches!(
+        commands(&effects)[..],
+        [(Target::Main, Command::Step)]
+    ));
+}
+
+#[test]
+fn editing_marks_values_and_r_applies_them_with_a_new_run_id() {
+    let mut app = app();
+    assert_eq!(app.form.focus, FieldId::Velocity);
+    press(&mut app, &[key(KeyCode::Right), key(KeyCode::Right)]);
+    assert_eq!(app.form.value(FieldId::Velocity), "120");
+    assert!(app.form.is_edited(FieldId::Velocity));
+    let effects = press(&mut app, &[ch('r')]);
+    match commands(&effects).as_slice() {
+        [(Target::Main, Command::Restart(s, id))] => {
+            assert_eq!(s.spec.projectile.velocity_m_s, 120.0);
+            assert_eq!(*id, 2);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(!app.form.is_dirty(), "applied values are no longer marked");
+    assert_eq!(app.main.run_id, 2);
+}
+
+#[test]
+fn updates_of_an_old_run_are_dropped_after_a_restart() {
+    let mut app = app();
+    app.on_update(
+        Target::Main,
+        update(1, 10, RunState::Running),
+        Instant::now(),
+    );
+    press(&mut app, &[ch('r')]);
+    app.on_update(
+        Target::Main,
+        update(1, 11, RunState::Running),
+        Instant::now(),
+    );
+    assert!(
+        app.main.snapshot.is_none(),
+        "the old run's frame was dropped"
+    );
+    assert_eq!(app.main.stale_dropped, 1);
+    app.on_update(
+        Target::Main,
+        update(2, 0, RunState::Running),
+        Instant::now(),
+    );
+    assert_eq!(app.main.snapshot.as_ref().map(|s| s.run_id), Some(2));
+}
+
+#[test]
+fn typing_a_bad_value_shows_the_config_error_and_blocks_restart() {
+    let mut app = app();
+    // Focus φ_c: velocity → plies → χ → model → φ_c.
+    press(&mut app, &[key(KeyCode::Down); 4]);
+    assert_eq!(app.form.focus, FieldId::Threshold);
+    press(&mut app, &[key(KeyCode::Enter)]);
+    assert!(app.form.editing.is_some());
+    // Keys go to the text while typing: 'r' and 'q' are characters here.
+    press(&mut app, &[key(KeyCode::Backspace); 3]);
+    press(&mut app, &[ch('7'), key(KeyCode::Enter)]);
+    let problem = app.form.problem().expect("a problem");
+    assert_eq!(problem.field(), Some(FieldId::Threshold));
+    assert!(problem.lines()[0].contains("out of range"), "{problem:?}");
+    let effects = press(&mut app, &[ch('r')]);
+    assert!(commands(&effects).is_empty(), "no restart with a bad value");
+    assert!(app.notice.as_ref().is_some_and(|n| n.error));
+    assert!(!app.quit);
+}
+
+#[test]
+fn typed_characters_do_not_trigger_bindings() {
+    let mut app = app();
+    press(&mut app, &[key(KeyCode::Enter)]);
+    press(&mut app, &[ch('q'), ch('r'), ch(' ')]);
+    assert!(!app.quit);
+    assert!(app.form.value(FieldId::Velocity).ends_with("qr "));
+    press(&mut app, &[key(KeyCode::Esc)]);
+    assert_eq!(app.form.value(FieldId::Velocity), "100", "Esc cancels");
+    assert!(!app.quit, "Esc while typing does not quit");
+}
+
+#[test]
+fn compare_runs_both_models_and_pauses_the_main_run() {
+    let mut app = app();
+    let effects = press(&mut app, &[ch('c')]);
+    let sent = commands(&effects);
+    assert!(
+        matches!(sent[0], (Target::Main, Command::Pause)),
+        "{sent:?}"
+    );
+    let models: Vec<(Target, Constitutive)> = sent
+        .iter()
+        .filter_map(|(t, c)| match c {
+            Command::Restart(s, _) => Some((*t, s.spec.model.constitutive)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        models,
+        [
+            (Target::Pmb, Constitutive::Pmb),
+            (Target::Rate, Constitutive::Rate)
+        ]
+    );
+    assert!(app.compare.is_some());
+    let effects = press(&mut app, &[ch('c')]);
+    assert!(matches!(effects.first(), Some(Effect::StopCompare)));
+    assert!(app.compare.is_none());
+}
+
+#[test]
+fn compare_pauses_the_main_run_and_resumes_it_afterwards() {
+    let mut app = app();
+    app.on_update(
+        Target::Main,
+        update(1, 3, RunState::Running),
+        Instant::now(),
+    );
+    let effects = press(&mut app, &[ch('c')]);
+    assert!(matches!(
+        commands(&effects)[0],
+        (Target::Main, Command::Pause)
+    ));
+    app.on_update(Target::Main, update(1, 4, RunState::Paused), Instant::now());
+    let effects = press(&mut app, &[ch('c')]);
+    assert!(commands(&effects)
+        .iter()
+        .any(|(t, c)| *t == Target::Main && matches!(c, Command::Resume)));
+}
+
+#[test]
+fn help_toggles_and_esc_closes_overlays_before_quitting() {
+    let mut app = app();
+    press(&mut app, &[ch('?')]);
+    assert_eq!(app.overlay, Overlay::Help);
+    press(&mut app, &[key(KeyCode::Esc)]);
+    assert_eq!(app.overlay, Overlay::None);
+    assert!(!app.quit);
+    press(&mut app, &[key(KeyCode::Esc)]);
+    assert!(app.quit);
+}
+
+#[test]
+fn q_and_ctrl_c_quit() {
+    let mut a = app();
+    press(&mut a, &[ch('q')]);
+    assert!(a.quit);
+    let mut b = app();
+    press(&mut b, &[key(KeyCode::Enter)]);
+    b.handle_key(&KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
+    assert!(b.quit, "Ctrl-C quits even while typing");
+}
+
+#[test]
+fn the_preset_list_loads_a_preset_into_the_form() {
+    let mut app = app();
+    press(&mut app, &[ch('p')]);
+    assert!(matches!(app.overlay, Overlay::Presets { .. }));
+    let Overlay::Presets { selected } = app.overlay else {
+        unreachable!()
+    };
+    let names = config::presets::names();
+    assert_eq!(names[selected], "small-plate");
+    // Go to iso-100.
+    let target = names.iter().position(|n| *n == "iso-100").expect("iso-100");
+    let ups = (selected + names.len() - target) % names.len();
+    press(&mut app, &vec![key(KeyCode::Up); ups]);
+    press(&mut app, &[key(KeyCode::Enter)]);
+    assert_eq!(app.overlay, Overlay::None);
+    assert_eq!(app.form.preset(), "iso-100");
+    assert!(app.form.is_edited(FieldId::Preset));
+    let effects = press(&mut app, &[ch('r')]);
+    match commands(&effects).as_slice() {
+        [(Target::Main, Command::Restart(s, _))] => assert_eq!(s.name, "iso-100"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn views_cycle() {
+    let mut app = app();
+    assert_eq!(app.view, View::Faces);
+    press(&mut app, &[ch('v')]);
+    assert_eq!(app.view, View::CrossSection);
+    press(&mut app, &[ch('v')]);
+    assert_eq!(app.view, View::Delamination);
+    press(&mut app, &[ch('1')]);
+    assert_eq!(app.view, View::Faces);
+}
+
+#[test]
+fn export_asks_the_runner_for_a_report() {
+    let mut app = app();
+    let effects = press(&mut app, &[ch('e')]);
+    assert!(
+        commands(&effects).is_empty(),
+        "nothing to export before a snapshot"
+    );
+    app.on_update(
+        Target::Main,
+        update(1, 3, RunState::Running),
+        Instant::now(),
+    );
+    let effects = press(&mut app, &[ch('e')]);
+    assert!(matches!(
+        commands(&effects)[..],
+        [(Target::Main, Command::Report)]
+    ));
+}
+
+#[test]
+fn the_wheel_changes_the_focused_value() {
+    let mut app = app();
+    let wheel = |kind| MouseEvent {
+        kind,
+        column: 0,
+        row: 0,
+        modifiers: KeyModifiers::NONE,
+    };
+    app.handle_mouse(&wheel(MouseEventKind::ScrollUp));
+    assert_eq!(app.form.value(FieldId::Velocity), "110");
+    app.handle_mouse(&wheel(MouseEventKind::ScrollDown));
+    app.handle_mouse(&wheel(MouseEventKind::ScrollDown));
+    assert_eq!(app.form.value(FieldId::Velocity), "90");
+    app.handle_mouse(&wheel(MouseEventKind::Down(MouseButton::Left)));
+}
+
+#[test]
+fn the_speed_is_measured_from_snapshot_steps() {
+    let mut app = app();
+    let t0 = Instant::now();
+    app.on_update(Target::Main, update(1, 10, RunState::Running), t0);
+    app.on_update(
+        Target::Main,
+        update(1, 60, RunState::Running),
+        t0 + Duration::from_millis(2500),
+    );
+    assert_eq!(app.main.speed.steps_per_s(), Some(20.0));
+    app.on_update(
+        Target::Main,
+        update(1, 60, RunState::Paused),
+        t0 + Duration::from_secs(3),
+    );
+    assert_eq!(app.main.speed.steps_per_s(), None, "no rate while paused");
+}
