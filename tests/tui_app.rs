@@ -356,3 +356,61 @@ fn the_speed_is_measured_from_snapshot_steps() {
     );
     assert_eq!(app.main.speed.steps_per_s(), None, "no rate while paused");
 }
+
+/// Compare mode with both runs built: returns the app and the two run ids.
+fn comparing() -> (App, u64, u64) {
+    let mut app = app();
+    press(&mut app, &[ch('c')]);
+    let ids = {
+        let c = app.compare.as_ref().expect("compare");
+        (c.pmb.run_id, c.rate.run_id)
+    };
+    (app, ids.0, ids.1)
+}
+
+#[test]
+fn compare_holds_the_run_that_is_ahead_until_the_other_catches_up() {
+    let (mut app, pmb, rate) = comparing();
+    let now = Instant::now();
+    app.on_update(Target::Rate, update(rate, 5, RunState::Running), now);
+    let effects = app.on_update(Target::Pmb, update(pmb, 30, RunState::Running), now);
+    assert!(
+        matches!(commands(&effects)[..], [(Target::Pmb, Command::Pause)]),
+        "{effects:?}"
+    );
+    assert!(app.compare.as_ref().is_some_and(|c| c.pmb.held));
+    app.on_update(Target::Pmb, update(pmb, 31, RunState::Paused), now);
+    let effects = app.on_update(Target::Rate, update(rate, 20, RunState::Running), now);
+    assert!(commands(&effects).is_empty(), "not caught up yet");
+    let effects = app.on_update(Target::Rate, update(rate, 31, RunState::Running), now);
+    assert!(
+        matches!(commands(&effects)[..], [(Target::Pmb, Command::Resume)]),
+        "{effects:?}"
+    );
+}
+
+#[test]
+fn compare_paused_by_the_user_steps_the_run_behind_up_to_the_other() {
+    let (mut app, pmb, rate) = comparing();
+    let now = Instant::now();
+    app.on_update(Target::Pmb, update(pmb, 12, RunState::Running), now);
+    app.on_update(Target::Rate, update(rate, 10, RunState::Running), now);
+    let effects = press(&mut app, &[ch(' ')]);
+    assert_eq!(commands(&effects).len(), 2, "both pause");
+    app.on_update(Target::Pmb, update(pmb, 12, RunState::Paused), now);
+    let effects = app.on_update(Target::Rate, update(rate, 10, RunState::Paused), now);
+    assert!(
+        matches!(commands(&effects)[..], [(Target::Rate, Command::Step)]),
+        "{effects:?}"
+    );
+    // A second update before the step is done sends no second step.
+    let effects = app.on_update(Target::Pmb, update(pmb, 12, RunState::Paused), now);
+    assert!(commands(&effects).is_empty(), "{effects:?}");
+    let effects = app.on_update(Target::Rate, update(rate, 11, RunState::Paused), now);
+    assert!(matches!(
+        commands(&effects)[..],
+        [(Target::Rate, Command::Step)]
+    ));
+    let effects = app.on_update(Target::Rate, update(rate, 12, RunState::Paused), now);
+    assert!(commands(&effects).is_empty(), "in step now");
+}

@@ -124,9 +124,9 @@ impl ShotRun {
         if state == RunState::Running && steps > 0 {
             let mut earlier = snapshot.clone();
             earlier.step = snapshot.step - steps;
-            app.on_update(target, update(earlier, RunState::Running), t0);
+            let _ = app.on_update(target, update(earlier, RunState::Running), t0);
         }
-        app.on_update(target, update(snapshot, state), t0 + wall);
+        let _ = app.on_update(target, update(snapshot, state), t0 + wall);
     }
 }
 

@@ -157,6 +157,10 @@ pub struct RunView {
     pub wants_running: bool,
     /// Updates dropped because they belonged to an older run.
     pub stale_dropped: u64,
+    /// Compare mode: paused to let the other run catch up (not by the user).
+    pub held: bool,
+    /// Compare mode: a single step sent to catch up, from this step, not yet seen done.
+    pub step_in_flight: Option<u64>,
 }
 
 impl RunView {
@@ -172,6 +176,8 @@ impl RunView {
             speed: SpeedMeter::default(),
             wants_running: true,
             stale_dropped: 0,
+            held: false,
+            step_in_flight: None,
         }
     }
 
@@ -321,6 +327,8 @@ pub struct App {
     pub quit: bool,
     next_run_id: u64,
     pending_export: Option<PendingExport>,
+    /// Simulated time (µs) of the export being written, for the notice when it is done.
+    export_time_us: Option<f64>,
 }
 
 impl App {
@@ -342,6 +350,7 @@ impl App {
             quit: false,
             next_run_id: 2,
             pending_export: None,
+            export_time_us: None,
         }
     }
 
@@ -443,6 +452,7 @@ impl App {
                 .map(|t| {
                     if let Some(run) = self.run_mut(t) {
                         run.wants_running = false;
+                        run.held = false;
                     }
                     Effect::Send(t, Command::Step)
                 })
@@ -580,29 +590,98 @@ impl App {
     }
 
     fn toggle_pause(&mut self) -> Vec<Effect> {
-        let mut effects = Vec::new();
-        for target in self.active_targets() {
-            let Some(run) = self.run_mut(target) else {
-                continue;
-            };
-            match run.state {
-                RunState::Finished => {
-                    self.say("the run has finished: r starts it again", false);
-                    return effects;
-                }
-                RunState::Failed(_) => {
-                    self.say("the run failed: fix the parameters and press r", true);
-                    return effects;
-                }
-                _ => {}
+        let live: Vec<Target> = self
+            .active_targets()
+            .into_iter()
+            .filter(|&t| {
+                self.run(t)
+                    .is_some_and(|r| !matches!(r.state, RunState::Finished | RunState::Failed(_)))
+            })
+            .collect();
+        if live.is_empty() {
+            match self.main.failure().filter(|_| self.compare.is_none()) {
+                Some(_) => self.say("the run failed: fix the parameters and press r", true),
+                None => self.say("the run has finished: r starts it again", false),
             }
-            run.wants_running = !run.wants_running;
-            let command = if run.wants_running {
+            return Vec::new();
+        }
+        let resume = !live
+            .iter()
+            .any(|&t| self.run(t).is_some_and(|r| r.wants_running));
+        let mut effects = Vec::new();
+        for target in live {
+            if let Some(run) = self.run_mut(target) {
+                run.wants_running = resume;
+                run.held = false;
+            }
+            let command = if resume {
                 Command::Resume
             } else {
                 Command::Pause
             };
             effects.push(Effect::Send(target, command));
+        }
+        effects
+    }
+
+    /// Keep the two compare runs at the same simulated time, so that their difference compares like
+    /// with like: a run more than a sample interval ahead is held (paused) until the other catches up,
+    /// and when the user has paused both, the one behind is single-stepped up to the other.
+    fn pace_compare(&mut self) -> Vec<Effect> {
+        let Some(c) = self.compare.as_mut() else {
+            return Vec::new();
+        };
+        let step = |r: &RunView| r.snapshot.as_ref().map(|s| s.step);
+        for r in [&mut c.pmb, &mut c.rate] {
+            let done = match (r.step_in_flight, step(r)) {
+                (Some(from), Some(now)) => now > from || r.state != RunState::Paused,
+                _ => true,
+            };
+            if done {
+                r.step_in_flight = None;
+            }
+        }
+        let (Some(sp), Some(sr)) = (step(&c.pmb), step(&c.rate)) else {
+            return Vec::new();
+        };
+        let lead_max = c.rate.scenario.spec.run.sample_every_steps.max(1);
+        let active = |r: &RunView| matches!(r.state, RunState::Running | RunState::Building);
+        let mut effects = Vec::new();
+        for (leader_target, leader_step, lagger_step) in
+            [(Target::Pmb, sp, sr), (Target::Rate, sr, sp)]
+        {
+            let (leader, lagger) = match leader_target {
+                Target::Pmb => (&mut c.pmb, &mut c.rate),
+                _ => (&mut c.rate, &mut c.pmb),
+            };
+            let lagger_target = if leader_target == Target::Pmb {
+                Target::Rate
+            } else {
+                Target::Pmb
+            };
+            if leader.wants_running
+                && leader.state == RunState::Running
+                && !leader.held
+                && leader_step > lagger_step + lead_max
+                && active(lagger)
+            {
+                leader.held = true;
+                effects.push(Effect::Send(leader_target, Command::Pause));
+            } else if leader.held && (lagger_step >= leader_step || !active(lagger)) {
+                leader.held = false;
+                if leader.wants_running {
+                    effects.push(Effect::Send(leader_target, Command::Resume));
+                }
+            } else if !leader.wants_running
+                && !lagger.wants_running
+                && leader.state == RunState::Paused
+                && lagger.state == RunState::Paused
+                && lagger_step < leader_step
+                && lagger.step_in_flight.is_none()
+            {
+                lagger.step_in_flight = Some(lagger_step);
+                effects.push(Effect::Send(lagger_target, Command::Step));
+            }
         }
         effects
     }
@@ -775,6 +854,7 @@ impl App {
         let Some(done) = self.pending_export.take() else {
             return Vec::new();
         };
+        self.export_time_us = done.parts.first().map(|(_, r)| r.snapshot.time_s * 1e6);
         let name = export_stem(self.form.applied_value(FieldId::Preset));
         let name = if done.parts.len() > 1 {
             format!("{name}-compare")
@@ -791,18 +871,30 @@ impl App {
     pub fn on_export_done(&mut self, result: Result<PathBuf, String>) {
         self.dirty = true;
         match result {
-            Ok(dir) => self.say(format!("exported to {}/", dir.display()), false),
+            Ok(dir) => {
+                let at = self
+                    .export_time_us
+                    .map_or(String::new(), |t| format!(" (t = {t:.1} µs)"));
+                self.say(format!("exported{at} to {}/", dir.display()), false);
+            }
             Err(e) => self.say(format!("export failed: {e}"), true),
         }
     }
 
-    /// An update from a runner; updates of runs no longer shown are dropped.
-    pub fn on_update(&mut self, target: Target, update: Update, now: Instant) {
+    /// An update from a runner; updates of runs no longer shown are dropped. In compare mode the
+    /// answer may be commands that keep the two runs in step.
+    pub fn on_update(&mut self, target: Target, update: Update, now: Instant) -> Vec<Effect> {
         let Some(run) = self.run_mut(target) else {
-            return;
+            return Vec::new();
         };
-        if run.accept(update, now) {
-            self.dirty = true;
+        if !run.accept(update, now) {
+            return Vec::new();
+        }
+        self.dirty = true;
+        if target == Target::Main {
+            Vec::new()
+        } else {
+            self.pace_compare()
         }
     }
 

@@ -171,7 +171,7 @@ fn poll_runners(app: &mut App, runners: &Runners) -> Vec<Effect> {
     for (target, runner) in runners.existing() {
         if let Some(update) = runner.try_update() {
             let was = app.run(target).map(|r| r.state.clone());
-            app.on_update(target, update, Instant::now());
+            effects.extend(app.on_update(target, update, Instant::now()));
             let now = app.run(target).map(|r| r.state.clone());
             if was != now {
                 if let Some(RunState::Finished | RunState::Failed(_)) = now {

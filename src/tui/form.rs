@@ -700,13 +700,65 @@ mod tests {
         assert!(!f.activate());
     }
 
+    /// A laminate preset file (laminates are validated by `config`; building one is the model's job).
+    fn laminate_form() -> (tempfile::TempDir, Form) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("lam.toml");
+        std::fs::write(
+            &path,
+            "[geometry]\nradius_m = 0.006\nthickness_m = 0.003\n\
+             [material]\nkind = \"laminate\"\nlayup = \"[+45/-45/0]s\"\n",
+        )
+        .unwrap();
+        let name = path.to_string_lossy().to_string();
+        let s = config::load(&name, &[]).unwrap();
+        let form = Form::new(&name, &[], &s);
+        (dir, form)
+    }
+
+    #[test]
+    fn a_laminate_ply_stack_is_edited_and_checked_with_a_caret() {
+        let (_dir, mut f) = laminate_form();
+        assert!(f.applies(FieldId::Layup));
+        assert_eq!(f.value(FieldId::Layup), "[+45/-45/0]s");
+        f.focus = FieldId::Layup;
+        assert!(f.activate());
+        f.editing = Some(TextInput::new("[+45/-45/30]s"));
+        f.commit_edit();
+        let Some(Problem::Layup(e)) = f.problem() else {
+            panic!("{:?}", f.problem());
+        };
+        assert_eq!(e.column, 9, "the caret is under the 30");
+        let lines = f.problem().unwrap().lines();
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines[2].find('^'), Some(2 + 9));
+        // The right angles but the wrong number of plies for a 6-layer plate.
+        f.activate();
+        f.editing = Some(TextInput::new("[0/90]"));
+        f.commit_edit();
+        assert!(matches!(f.problem(), Some(Problem::Layup(_))));
+        f.activate();
+        f.editing = Some(TextInput::new("[0/90/0]s"));
+        f.commit_edit();
+        assert!(f.problem().is_none(), "{:?}", f.problem());
+        assert_eq!(f.overrides(), ["material.layup=\"[0/90/0]s\""]);
+        let s = f.scenario().unwrap();
+        let MaterialSpec::Laminate(m) = &s.spec.material else {
+            panic!("laminate expected");
+        };
+        assert_eq!(m.layup, "[0/90/0]s");
+    }
+
     #[test]
     fn text_input_edits_unicode() {
         let mut t = TextInput::new("[±45]");
         t.move_by(-2);
         t.backspace();
         t.insert('∓');
-        assert_eq!(t.text, "[±∓5]", "the 4 before the cursor went, ∓ came in its place");
+        assert_eq!(
+            t.text, "[±∓5]",
+            "the 4 before the cursor went, ∓ came in its place"
+        );
         t.jump(false);
         t.delete();
         assert_eq!(t.text, "±∓5]");

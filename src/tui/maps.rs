@@ -454,21 +454,23 @@ pub fn render_delamination(frame: &mut Frame, area: Rect, app: &App, hits: &mut 
         let panel = block(theme, titled(app, "Delamination", None));
         let inner = panel.inner(area);
         frame.render_widget(panel, area);
+        let first = "Isotropic plate: no plies, so no interfaces to delaminate.";
+        let second = "Choose a laminate preset (p) to see, per interface k|k+1, the fraction of \
+                      interlayer bonds that broke.";
+        let width = usize::from(inner.width);
+        let height = (super::panels::wrap(first, width).len()
+            + 1
+            + super::panels::wrap(second, width).len()
+            + 1) as u16;
         let text = vec![
-            Line::styled(
-                "Isotropic plate: no plies, so no interfaces to delaminate.",
-                theme.title,
-            ),
+            Line::styled(first, theme.title),
             Line::raw(""),
-            Line::styled(
-                "Choose a laminate preset (p) to see, per interface k|k+1, the fraction of \
-                 interlayer bonds that broke.",
-                theme.dim,
-            ),
+            Line::styled(second, theme.dim),
         ];
+        let paragraph = Paragraph::new(text).centered().wrap(Wrap { trim: true });
         frame.render_widget(
-            Paragraph::new(text).centered().wrap(Wrap { trim: true }),
-            inner.centered_vertically(Constraint::Length(4)),
+            paragraph,
+            inner.centered_vertically(Constraint::Length(height)),
         );
         return;
     }

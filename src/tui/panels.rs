@@ -451,17 +451,23 @@ pub fn render_compare_side(
     frame.render_widget(panel, table);
     let get = |run: &RunView, f: &dyn Fn(&Snapshot) -> f64| run.snapshot.as_deref().map(f);
     type Row<'a> = (&'a str, &'a dyn Fn(&Snapshot) -> f64, usize);
+    let w = (usize::from(inner.width.saturating_sub(9)) / 3).clamp(6, 9);
+    // Narrow columns lose a decimal so that signed values keep a space between them.
+    let fine = if w >= 7 { 3 } else { 2 };
     let rows: [Row; 8] = [
         ("t µs", &|s| s.time_s * 1e6, 1),
         ("top mm²", &|s| s.current.damage.top_area_mm2, 1),
         ("bot mm²", &|s| s.current.damage.bottom_area_mm2, 1),
         ("edge mm²", &|s| s.current.damage.edge_area_mm2, 1),
         ("v m/s", &|s| -s.current.projectile.vz_m_s, 1),
-        ("F kN", &|s| s.current.projectile.contact_force_n * 1e-3, 2),
-        ("broken J", &|s| s.current.energy.broken_bonds, 3),
-        ("damping J", &|s| s.current.energy.damping, 3),
+        (
+            "F kN",
+            &|s| s.current.projectile.contact_force_n * 1e-3,
+            fine - 1,
+        ),
+        ("broken J", &|s| s.current.energy.broken_bonds, fine),
+        ("damp. J", &|s| s.current.energy.damping, fine),
     ];
-    let w = 7;
     let mut lines = vec![Line::from(vec![
         Span::styled(format!("{:<9}", ""), theme.dim),
         Span::styled(format!("{:>w$}", "PMB"), theme.title),
@@ -487,9 +493,10 @@ pub fn render_compare_side(
         compare.pmb.snapshot.as_deref(),
         compare.rate.snapshot.as_deref(),
     ) {
-        if (a.time_s - b.time_s).abs() > 0.5 * a.dt_s.max(b.dt_s) {
+        let dt = (a.time_s - b.time_s).abs();
+        if dt > 0.5 * a.dt_s.max(b.dt_s) {
             lines.push(Line::styled(
-                "runs at different times: Δ is approximate",
+                format!("times differ by {:.1} µs", dt * 1e6),
                 theme.dim,
             ));
         }

@@ -220,17 +220,42 @@ fn render_status(frame: &mut Frame, area: Rect, app: &App) {
     if let Some(compare) = &app.compare {
         for (label, run) in [("PMB", &compare.pmb), ("rate", &compare.rate)] {
             if !spans.is_empty() {
-                spans.push(sep.clone());
+                spans.push(Span::styled(" │ ", theme.border));
             }
-            spans.push(badge_span(&run.state));
+            let (text, _) = badge(&run.state);
+            let held = run.held && run.state == RunState::Paused;
+            spans.push(if held {
+                // Paused only to let the other run catch up.
+                Span::styled(
+                    if wide { " ⇄ SYNC " } else { " ⇄ " },
+                    theme.dim.add_modifier(Modifier::REVERSED),
+                )
+            } else if wide {
+                badge_span(&run.state)
+            } else {
+                // Only the glyph of the badge: the state word does not fit twice in 80 columns.
+                let glyph = text.trim().split(' ').next().unwrap_or("").to_string();
+                Span::styled(
+                    format!(" {glyph} "),
+                    theme.accent.add_modifier(Modifier::REVERSED),
+                )
+            });
             spans.push(Span::styled(format!(" {label} "), theme.title));
             if let Some(s) = &run.snapshot {
-                spans.push(Span::raw(format!(
-                    "t {:.1}/{:.0} µs  v {:.1} m/s  ",
-                    s.time_s * 1e6,
-                    s.end_time_s * 1e6,
-                    -s.current.projectile.vz_m_s
-                )));
+                spans.push(Span::raw(if wide {
+                    format!(
+                        "t {:.1}/{:.0} µs  v {:.1} m/s  ",
+                        s.time_s * 1e6,
+                        s.end_time_s * 1e6,
+                        -s.current.projectile.vz_m_s
+                    )
+                } else {
+                    format!(
+                        "{:.1} µs {:.1} m/s ",
+                        s.time_s * 1e6,
+                        -s.current.projectile.vz_m_s
+                    )
+                }));
             }
             spans.push(Span::styled(speed_text(run), theme.dim));
         }
@@ -238,60 +263,99 @@ fn render_status(frame: &mut Frame, area: Rect, app: &App) {
         return;
     }
     let run = &app.main;
-    spans.push(badge_span(&run.state));
-    spans.push(Span::styled(
-        format!(" {} ", app.form.applied_value(super::form::FieldId::Preset)),
-        theme.title,
-    ));
+    // (priority, spans): the least important items go first when the line is too narrow.
+    let mut items: Vec<(u8, Vec<Span>)> = vec![
+        (10, vec![badge_span(&run.state)]),
+        (
+            3,
+            vec![Span::styled(
+                format!(" {} ", app.form.applied_value(super::form::FieldId::Preset)),
+                theme.title,
+            )],
+        ),
+    ];
     if let Some(s) = &run.snapshot {
         let total = run.info.as_ref().map_or(0, |i| i.total_steps);
         let p = &s.current.projectile;
-        spans.push(sep.clone());
-        spans.push(Span::raw(format!(
-            "t {:.1}/{:.0} µs",
-            s.time_s * 1e6,
-            s.end_time_s * 1e6
-        )));
-        spans.push(sep.clone());
-        spans.push(Span::raw(if wide {
-            format!("step {}/{total}", s.step)
-        } else {
-            format!("{}/{total}", s.step)
-        }));
-        spans.push(sep.clone());
-        spans.push(Span::styled(speed_text(run), theme.dim));
-        spans.push(sep.clone());
-        spans.push(Span::styled(
-            format!("v {:.1} m/s", -p.vz_m_s),
-            fg(theme, palette::PROJECTILE, Modifier::empty()),
-        ));
-        spans.push(sep.clone());
-        spans.push(Span::styled(
-            format!("F {:.2} kN", p.contact_force_n * 1e-3),
-            fg(theme, palette::FORCE, Modifier::empty()),
-        ));
-        let flag = if p.perforated {
-            Some("PERFORATED")
-        } else if p.rebounded {
-            Some("rebounded")
-        } else if p.in_contact && wide {
-            Some("in contact")
-        } else {
-            None
+        let mut item = |priority: u8, span: Span<'static>| {
+            items.push((priority, vec![sep.clone(), span]));
         };
-        if let Some(flag) = flag {
-            spans.push(sep.clone());
-            spans.push(Span::styled(
-                flag,
-                if p.perforated { theme.warn } else { theme.dim },
-            ));
+        item(
+            9,
+            Span::raw(format!(
+                "t {:.1}/{:.0} µs",
+                s.time_s * 1e6,
+                s.end_time_s * 1e6
+            )),
+        );
+        item(
+            8,
+            Span::raw(if wide {
+                format!("step {}/{total}", s.step)
+            } else {
+                format!("{}/{total}", s.step)
+            }),
+        );
+        item(7, Span::styled(speed_text(run), theme.dim));
+        item(
+            6,
+            Span::styled(
+                format!("v {:.1} m/s", -p.vz_m_s),
+                fg(theme, palette::PROJECTILE, Modifier::empty()),
+            ),
+        );
+        item(
+            5,
+            Span::styled(
+                format!("F {:.2} kN", p.contact_force_n * 1e-3),
+                fg(theme, palette::FORCE, Modifier::empty()),
+            ),
+        );
+        if p.perforated {
+            item(4, Span::styled("PERFORATED", theme.warn));
+        } else if p.rebounded {
+            item(2, Span::styled("rebounded", theme.dim));
+        } else if p.in_contact {
+            item(1, Span::styled("in contact", theme.dim));
         }
     } else if let RunState::Failed(f) = &run.state {
-        spans.push(Span::styled(f.message.clone(), theme.warn));
+        let first = f.message.lines().next().unwrap_or_default().to_string();
+        items.push((9, vec![Span::styled(format!(" {first}"), theme.warn)]));
     } else {
-        spans.push(Span::styled("building the lattice and bonds…", theme.dim));
+        items.push((
+            9,
+            vec![Span::styled(" building the lattice and bonds…", theme.dim)],
+        ));
     }
-    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+    let line = fit(items, area.width);
+    frame.render_widget(Paragraph::new(line), area);
+}
+
+/// The items that fit `width` columns, dropping the lowest priorities first, in their order.
+fn fit(items: Vec<(u8, Vec<Span<'_>>)>, width: u16) -> Line<'_> {
+    let widths: Vec<usize> = items
+        .iter()
+        .map(|(_, spans)| spans.iter().map(Span::width).sum())
+        .collect();
+    let mut keep = vec![true; items.len()];
+    let mut total: usize = widths.iter().sum();
+    let mut order: Vec<usize> = (0..items.len()).collect();
+    order.sort_by_key(|&i| items[i].0);
+    for i in order {
+        if total <= usize::from(width) {
+            break;
+        }
+        keep[i] = false;
+        total -= widths[i];
+    }
+    Line::from(
+        items
+            .into_iter()
+            .zip(keep)
+            .filter(|(_, k)| *k)
+            .flat_map(|((_, spans), _)| spans)
+            .collect::<Vec<_>>(),
+    )
 }
 
 /// The bottom line: a notice, or the keys of the current context.
@@ -318,18 +382,40 @@ fn render_hints(frame: &mut Frame, area: Rect, app: &App) {
         return;
     }
     let context = app.context();
-    let mut spans = Vec::new();
+    let mut items: Vec<(u8, Vec<Span>)> = Vec::new();
     if context == Context::Main && app.form.is_dirty() {
-        spans.push(Span::styled("* edited: r applies  ", edited_style(theme)));
+        items.push((
+            9,
+            vec![Span::styled("* edited: r applies  ", edited_style(theme))],
+        ));
     }
     for (key, word) in keymap::hints(context) {
-        spans.push(Span::styled(key, theme.accent.add_modifier(Modifier::BOLD)));
-        spans.push(Span::styled(format!(" {word}  "), theme.dim));
+        // Help and quit are what a lost user looks for; the rest is in the help.
+        let priority = match word {
+            "help" => 10,
+            "quit" => 9,
+            "pause" | "restart" => 8,
+            "compare" | "export" => 6,
+            "step" => 5,
+            "edit" => 4,
+            "view" => 3,
+            _ => 7,
+        };
+        items.push((
+            priority,
+            vec![
+                Span::styled(key, theme.accent.add_modifier(Modifier::BOLD)),
+                Span::styled(format!(" {word}  "), theme.dim),
+            ],
+        ));
     }
-    if context == Context::Main && area.width >= 120 {
-        spans.push(Span::styled(format!("[{}]", app.view.name()), theme.dim));
+    if context == Context::Main {
+        items.push((
+            1,
+            vec![Span::styled(format!("[{}]", app.view.name()), theme.dim)],
+        ));
     }
-    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+    frame.render_widget(Paragraph::new(fit(items, area.width)), area);
 }
 
 /// What to show when the terminal is too small for any layout.
