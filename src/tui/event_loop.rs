@@ -4,6 +4,8 @@
 //! never waits on the simulation.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
 
 use crossbeam_channel::{unbounded, Receiver, Sender};
@@ -236,6 +238,14 @@ fn event_loop(
     fps: u32,
 ) -> anyhow::Result<()> {
     let frame_time = Duration::from_secs_f64(1.0 / f64::from(fps.max(1)));
+    // In raw mode Ctrl-C is a key; a SIGINT from elsewhere (kill -INT) ends the loop cleanly too, so
+    // that the terminal is restored. A handler may already exist (e.g. in tests): then the default
+    // applies.
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupted.clone();
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
     let mut last_draw: Option<Instant> = None;
     let mut last_log = Instant::now();
     loop {
@@ -244,7 +254,7 @@ fn event_loop(
         while let Ok(result) = export_rx.try_recv() {
             app.on_export_done(result);
         }
-        if app.quit {
+        if app.quit || interrupted.load(Ordering::SeqCst) {
             return Ok(());
         }
         let now = Instant::now();

@@ -143,6 +143,10 @@ fn render_main_left(frame: &mut Frame, area: Rect, app: &App, tier: Tier, hits: 
     };
     let [maps_area, chart] =
         Layout::vertical([Constraint::Fill(1), Constraint::Length(chart_height)]).areas(area);
+    if let (None, Some(failure)) = (&app.main.snapshot, app.main.failure()) {
+        render_failure(frame, area, &app.theme, &failure.message);
+        return;
+    }
     match app.view {
         View::Faces => maps::render_faces(frame, maps_area, app, tier, hits),
         View::CrossSection => maps::render_cross_section_view(frame, maps_area, app, hits),
@@ -176,6 +180,23 @@ fn render_main_right(frame: &mut Frame, area: Rect, app: &App, tier: Tier, hits:
         panels::render_chart(frame, chart, app, tier);
     }
     panels::render_info(frame, info, app);
+}
+
+/// Why the run could not start, in full, where the maps would be.
+fn render_failure(frame: &mut Frame, area: Rect, theme: &Theme, message: &str) {
+    let panel = block(theme, " The run could not start ");
+    let inner = panel.inner(area);
+    frame.render_widget(panel, area);
+    let mut lines: Vec<Line> = message
+        .lines()
+        .map(|l| Line::styled(l.to_string(), theme.warn))
+        .collect();
+    lines.push(Line::raw(""));
+    lines.push(Line::styled(
+        "Edit the parameters on the right (or pick a preset with p) and press r.",
+        theme.dim,
+    ));
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), inner);
 }
 
 /// Steps per second to show: measured, or the state's reason for not having a rate.
@@ -320,7 +341,7 @@ fn render_status(frame: &mut Frame, area: Rect, app: &App) {
         }
     } else if let RunState::Failed(f) = &run.state {
         let first = f.message.lines().next().unwrap_or_default().to_string();
-        items.push((9, vec![Span::styled(format!(" {first}"), theme.warn)]));
+        items.push((10, vec![Span::styled(format!(" {first}"), theme.warn)]));
     } else {
         items.push((
             9,
@@ -342,7 +363,8 @@ fn fit(items: Vec<(u8, Vec<Span<'_>>)>, width: u16) -> Line<'_> {
     let mut order: Vec<usize> = (0..items.len()).collect();
     order.sort_by_key(|&i| items[i].0);
     for i in order {
-        if total <= usize::from(width) {
+        // Priority 10 is never dropped (the paragraph cuts what does not fit).
+        if total <= usize::from(width) || items[i].0 >= 10 {
             break;
         }
         keep[i] = false;
