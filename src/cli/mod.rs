@@ -2,12 +2,14 @@
 //! [`main`]. Exit status: 0 success, 1 runtime failure, 2 bad input (preset, override or arguments).
 
 mod bench;
+mod compare;
 mod presets;
 // `run::run_default` lost its caller when `pdimpact` without arguments became the explorer; its
 // owner removes it (and this allow).
 #[allow(dead_code)]
 mod run;
 mod screenshots;
+mod sweep;
 mod tui;
 
 use std::process::ExitCode;
@@ -42,8 +44,13 @@ pub struct CaseArgs {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a preset headless, with a progress bar, and write summary.json, timeseries.csv, damage.csv.
+    /// Run a preset headless, with a progress bar: summary.json, timeseries.csv, damage.csv, damage.png,
+    /// final.vtu and manifest.json.
     Run(run::RunArgs),
+    /// Run a preset at many impact velocities: sweep.csv, sweep.png (Fig. 9) and one folder per point.
+    Sweep(sweep::SweepArgs),
+    /// Run two presets side by side: A | B | B − A damage pictures, compare.csv and compare.md.
+    Compare(compare::CompareArgs),
     /// List the embedded presets, or print one (`presets show NAME [--derived]`).
     Presets(presets::PresetsArgs),
     /// Measure the force kernel and the whole step: directed bond updates per second.
@@ -60,6 +67,9 @@ pub enum CliError {
     /// Bad user input: exit status 2.
     #[error("{0}")]
     Input(String),
+    /// The user stopped the run (Ctrl-C) after its results were written: exit status 130.
+    #[error("interrupted: the results written so far are marked \"interrupted\": true")]
+    Interrupted,
     /// Anything else: exit status 1.
     #[error(transparent)]
     Runtime(#[from] anyhow::Error),
@@ -93,6 +103,8 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Run(args)) => run::run(&args),
+        Some(Command::Sweep(args)) => sweep::sweep(&args),
+        Some(Command::Compare(args)) => compare::compare(&args),
         Some(Command::Presets(args)) => presets::presets(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Tui(args)) => tui::tui(&args),
@@ -104,6 +116,10 @@ pub fn main() -> ExitCode {
         Err(CliError::Input(msg)) => {
             eprintln!("error: {msg}");
             ExitCode::from(2)
+        }
+        Err(CliError::Interrupted) => {
+            eprintln!("{}", CliError::Interrupted);
+            ExitCode::from(130)
         }
         Err(CliError::Runtime(e)) => {
             eprintln!("error: {e:#}");

@@ -265,5 +265,6 @@ fn error_text(e: &CliError) -> String {
     match e {
         CliError::Input(m) => m.clone(),
         CliError::Runtime(e) => format!("{e:#}"),
+        other => other.to_string(),
     }
 }
