@@ -171,10 +171,17 @@ fn preset_list_and_too_small_message() {
     let mut app = running_app(ColorDepth::NoColor);
     app.apply(Action::OpenPresets);
     let list = text(&draw(&mut app, 100, 30));
-    assert!(list.contains("iso-100"), "{list}");
+    // Not a snapshot: the list grows with the presets.
+    for name in pdimpact::config::presets::names() {
+        assert!(list.contains(name), "{name} missing:\n{list}");
+    }
+    assert!(
+        list.contains("• small-plate"),
+        "the current preset is marked"
+    );
     let tiny = text(&draw(&mut app, 40, 10));
     assert!(tiny.contains("needs at least"), "{tiny}");
-    insta::assert_snapshot!(format!("{list}\n{tiny}"));
+    insta::assert_snapshot!(tiny);
 }
 
 #[test]

@@ -1,7 +1,9 @@
 //! `pdimpact screenshots`: render real explorer states to PNG without a display.
 //!
 //! Short runs of the default case (mid-run and final, in the large and the 80×24 layout, the
-//! cross-section view and the help), a laminate when one is available, and compare mode are stepped
+//! cross-section and delamination views and the help), a second case of the other material (a laminate
+//! when the default is isotropic and the other way round; skipped when it cannot be run), and compare
+//! mode are stepped
 //! on this thread, fed to the explorer's [`App`] exactly as the runner would, drawn into a ratatui
 //! `TestBackend` and painted with [`crate::tui::screenshot::buffer_to_png`]. The steps per second in
 //! the status lines are the ones measured while stepping.
@@ -16,12 +18,13 @@ use ratatui::buffer::Buffer;
 use ratatui::Terminal;
 
 use super::{sim_error, CliError};
+use crate::config::MaterialSpec;
 use crate::config::{self, Scenario};
 use crate::export::write_atomic;
 use crate::runner::{step_sampled, RunInfo, RunState, RunStats, Update};
 use crate::sim::{observe, Simulation};
 use crate::snapshot::{Sample, Snapshot};
-use crate::tui::app::{App, Layer, MapId, Source, Target, View};
+use crate::tui::app::{export_stem, App, Layer, MapId, Source, Target, View};
 use crate::tui::keymap::Action;
 use crate::tui::screenshot::buffer_to_png;
 use crate::tui::theme::{ColorDepth, Theme};
@@ -36,9 +39,10 @@ pub struct ScreenshotsArgs {
     /// The case to show [default: the explorer's default preset].
     #[arg(long, short = 'p')]
     pub preset: Option<String>,
-    /// Laminate preset for the laminate shots (skipped when it cannot be run).
-    #[arg(long, default_value = "lam45-100")]
-    pub laminate: String,
+    /// Second case, of the other material, shown once [default: iso-100 when the default case is a
+    /// laminate, lam45-100 otherwise]; skipped when it cannot be run.
+    #[arg(long)]
+    pub other: Option<String>,
     /// Simulated time of the short runs (µs).
     #[arg(long, default_value_t = 60.0)]
     pub end_us: f64,
@@ -215,6 +219,11 @@ pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
     shot(&mut app, large, &args.out, "default-final.png")?;
     app.view = View::CrossSection;
     shot(&mut app, large, &args.out, "cross-section.png")?;
+    let laminate = matches!(scenario.spec.material, MaterialSpec::Laminate(_));
+    if laminate {
+        app.view = View::Delamination;
+        shot(&mut app, large, &args.out, "delamination.png")?;
+    }
     app.view = View::Faces;
     // The compact layout, with an edited-but-unapplied velocity.
     app.form.focus = crate::tui::form::FieldId::Velocity;
@@ -227,20 +236,23 @@ pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
     app.apply(Action::ToggleHelp);
     drop(run);
 
-    match config::load(&args.laminate, &overrides) {
-        Ok(laminate) => match ShotRun::new(&laminate, args.threads) {
+    let other = args
+        .other
+        .clone()
+        .unwrap_or_else(|| if laminate { "iso-100" } else { "lam45-100" }.to_string());
+    let name = format!("{}.png", export_stem(&other));
+    match config::load(&other, &overrides) {
+        Ok(case) => match ShotRun::new(&case, args.threads) {
             Ok(mut run) => {
-                println!("{}: stepping to {} µs…", args.laminate, args.end_us);
-                let mut app = app_for(&args.laminate, &overrides, &laminate);
+                println!("{other}: stepping to {} µs…", args.end_us);
+                let mut app = app_for(&other, &overrides, &case);
                 run.advance_to(args.end_us)?;
                 run.feed(&mut app, Target::Main);
-                shot(&mut app, large, &args.out, "laminate.png")?;
-                app.view = View::Delamination;
-                shot(&mut app, large, &args.out, "delamination.png")?;
+                shot(&mut app, large, &args.out, &name)?;
             }
-            Err(e) => println!("  skipped the laminate shots: {}", error_text(&e)),
+            Err(e) => println!("  skipped {name}: {}", error_text(&e)),
         },
-        Err(e) => println!("  skipped the laminate shots: {e}"),
+        Err(e) => println!("  skipped {name}: {e}"),
     }
 
     let compare_us = mid_us;

@@ -11,6 +11,8 @@ use super::app::{App, Hitboxes, Layer, MapId, Source};
 use super::heatmap::{y_stretch_for, ColorBar, Heatmap};
 use super::theme::ColorMap;
 use super::ui::{block, Tier};
+use crate::config::layup::{FibreDirection, Layup};
+use crate::config::MaterialSpec;
 use crate::snapshot::{Grid, Snapshot};
 
 /// How one heat map is coloured.
@@ -491,6 +493,12 @@ pub fn render_delamination(frame: &mut Frame, area: Rect, app: &App, hits: &mut 
         .max_by_key(|&(w, _, _, _)| w)
         .unwrap_or((0, 0, 1, 1));
     let (w, h, cols, rows) = best;
+    let plies = match &app.main.scenario.spec.material {
+        MaterialSpec::Laminate(m) => Layup::parse(&m.layup)
+            .map(|l| l.directions())
+            .unwrap_or_default(),
+        MaterialSpec::Isotropic(_) => Vec::new(),
+    };
     let row_areas = Layout::vertical(vec![Constraint::Length(h); rows as usize]).split(maps_area);
     for (k, (grid, area_mm2)) in s.delamination.iter().zip(&s.delamination_mm2).enumerate() {
         let (r, c) = (k as u16 / cols, k as u16 % cols);
@@ -507,7 +515,7 @@ pub fn render_delamination(frame: &mut Frame, area: Rect, app: &App, hits: &mut 
                 layer: Layer::Delamination(k),
             },
             Some(grid),
-            titled(app, &format!("{}|{}", k + 1, k + 2), Some(*area_mm2)),
+            titled(app, &interface_name(&plies, k, w), Some(*area_mm2)),
             Some(1),
             hits,
         );
@@ -519,6 +527,14 @@ pub fn render_delamination(frame: &mut Frame, area: Rect, app: &App, hits: &mut 
         DELAMINATION,
         "broken",
     );
+}
+
+/// `k|k+1`, with the fibre angles of the two plies when the panel is wide enough.
+fn interface_name(plies: &[FibreDirection], k: usize, width: u16) -> String {
+    match (plies.get(k), plies.get(k + 1)) {
+        (Some(a), Some(b)) if width >= 26 => format!("{}|{} {a}/{b}°", k + 1, k + 2),
+        _ => format!("{}|{}", k + 1, k + 2),
+    }
 }
 
 /// Compare mode: rows top / bottom, columns PMB, rate, rate − PMB; colour bars underneath.

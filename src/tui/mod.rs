@@ -34,6 +34,6 @@ pub mod theme;
 pub mod ui;
 
 /// The preset the explorer opens when none is given (`pdimpact` with no arguments).
-pub const DEFAULT_PRESET: &str = "iso-100";
+pub const DEFAULT_PRESET: &str = "lam45-100";
 
 pub use event_loop::{run, Options};

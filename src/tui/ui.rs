@@ -442,18 +442,20 @@ fn render_hints(frame: &mut Frame, area: Rect, app: &App) {
 
 /// What to show when the terminal is too small for any layout.
 fn render_too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
+    let size = format!(
+        "needs at least {MIN_WIDTH}×{MIN_HEIGHT}; this terminal is {}×{}.",
+        area.width, area.height
+    );
+    let hint = "Enlarge the window or use a smaller font. q quits.";
+    let width = usize::from(area.width.max(1));
+    let rows = 1 + panels::wrap(&size, width).len() + panels::wrap(hint, width).len();
     let text = vec![
         Line::styled("pdimpact", theme.title),
-        Line::raw(format!(
-            "needs at least {MIN_WIDTH}×{MIN_HEIGHT}; this terminal is {}×{}.",
-            area.width, area.height
-        )),
-        Line::styled(
-            "Enlarge the window or use a smaller font. q quits.",
-            theme.dim,
-        ),
+        Line::raw(size),
+        Line::styled(hint, theme.dim),
     ];
-    let height = (text.len() as u16).min(area.height);
+    // One spare row: the paragraph's wrapping may break a line differently.
+    let height = (rows as u16 + 1).min(area.height);
     let top = area.y + area.height.saturating_sub(height) / 2;
     let message = Rect::new(area.x, top, area.width, height);
     frame.render_widget(
