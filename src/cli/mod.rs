@@ -4,9 +4,6 @@
 mod bench;
 mod compare;
 mod presets;
-// `run::run_default` lost its caller when `pdimpact` without arguments became the explorer; its
-// owner removes it (and this allow).
-#[allow(dead_code)]
 mod run;
 mod screenshots;
 mod sweep;

@@ -53,20 +53,6 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
-/// The default job until the terminal explorer exists: the paper's first isotropic case.
-pub fn run_default() -> Result<(), CliError> {
-    run(&RunArgs {
-        preset: Some("iso-60".into()),
-        overrides: Vec::new(),
-        threads: None,
-        from: None,
-        out: None,
-        export_every_us: None,
-        no_vtu: false,
-        quiet: false,
-    })
-}
-
 /// Run the case, print the summary, write the files.
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let started = Instant::now();
