@@ -7,8 +7,6 @@
 
 use rayon::prelude::*;
 
-use super::disjoint::Disjoint;
-
 /// Skin of the Verlet list, in lattice spacings.
 pub const SKIN_SPACINGS: f64 = 0.3;
 /// Cap of the contact distance, in lattice spacings.
@@ -57,65 +55,44 @@ impl NeighbourList {
         let cut = params.cutoff();
         let cap = CAP_SPACINGS * params.spacing_m;
         let grid = CellGrid::new(pos, cut);
-        let near = |i: usize, mut visit: Box<dyn FnMut(u32) + '_>| {
-            let p = [pos[0][i], pos[1][i], pos[2][i]];
-            grid.for_each_near(p, |j| {
-                let ju = j as usize;
-                if ju != i {
-                    let d2 = (pos[0][ju] - p[0]).powi(2)
-                        + (pos[1][ju] - p[1]).powi(2)
-                        + (pos[2][ju] - p[2]).powi(2);
-                    if d2 < cut * cut {
-                        visit(j);
-                    }
-                }
-            });
-        };
-        let counts: Vec<u32> = (0..n)
+        // One pass over fixed chunks of nodes, each filling its own lists; concatenated in chunk order,
+        // so the result does not depend on the thread count.
+        const CHUNK: usize = 512;
+        let chunks: Vec<(Vec<u32>, Vec<u32>, Vec<f64>)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
-            .map(|i| {
-                let mut c = 0u32;
-                near(i, Box::new(|_| c += 1));
-                c
+            .map(|c| {
+                let mut counts = Vec::with_capacity(CHUNK);
+                let mut list = Vec::with_capacity(CHUNK * 20);
+                let mut reach = Vec::with_capacity(CHUNK * 20);
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let start = list.len();
+                    near(&grid, pos, cut, i, |j| list.push(j));
+                    list[start..].sort_unstable();
+                    for &j in &list[start..] {
+                        let j = j as usize;
+                        let d0 = ((x0[j][0] - x0[i][0]).powi(2)
+                            + (x0[j][1] - x0[i][1]).powi(2)
+                            + (x0[j][2] - x0[i][2]).powi(2))
+                        .sqrt();
+                        reach.push((0.9 * d0).min(cap));
+                    }
+                    counts.push((list.len() - start) as u32);
+                }
+                (counts, list, reach)
             })
             .collect();
         self.offsets.clear();
         self.offsets.push(0);
-        let mut total = 0u32;
-        for c in &counts {
-            total += c;
-            self.offsets.push(total);
-        }
         self.nbr.clear();
-        self.nbr.resize(total as usize, 0);
         self.reach.clear();
-        self.reach.resize(total as usize, 0.0);
-        {
-            let nbr = Disjoint::new(&mut self.nbr);
-            let reach = Disjoint::new(&mut self.reach);
-            let offsets = &self.offsets;
-            (0..n).into_par_iter().for_each(|i| {
-                let (lo, hi) = (offsets[i] as usize, offsets[i + 1] as usize);
-                // SAFETY: the CSR ranges of distinct nodes are disjoint.
-                let (list, dist) = unsafe { (nbr.range(lo, hi), reach.range(lo, hi)) };
-                let mut k = 0;
-                near(
-                    i,
-                    Box::new(|j| {
-                        list[k] = j;
-                        k += 1;
-                    }),
-                );
-                list.sort_unstable();
-                for (d, &j) in dist.iter_mut().zip(list.iter()) {
-                    let j = j as usize;
-                    let d0 = ((x0[j][0] - x0[i][0]).powi(2)
-                        + (x0[j][1] - x0[i][1]).powi(2)
-                        + (x0[j][2] - x0[i][2]).powi(2))
-                    .sqrt();
-                    *d = (0.9 * d0).min(cap);
-                }
-            });
+        let mut total = 0u32;
+        for (counts, list, reach) in &chunks {
+            for c in counts {
+                total += c;
+                self.offsets.push(total);
+            }
+            self.nbr.extend_from_slice(list);
+            self.reach.extend_from_slice(reach);
         }
         for c in 0..3 {
             self.built_at[c].clear();
@@ -196,6 +173,23 @@ impl NeighbourList {
     }
 }
 
+/// Visit every node j ≠ i closer than `cut` to node i (current positions).
+#[inline]
+fn near(grid: &CellGrid, pos: [&[f64]; 3], cut: f64, i: usize, mut visit: impl FnMut(u32)) {
+    let p = [pos[0][i], pos[1][i], pos[2][i]];
+    grid.for_each_near(p, cut, |j| {
+        let ju = j as usize;
+        if ju != i {
+            let d2 = (pos[0][ju] - p[0]).powi(2)
+                + (pos[1][ju] - p[1]).powi(2)
+                + (pos[2][ju] - p[2]).powi(2);
+            if d2 < cut * cut {
+                visit(j);
+            }
+        }
+    });
+}
+
 /// A dense cell grid over the nodes' bounding box, filled by counting sort.
 struct CellGrid {
     lo: [f64; 3],
@@ -216,12 +210,13 @@ impl CellGrid {
                 hi[c] = hi[c].max(x);
             }
         }
-        // Cells at least `cut` wide; grow them if debris spread the box too far (keeps memory bounded).
-        let mut size = cut;
+        // Cells half the cutoff wide (searched ±2 cells, pruned by box distance); grow them if debris
+        // spread the box too far (keeps memory bounded).
+        let mut size = 0.5 * cut;
         let dims = loop {
             let d: [usize; 3] =
                 std::array::from_fn(|c| ((hi[c] - lo[c]) / size).floor() as usize + 1);
-            if d[0] * d[1] * d[2] <= 4 * n + 1024 {
+            if d[0] * d[1] * d[2] <= 16 * n + 1024 {
                 break d;
             }
             size *= 1.5;
@@ -261,12 +256,31 @@ impl CellGrid {
         (z * self.dims[1] + y) * self.dims[0] + x
     }
 
-    fn for_each_near(&self, p: [f64; 3], mut visit: impl FnMut(u32)) {
+    /// Visit the nodes of every cell that has a point closer than `cut` to `p`.
+    fn for_each_near(&self, p: [f64; 3], cut: f64, mut visit: impl FnMut(u32)) {
         let c = self.coord(p);
-        let range = |a: usize, d: usize| a.saturating_sub(1)..=(a + 1).min(d - 1);
-        for z in range(c[2], self.dims[2]) {
-            for y in range(c[1], self.dims[1]) {
-                for x in range(c[0], self.dims[0]) {
+        let reach = (cut / self.size).ceil() as usize;
+        // Distance from p to the slab of cell index k along axis a.
+        let gap = |a: usize, k: usize| {
+            let lo = self.lo[a] + k as f64 * self.size;
+            (lo - p[a]).max(p[a] - (lo + self.size)).max(0.0)
+        };
+        let range = |a: usize| c[a].saturating_sub(reach)..=(c[a] + reach).min(self.dims[a] - 1);
+        let cut2 = cut * cut;
+        for z in range(2) {
+            let gz = gap(2, z).powi(2);
+            if gz >= cut2 {
+                continue;
+            }
+            for y in range(1) {
+                let gyz = gz + gap(1, y).powi(2);
+                if gyz >= cut2 {
+                    continue;
+                }
+                for x in range(0) {
+                    if gyz + gap(0, x).powi(2) >= cut2 {
+                        continue;
+                    }
                     let cell = (z * self.dims[1] + y) * self.dims[0] + x;
                     for &j in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
                     {
