@@ -170,6 +170,32 @@ pub fn render_params(frame: &mut Frame, area: Rect, app: &App, hits: &mut Hitbox
 }
 
 /// One energy term: label, value (J), colour.
+/// One line dataset per series, and a coloured `━name` legend entry per series appended to `title`.
+fn line_series<'a>(
+    theme: &Theme,
+    title: &mut Vec<Span<'a>>,
+    series: impl Iterator<Item = (&'a str, &'a [(f64, f64)], super::theme::Rgb)>,
+) -> Vec<Dataset<'a>> {
+    let marker = if theme.depth == super::theme::ColorDepth::NoColor {
+        Marker::Dot
+    } else {
+        Marker::Braille
+    };
+    series
+        .map(|(name, data, rgb)| {
+            title.push(Span::styled(
+                format!("━{name} "),
+                fg(theme, rgb, Modifier::BOLD),
+            ));
+            Dataset::default()
+                .marker(marker)
+                .graph_type(GraphType::Line)
+                .style(fg(theme, rgb, Modifier::empty()))
+                .data(data)
+        })
+        .collect()
+}
+
 fn energy_rows(s: &Sample) -> [(&'static str, f64, super::theme::Rgb); 6] {
     let e = &s.energy;
     [
@@ -308,27 +334,11 @@ pub fn render_chart(frame: &mut Frame, area: Rect, app: &App, tier: Tier) {
     ];
     let scales = format!("v/{v0:.0} m/s F/{:.2} kN A/{a_max:.0} mm²", f_max * 1e-3);
     let mut title = vec![Span::styled(" History ", theme.title)];
-    for (name, _, rgb) in &series {
-        title.push(Span::styled(
-            format!("━{name} "),
-            fg(theme, *rgb, Modifier::BOLD),
-        ));
-    }
-    let marker = if theme.depth == super::theme::ColorDepth::NoColor {
-        Marker::Dot
-    } else {
-        Marker::Braille
-    };
-    let datasets = series
-        .iter()
-        .map(|(_, data, rgb)| {
-            Dataset::default()
-                .marker(marker)
-                .graph_type(GraphType::Line)
-                .style(fg(theme, *rgb, Modifier::empty()))
-                .data(data)
-        })
-        .collect();
+    let datasets = line_series(
+        theme,
+        &mut title,
+        series.iter().map(|(n, d, c)| (*n, &d[..], *c)),
+    );
     let end_us = s.end_time_s * 1e6;
     let y_min = velocity.iter().map(|p| p.1).fold(0.0, f64::min).max(-1.0);
     let axes = area.height >= 10 && tier != Tier::Compact;
@@ -537,27 +547,11 @@ fn render_compare_chart(frame: &mut Frame, area: Rect, app: &App) {
         .or(compare.pmb.snapshot.as_deref())
         .map_or(1.0, |s| s.end_time_s * 1e6);
     let mut title = vec![Span::styled(" Area ", theme.title)];
-    for (name, _, rgb) in &series {
-        title.push(Span::styled(
-            format!("━{name} "),
-            fg(theme, *rgb, Modifier::BOLD),
-        ));
-    }
-    let marker = if theme.depth == super::theme::ColorDepth::NoColor {
-        Marker::Dot
-    } else {
-        Marker::Braille
-    };
-    let datasets = series
-        .iter()
-        .map(|(_, data, rgb)| {
-            Dataset::default()
-                .marker(marker)
-                .graph_type(GraphType::Line)
-                .style(fg(theme, *rgb, Modifier::empty()))
-                .data(data)
-        })
-        .collect();
+    let datasets = line_series(
+        theme,
+        &mut title,
+        series.iter().map(|(n, d, c)| (*n, &d[..], *c)),
+    );
     let chart = Chart::new(datasets)
         .block(block(theme, Line::from(title)))
         .x_axis(
