@@ -8,7 +8,7 @@
 use rayon::prelude::*;
 
 /// Skin of the Verlet list, in lattice spacings.
-pub const SKIN_SPACINGS: f64 = 0.3;
+pub const SKIN_SPACINGS: f64 = 0.8;
 /// Cap of the contact distance, in lattice spacings.
 pub const CAP_SPACINGS: f64 = 1.35;
 
