@@ -26,40 +26,64 @@ pub fn damage(sim: &Simulation) -> Vec<f64> {
         .collect()
 }
 
-/// Elastic energy of the intact bonds, Σ_bonds ½ c ν s² ‖ξ‖ V² (J), each bond once.
+/// Elastic energy of the intact bonds, Σ_bonds ½ c ν s² ‖ξ‖ V² (J), each bond once (a quarter per
+/// directed bond). Accumulated per node and then summed in node order within each group, so the value
+/// does not depend on the thread count.
 pub fn strain_energy(sim: &Simulation) -> f64 {
     let b = &sim.body.bonds;
     let st = &sim.state;
     let v = sim.body.node_volume_m3;
+    let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
     let per_group: Vec<f64> = sim.install(|| {
         b.groups
             .par_iter()
             .map(|g| {
-                let mut e = 0.0;
+                let n0 = g.nodes.0 as usize;
+                let mut acc = vec![0.0; (g.nodes.1 - g.nodes.0) as usize];
                 for run in &b.runs[g.runs.0 as usize..g.runs.1 as usize] {
                     let sten = &b.stencils[run.stencil as usize];
                     let c = b.families[run.family as usize].micromodulus * sten.nu;
-                    let k = 0.25 * c * sten.len * v * v;
-                    let shift: [f64; 3] =
-                        std::array::from_fn(|c| f64::from(run.wrap[c]) * st.box_m[c]);
-                    for t in 0..run.len as usize {
-                        if st.intact[run.bond as usize + t] == 0 {
-                            continue;
-                        }
-                        let (i, j) = (run.node as usize + t, run.nbr as usize + t);
-                        let r = (0..3)
-                            .map(|c| (st.pos[c][j] - st.pos[c][i] + shift[c]).powi(2))
-                            .sum::<f64>()
-                            .sqrt();
-                        let s = (r - sten.len) * sten.inv_len;
-                        e += k * s * s;
-                    }
+                    let (i, j, n) = (run.node as usize, run.nbr as usize, run.len as usize);
+                    let bond = run.bond as usize;
+                    run_strain(
+                        0.25 * c * sten.len * v * v,
+                        std::array::from_fn(|c| f64::from(run.wrap[c]) * st.box_m[c]),
+                        (sten.len, sten.inv_len),
+                        pos.map(|p| &p[i..i + n]),
+                        pos.map(|p| &p[j..j + n]),
+                        &st.intact[bond..bond + n],
+                        &mut acc[i - n0..i - n0 + n],
+                    );
                 }
-                e
+                acc.iter().sum::<f64>()
             })
             .collect()
     });
     per_group.iter().sum()
+}
+
+/// acc_t += k s² over one run's intact bonds (separate slices so that the loop vectorises).
+#[inline]
+fn run_strain(
+    k: f64,
+    shift: [f64; 3],
+    (l, inv_l): (f64, f64),
+    xi: [&[f64]; 3],
+    xj: [&[f64]; 3],
+    intact: &[u8],
+    acc: &mut [f64],
+) {
+    let n = acc.len();
+    let (xi0, xi1, xi2) = (&xi[0][..n], &xi[1][..n], &xi[2][..n]);
+    let (xj0, xj1, xj2) = (&xj[0][..n], &xj[1][..n], &xj[2][..n]);
+    let intact = &intact[..n];
+    for t in 0..n {
+        let dx = xj0[t] - xi0[t] + shift[0];
+        let dy = xj1[t] - xi1[t] + shift[1];
+        let dz = xj2[t] - xi2[t] + shift[2];
+        let s = ((dx * dx + dy * dy + dz * dz).sqrt() - l) * inv_l;
+        acc[t] += if intact[t] != 0 { k * s * s } else { 0.0 };
+    }
 }
 
 /// Kinetic energy of the plate, Σ ½ ρ V |v|² (J).
@@ -91,9 +115,19 @@ pub fn contact_energy(sim: &Simulation) -> f64 {
         }
     }
     if let Some((params, list)) = sim.contact() {
-        for i in 0..sim.body.nodes() {
-            e += list.energy(params, pos, sim.body.node_volume_m3, i);
-        }
+        // Fixed chunks summed in order: the same value for any thread count.
+        let n = sim.body.nodes();
+        let chunks: Vec<f64> = sim.install(|| {
+            (0..n.div_ceil(1024))
+                .into_par_iter()
+                .map(|c| {
+                    (c * 1024..((c + 1) * 1024).min(n))
+                        .map(|i| list.energy(params, pos, sim.body.node_volume_m3, i))
+                        .sum::<f64>()
+                })
+                .collect()
+        });
+        e += chunks.iter().sum::<f64>();
     }
     e
 }
