@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::io::{self, Write};
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::batch::BatchResult;
 use crate::export::atomic::write_atomic_with;
@@ -13,7 +13,7 @@ use crate::sim::{observe, Simulation};
 use crate::snapshot::{DamageAreas, EnergyBudget, Sample};
 
 /// The projectile part of the summary.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ProjectileSummary {
     /// Impact speed (m/s).
     pub v0_m_s: f64,

@@ -3,7 +3,7 @@
 //! A [`Snapshot`] is built by `sim::observe` at sample times and sent (in an `Arc`) to the UI and the
 //! exporters. Everything here is owned, cheap to clone, and carries units in its field names.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A regular 2-D grid of per-cell values (damage 0..1 unless stated otherwise), row-major, row 0 at the
 /// *bottom* (smallest y / layer / z), so that drawing code flips it once. `NaN` marks a cell with no node
@@ -73,7 +73,7 @@ pub struct ProjectileSample {
 }
 
 /// The energy budget of MODEL.md §7, all in joules.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyBudget {
     /// Kinetic energy of the projectile at t = 0: what the budget must add up to.
     pub projectile_kinetic_initial: f64,
@@ -94,7 +94,7 @@ pub struct EnergyBudget {
 }
 
 /// Damaged areas of MODEL.md §7 (mm²) at the snapshot's damage threshold.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct DamageAreas {
     /// φ_c used for the counts.
     pub threshold: f64,

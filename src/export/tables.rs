@@ -3,7 +3,7 @@
 //!
 //! Rows are built from each run's `summary.json` as read back from disk ([`SummaryRecord`]), for
 //! freshly run, resumed and collected points alike, so a table never depends on how its points were
-//! obtained. Numbers are written in Rust's shortest round-trip form.
+//! obtained; its parts are the very types `summary.json` is written from. Numbers are written in Rust's shortest round-trip form.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -11,60 +11,11 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::atomic::write_atomic_with;
+use crate::report::ProjectileSummary;
+use crate::snapshot::{DamageAreas, EnergyBudget};
 
 /// File name of a run's summary in its folder.
 pub const SUMMARY: &str = "summary.json";
-
-/// The projectile part of `summary.json`.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-pub struct ProjectileRecord {
-    /// Impact speed (m/s).
-    pub v0_m_s: f64,
-    /// Final velocity along the direction of travel (m/s; negative = rebounding).
-    pub v_final_m_s: f64,
-    /// Largest contact force (N).
-    pub max_force_n: f64,
-    /// The ball's centre passed below the bottom face.
-    pub perforated: bool,
-    /// The ball moves up, out of contact.
-    pub rebounded: bool,
-}
-
-/// The damaged areas of `summary.json` (mm²).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-pub struct DamageRecord {
-    /// φ_c of the counts.
-    pub threshold: f64,
-    /// Damaged area of the top (impacted) face.
-    pub top_area_mm2: f64,
-    /// Damaged area of the bottom face.
-    pub bottom_area_mm2: f64,
-    /// Top face, r < R − 2δ.
-    pub top_centre_area_mm2: f64,
-    /// Top face, r ≥ R − 2δ.
-    pub top_edge_area_mm2: f64,
-    /// Bottom face, r < R − 2δ.
-    pub bottom_centre_area_mm2: f64,
-    /// Bottom face, r ≥ R − 2δ.
-    pub bottom_edge_area_mm2: f64,
-    /// Damaged cells of the unrolled edge ring × a².
-    pub edge_area_mm2: f64,
-    /// Broken directed bonds over all directed bonds.
-    pub broken_bond_fraction: f64,
-}
-
-/// The energy budget of `summary.json` (J).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-pub struct EnergyRecord {
-    /// Projectile kinetic energy at t = 0.
-    pub projectile_kinetic_initial: f64,
-    /// Energy dissipated by bond damping.
-    pub damping: f64,
-    /// Elastic energy carried away by broken bonds.
-    pub broken_bonds: f64,
-    /// Initial energy minus the sum of all terms.
-    pub balance_error: f64,
-}
 
 /// The fields of a run's `summary.json` that the tables use.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -84,11 +35,11 @@ pub struct SummaryRecord {
     /// Why the run failed, if it did.
     pub failure: Option<String>,
     /// The projectile's outcome.
-    pub projectile: ProjectileRecord,
+    pub projectile: ProjectileSummary,
     /// Damaged areas.
-    pub damage: DamageRecord,
+    pub damage: DamageAreas,
     /// Energy budget (J).
-    pub energy_j: EnergyRecord,
+    pub energy_j: EnergyBudget,
     /// Delaminated area per interface, bottom first (mm²).
     #[serde(default)]
     pub delamination_mm2: Vec<f64>,
