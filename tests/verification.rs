@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{block, deform, node, node_energy_density, rel, scenario};
+use common::{block, deform, node, node_energy_density, rel, scenario, stretch};
 use pdimpact::sim::{observe, Simulation};
 
 /// Bulk modulus of the epoxy (MODEL.md §3).
@@ -20,14 +20,7 @@ fn v1_micromodulus_uniform_expansion() {
     // W / (9/2 K ε²) = Σ‖ξ‖V/(πδ⁴) = 1.12085 for an interior node [1e-9].
     let eps = 1e-4;
     let mut sim = iso_block([8, 8, 8], [true; 3], "");
-    deform(
-        &mut sim,
-        [
-            [1.0 + eps, 0.0, 0.0],
-            [0.0, 1.0 + eps, 0.0],
-            [0.0, 0.0, 1.0 + eps],
-        ],
-    );
+    deform(&mut sim, stretch(eps, eps, eps));
     let w = node_energy_density(&sim, 0);
     let ratio = w / (4.5 * K_EPOXY * eps * eps);
     assert!(rel(ratio, 1.12085) < 1e-5, "ratio {ratio}");
@@ -51,14 +44,7 @@ fn v1_partial_volume_lammps() {
         &["model.constitutive=pmb", "model.partial_volume=lammps"],
     );
     let mut sim = Simulation::new(&s, Some(1)).unwrap();
-    deform(
-        &mut sim,
-        [
-            [1.0 + eps, 0.0, 0.0],
-            [0.0, 1.0 + eps, 0.0],
-            [0.0, 0.0, 1.0 + eps],
-        ],
-    );
+    deform(&mut sim, stretch(eps, eps, eps));
     let w = node_energy_density(&sim, 0);
     let c = 18.0 * K_EPOXY / (std::f64::consts::PI * 0.0015001f64.powi(4));
     let k_equiv = c * std::f64::consts::PI * 0.0015001f64.powi(4) / 18.0;
@@ -93,19 +79,9 @@ fn v2_elastic_constants() {
     // (relative O(ε)) and round-off (relative ~1e-9) below the tolerance.
     let eps = 1e-7;
     let mut sim = iso_block([8, 8, 8], [true; 3], "");
-    deform(
-        &mut sim,
-        [[1.0 + eps, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-    );
+    deform(&mut sim, stretch(eps, 0.0, 0.0));
     let c11 = 2.0 * node_energy_density(&sim, 0) / (eps * eps);
-    deform(
-        &mut sim,
-        [
-            [1.0 + eps, 0.0, 0.0],
-            [0.0, 1.0 + eps, 0.0],
-            [0.0, 0.0, 1.0],
-        ],
-    );
+    deform(&mut sim, stretch(eps, eps, 0.0));
     // Biaxial: W = (C11 + C12) ε².
     let c12 = node_energy_density(&sim, 0) / (eps * eps) - c11;
     assert!(rel(c11, 4.8071e9) < 1e-5, "C11 {c11}");
@@ -361,13 +337,9 @@ fn v9_single_zero_ply_stiffness() {
         deform(&mut sim, f);
         node_energy_density(&sim, centre)
     };
-    let c11 = 2.0 * energy([[1.0 + eps, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]) / (eps * eps);
-    let c22 = 2.0 * energy([[1.0, 0.0, 0.0], [0.0, 1.0 + eps, 0.0], [0.0, 0.0, 1.0]]) / (eps * eps);
-    let biax = energy([
-        [1.0 + eps, 0.0, 0.0],
-        [0.0, 1.0 + eps, 0.0],
-        [0.0, 0.0, 1.0],
-    ]) / (eps * eps);
+    let c11 = 2.0 * energy(stretch(eps, 0.0, 0.0)) / (eps * eps);
+    let c22 = 2.0 * energy(stretch(0.0, eps, 0.0)) / (eps * eps);
+    let biax = energy(stretch(eps, eps, 0.0)) / (eps * eps);
     let c12 = biax - 0.5 * (c11 + c22);
     // Engineering shear γ: u_x = γ y → W = ½ C66 γ².
     let c66 = 2.0 * energy([[1.0, eps, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]) / (eps * eps);

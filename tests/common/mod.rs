@@ -45,6 +45,15 @@ pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// The diagonal deformation gradient diag(1 + ex, 1 + ey, 1 + ez): uniaxial, biaxial or uniform strain.
+pub fn stretch(ex: f64, ey: f64, ez: f64) -> [[f64; 3]; 3] {
+    [
+        [1.0 + ex, 0.0, 0.0],
+        [0.0, 1.0 + ey, 0.0],
+        [0.0, 0.0, 1.0 + ez],
+    ]
+}
+
 /// Impose x ↦ F·X (a homogeneous deformation gradient) on every node and on the periodic box.
 pub fn deform(sim: &mut Simulation, f: [[f64; 3]; 3]) {
     let x0 = sim.body.lattice.position.clone();
