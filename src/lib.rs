@@ -1,6 +1,6 @@
 //! pdimpact: bond-based peridynamic simulation of a rigid ball impacting a clamped circular plate.
 //!
-//! Data flows one way (see `../shared/ARCHITECTURE.md`): `config` → `model` → `sim` → `snapshot` → `tui` /
+//! Data flows one way (see `docs/ARCHITECTURE.md`): `config` → `model` → `sim` → `snapshot` → `tui` /
 //! `export`. The physics (`model`, `sim`) does no I/O.
 //!
 //! Running a case from code:

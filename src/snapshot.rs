@@ -66,13 +66,13 @@ pub struct ProjectileSample {
     pub contact_force_n: f64,
     /// Whether any node touches the sphere.
     pub in_contact: bool,
-    /// The sphere's centre has passed below the bottom face (MODEL.md §7).
+    /// The sphere's centre has passed below the bottom face (docs/MODEL.md §7).
     pub perforated: bool,
-    /// The sphere moves up and is out of contact (MODEL.md §7).
+    /// The sphere moves up and is out of contact (docs/MODEL.md §7).
     pub rebounded: bool,
 }
 
-/// The energy budget of MODEL.md §7, all in joules.
+/// The energy budget of docs/MODEL.md §7, all in joules.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyBudget {
     /// Kinetic energy of the projectile at t = 0: what the budget must add up to.
@@ -93,7 +93,7 @@ pub struct EnergyBudget {
     pub balance_error: f64,
 }
 
-/// Damaged areas of MODEL.md §7 (mm²) at the snapshot's damage threshold.
+/// Damaged areas of docs/MODEL.md §7 (mm²) at the snapshot's damage threshold.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct DamageAreas {
     /// φ_c used for the counts.

@@ -1,12 +1,12 @@
-//! Physics verification against MODEL.md §10 (targets V1–V7, V9–V12; V8 is in `model::material`'s unit
-//! tests). Every expected number is MODEL.md's independent value unless a comment derives it.
+//! Physics verification against docs/MODEL.md §10 (targets V1–V7, V9–V12; V8 is in `model::material`'s unit
+//! tests). Every expected number is the independent value of docs/MODEL.md §10 unless a comment derives it.
 
 mod common;
 
 use common::{block, deform, node, node_energy_density, rel, scenario, stretch};
 use pdimpact::sim::{observe, Simulation};
 
-/// Bulk modulus of the epoxy (MODEL.md §3).
+/// Bulk modulus of the epoxy (docs/MODEL.md §3).
 const K_EPOXY: f64 = 2.528e9;
 const A: f64 = 0.0005;
 
@@ -36,7 +36,7 @@ fn v1_micromodulus_uniform_expansion() {
 
 #[test]
 fn v1_partial_volume_lammps() {
-    // MODEL.md V1 with partial volumes (δ = 0.0015001): 0.90025.
+    // docs/MODEL.md §10 V1 with partial volumes (δ = 0.0015001): 0.900062.
     let eps = 1e-4;
     let text = block([8, 8, 8], [true; 3], 0.0015001, "");
     let s = scenario(
@@ -49,7 +49,7 @@ fn v1_partial_volume_lammps() {
     let c = 18.0 * K_EPOXY / (std::f64::consts::PI * 0.0015001f64.powi(4));
     let k_equiv = c * std::f64::consts::PI * 0.0015001f64.powi(4) / 18.0;
     let ratio = w / (4.5 * k_equiv * eps * eps);
-    // Independent value: Σ ν‖ξ‖V/(πδ⁴) with MODEL.md [D8]'s ν = (δ + a/2 − ‖ξ‖)/a for |‖ξ‖ − δ| ≤ a/2.
+    // Independent value: Σ ν‖ξ‖V/(πδ⁴) with docs/MODEL.md [D8]'s ν = (δ + a/2 − ‖ξ‖)/a for |‖ξ‖ − δ| ≤ a/2.
     let delta = 0.0015001;
     let mut sum = 0.0;
     for (i, j, k) in
@@ -68,8 +68,8 @@ fn v1_partial_volume_lammps() {
     }
     let expected = sum * A.powi(3) / (std::f64::consts::PI * delta.powi(4));
     assert!(rel(ratio, expected) < 1e-9, "ratio {ratio} vs {expected}");
-    // MODEL.md quotes 0.90025; the ν formula it states gives 0.900062 (2.1e-4 lower) — the same
-    // difference as its ν(√8·a) = 0.6723 against the formula's 0.671773. Reported in the README.
+    // An earlier specification quoted 0.90025; the ν formula gives 0.900062 (2.1e-4 lower) — the same
+    // difference as its ν(√8·a) = 0.6723 against the formula's 0.671773 (docs/MODEL.md §10).
     assert!(rel(ratio, 0.90025) < 3e-4, "ratio {ratio}");
 }
 
@@ -244,7 +244,7 @@ fn v6_fracture_energy_of_a_plane() {
         .filter(|s| s.d[0] > 0)
         .map(|s| f64::from(s.d[0]) * 0.5 * c * s0 * s0 * s.len * v * v / (A * A))
         .sum();
-    // 1.1477 is MODEL.md's value to 5 digits; the 1e-9 tolerance applies to the unrounded ratio,
+    // 1.1477 is docs/MODEL.md §10's value to 5 digits; the 1e-9 tolerance applies to the unrounded ratio,
     // whose first five digits are checked here.
     assert!(
         rel(per_area / 2370.0, 1.1477) < 5e-5,
@@ -343,7 +343,7 @@ fn v9_single_zero_ply_stiffness() {
     let c12 = biax - 0.5 * (c11 + c22);
     // Engineering shear γ: u_x = γ y → W = ½ C66 γ².
     let c66 = 2.0 * energy([[1.0, eps, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]) / (eps * eps);
-    // MODEL.md's C22, C12, C66 scale with cm and match the rounded cm = 1.194e22: rescaled to the exact
+    // The quoted C22, C12, C66 scale with cm and match the rounded cm = 1.194e22: rescaled to the exact
     // Eq. 16 value cm = 1.193790e22 they are 8.328536, 2.650534 GPa. C11 − C22 = ½ cf V Σ‖ξ‖ (fibre).
     let cm_ratio = 1.1937897e22 / 1.194e22;
     assert!(rel(c11, 21.759e9) < 1e-4, "C11 {c11:e}");

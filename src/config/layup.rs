@@ -1,6 +1,6 @@
 //! The ply-stack grammar: stacking sequences such as `[0]6`, `[+45/-45/0]s` or `[0/90]2s`.
 //!
-//! A laminate plate has one ply per lattice layer, layer k = 0 being the bottom face (MODEL.md §4). A
+//! A laminate plate has one ply per lattice layer, layer k = 0 being the bottom face (docs/MODEL.md §4). A
 //! stacking sequence lists fibre angles in degrees, bottom to top, inside brackets:
 //!
 //! ```text

@@ -1,7 +1,7 @@
 //! The preset file format: what a user writes in `presets/*.toml`.
 //!
 //! Every section and key is optional except where a physical case cannot be defined without it; defaults
-//! are the paper's values (MODEL.md). Unknown keys are rejected (`deny_unknown_fields`) so that a typo
+//! are the paper's values (docs/MODEL.md). Unknown keys are rejected (`deny_unknown_fields`) so that a typo
 //! never silently falls back to a default.
 
 use serde::{Deserialize, Serialize};
@@ -31,7 +31,7 @@ pub struct PresetFile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum GeometryKind {
-    /// The clamped circular plate of the paper (MODEL.md §1 [D1]).
+    /// The clamped circular plate of the paper (docs/MODEL.md §1 [D1]).
     Plate,
     /// A rectangular block, optionally periodic, for verification.
     Block,
@@ -56,7 +56,7 @@ pub struct GeometrySpec {
     pub spacing_m: f64,
     /// Horizon δ (m).
     pub horizon_m: f64,
-    /// Width w of the clamped ring (m); `None` means w = δ (MODEL.md [D9]); 0 leaves the plate free.
+    /// Width w of the clamped ring (m); `None` means w = δ (docs/MODEL.md [D9]); 0 leaves the plate free.
     pub clamp_width_m: Option<f64>,
 }
 
@@ -91,7 +91,7 @@ impl Default for MaterialSpec {
     }
 }
 
-/// Isotropic PMB material (MODEL.md §3).
+/// Isotropic PMB material (docs/MODEL.md §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IsotropicSpec {
@@ -121,7 +121,7 @@ impl Default for IsotropicSpec {
     }
 }
 
-/// How in-ply bonds get their stiffness (MODEL.md §4 [D3, D5]).
+/// How in-ply bonds get their stiffness (docs/MODEL.md §4 [D3, D5]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum InPlyBonds {
@@ -131,7 +131,7 @@ pub enum InPlyBonds {
     AngularBlend,
 }
 
-/// Carbon/epoxy laminate (MODEL.md §4).
+/// Carbon/epoxy laminate (docs/MODEL.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LaminateSpec {
@@ -183,7 +183,7 @@ impl Default for LaminateSpec {
     }
 }
 
-/// Bond constitutive law (MODEL.md §2).
+/// Bond constitutive law (docs/MODEL.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Constitutive {
@@ -193,7 +193,7 @@ pub enum Constitutive {
     Rate,
 }
 
-/// Partial-volume weighting of bonds near the horizon (MODEL.md [D8]).
+/// Partial-volume weighting of bonds near the horizon (docs/MODEL.md [D8]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PartialVolume {
@@ -209,7 +209,7 @@ pub struct ModelSpec {
     /// Viscous coefficient χ (s), used by `rate` only.
     pub damping_s: f64,
     pub partial_volume: PartialVolume,
-    /// LAMMPS-style short-range repulsion between nodes (MODEL.md [D11]).
+    /// LAMMPS-style short-range repulsion between nodes (docs/MODEL.md [D11]).
     pub short_range_contact: bool,
 }
 
@@ -234,7 +234,7 @@ pub enum Motion {
     Prescribed,
 }
 
-/// How the projectile touches the plate (MODEL.md [D10]).
+/// How the projectile touches the plate (docs/MODEL.md [D10]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ContactLaw {
@@ -283,7 +283,7 @@ impl Default for ProjectileSpec {
 pub struct RunSpec {
     /// Time step Δt (s).
     pub dt_s: f64,
-    /// Simulated duration (s); `None` picks the MODEL.md §8 default.
+    /// Simulated duration (s); `None` picks the docs/MODEL.md §8 default.
     pub end_time_s: Option<f64>,
     /// Stop once the projectile has been out of contact and no bond has broken for 20 µs.
     pub early_stop: bool,
@@ -309,7 +309,7 @@ impl Default for RunSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputSpec {
-    /// φ_c: a node counts as damaged when φ ≥ φ_c (MODEL.md [D12]).
+    /// φ_c: a node counts as damaged when φ ≥ φ_c (docs/MODEL.md [D12]).
     pub damage_threshold: f64,
 }
 

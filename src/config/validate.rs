@@ -338,7 +338,7 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
     Ok(spec)
 }
 
-/// MODEL.md §8: isotropic 300 µs; laminates 300 µs below 100 m/s, 200 µs from 100 m/s.
+/// docs/MODEL.md §8: isotropic 300 µs; laminates 300 µs below 100 m/s, 200 µs from 100 m/s.
 fn default_end_time(spec: &PresetFile) -> f64 {
     match spec.material {
         MaterialSpec::Laminate(_) if spec.projectile.velocity_m_s >= 100.0 => 200e-6,

@@ -67,7 +67,7 @@ pub struct CaseInfo {
     pub overrides: Vec<String>,
 }
 
-/// Time step and stability figures (MODEL.md §6).
+/// Time step and stability figures (docs/MODEL.md §6).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TimeStep {
     /// Δt used (s).

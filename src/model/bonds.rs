@@ -1,8 +1,8 @@
-//! Bonds within the horizon, stored as *runs* (MODEL.md §1–§2).
+//! Bonds within the horizon, stored as *runs* (docs/MODEL.md §1–§2).
 //!
 //! On a lattice stored row by row, consecutive nodes i, i+1, … of a row have their neighbour at the same
 //! offset d in consecutive nodes j, j+1, … of another row. So instead of one (neighbour, length) entry per
-//! bond (the CSR layout ARCHITECTURE.md sketches), a bond set is a list of [`Run`]s: `len` directed bonds
+//! bond (a CSR layout), a bond set is a list of [`Run`]s: `len` directed bonds
 //! from nodes `node..node+len` to `nbr..nbr+len`, all with the same lattice offset ([`Stencil`]) and the
 //! same [`BondFamily`]. Per bond only the intact flag remains (one byte, in `State`). The kernel then
 //! streams contiguous memory for both ends of every bond, which is what makes it fast; the reference
@@ -13,7 +13,7 @@ use super::lattice::Lattice;
 use super::material::BondFamily;
 use crate::config::PartialVolume;
 
-/// Relative tolerance of the neighbour test ‖ξ‖ ≤ δ(1 + 1e-9) (MODEL.md §1).
+/// Relative tolerance of the neighbour test ‖ξ‖ ≤ δ(1 + 1e-9) (docs/MODEL.md §1).
 pub const HORIZON_TOL: f64 = 1e-9;
 
 /// A lattice offset inside the horizon with its reference geometry.
@@ -27,7 +27,7 @@ pub struct Stencil {
     pub len: f64,
     /// 1/‖ξ‖ (1/m).
     pub inv_len: f64,
-    /// Partial-volume factor ν (MODEL.md [D8]); 1 without partial volumes.
+    /// Partial-volume factor ν (docs/MODEL.md [D8]); 1 without partial volumes.
     pub nu: f64,
 }
 
@@ -231,9 +231,9 @@ mod tests {
 
     #[test]
     fn partial_volume_values() {
-        // MODEL.md [D8]: ν = (δ + a/2 − ‖ξ‖)/a: 0.5002 at ‖ξ‖ = 3a for δ = 0.0015001, a = 0.0005.
-        // At √8·a the formula gives (0.0017501 − √8·0.0005)/0.0005 = 0.671773 (MODEL.md quotes
-        // 0.6723, which the formula it states does not give; see the README's Model section).
+        // docs/MODEL.md [D8]: ν = (δ + a/2 − ‖ξ‖)/a: 0.5002 at ‖ξ‖ = 3a for δ = 0.0015001, a = 0.0005.
+        // At √8·a the formula gives (0.0017501 − √8·0.0005)/0.0005 = 0.671773 (an earlier
+        // specification quoted 0.6723, which this formula does not give; docs/MODEL.md §10).
         let st = stencils(0.0005, 0.0015001, PartialVolume::Lammps);
         let at = |d: [i32; 3]| st.iter().find(|s| s.d == d).unwrap().nu;
         assert!((at([3, 0, 0]) - 0.5002).abs() < 1e-12);

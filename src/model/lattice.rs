@@ -1,4 +1,4 @@
-//! The simple cubic lattice of nodes: plate or block, rows, layers and the clamp (MODEL.md §1).
+//! The simple cubic lattice of nodes: plate or block, rows, layers and the clamp (docs/MODEL.md §1).
 //!
 //! Nodes are stored in lattice order — x fastest, then y, then z — grouped in *rows* of constant (j, k).
 //! A row is a contiguous index range, which is what lets the bond builder describe bonds as runs of
@@ -6,7 +6,7 @@
 
 use crate::config::{GeometryKind, GeometrySpec};
 
-/// Relative tolerance of lattice-unit radius comparisons (MODEL.md §1).
+/// Relative tolerance of lattice-unit radius comparisons (docs/MODEL.md §1).
 pub const RADIUS_TOL: f64 = 1e-9;
 
 /// One row of nodes at fixed (j, k): nodes `first .. first + (i_max - i_min + 1)`.
@@ -54,7 +54,7 @@ pub struct Lattice {
     pub ijk: Vec<[i32; 3]>,
     /// Reference position of each node (m).
     pub position: Vec<[f64; 3]>,
-    /// Clamped nodes keep u = v = 0 (MODEL.md [D9]).
+    /// Clamped nodes keep u = v = 0 (docs/MODEL.md [D9]).
     pub clamped: Vec<bool>,
     /// Rows in storage order.
     pub rows: Vec<Row>,
@@ -283,7 +283,7 @@ mod tests {
 
     #[test]
     fn paper_plate_counts() {
-        // MODEL.md §1: 5,025 nodes per layer (Gauss circle count for radius 40), 30,150 nodes,
+        // docs/MODEL.md §1: 5,025 nodes per layer (Gauss circle count for radius 40), 30,150 nodes,
         // 4,392 clamped (6 × (5025 − 4293), 4293 lattice points with i² + j² ≤ 37²).
         let lat = Lattice::build(&GeometrySpec::default());
         assert_eq!(lat.len(), 30_150);

@@ -1,7 +1,7 @@
-//! Engineering constants → bond micro-moduli and critical stretches (MODEL.md §3–§4).
+//! Engineering constants → bond micro-moduli and critical stretches (docs/MODEL.md §3–§4).
 //!
 //! Everything here is a pure function of the preset and the lattice geometry, so the numbers can be
-//! printed (`presets show --derived`) and tested against MODEL.md §10 V8.
+//! printed (`presets show --derived`) and tested against docs/MODEL.md §10 V8.
 
 use std::f64::consts::PI;
 
@@ -55,7 +55,7 @@ pub struct BondFamily {
     pub critical_stretch: f64,
 }
 
-/// Derived constants of the isotropic material (MODEL.md §3).
+/// Derived constants of the isotropic material (docs/MODEL.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct IsotropicConstants {
     /// c = 18K/(πδ⁴) (N/m⁶).
@@ -85,7 +85,7 @@ impl IsotropicConstants {
     }
 }
 
-/// Derived constants of the laminate (MODEL.md §4), for the plies' lattice directions.
+/// Derived constants of the laminate (docs/MODEL.md §4), for the plies' lattice directions.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct LaminateConstants {
     /// cm (Eq. 16), N/m⁶.
@@ -198,7 +198,7 @@ mod tests {
 
     #[test]
     fn v8_isotropic_constants() {
-        // MODEL.md §10 V8: c = 2.86111e21, s0 = 0.018634 [1e-5 rel].
+        // docs/MODEL.md §10 V8: c = 2.86111e21, s0 = 0.018634 [1e-5 rel].
         let k = IsotropicConstants::derive(&IsotropicSpec::default(), 0.0015);
         assert!(rel(k.micromodulus, 2.86111e21) < 1e-5, "{}", k.micromodulus);
         assert!(
@@ -210,7 +210,7 @@ mod tests {
 
     #[test]
     fn v8_laminate_constants() {
-        // MODEL.md §10 V8 [1e-5 rel]; critical stretches from MODEL.md §4 and issue 3 [0.1%].
+        // docs/MODEL.md §10 V8 [1e-5 rel]; critical stretches from docs/MODEL.md §4 and issue 3 [0.1%].
         let k = LaminateConstants::derive(&LaminateSpec::default(), 0.0005, 0.0015);
         assert!(rel(k.matrix_micromodulus, 1.19379e22) < 1e-5);
         assert!(rel(k.fiber_micromodulus_0, 3.58098e22) < 1e-5);
@@ -223,7 +223,7 @@ mod tests {
 
     #[test]
     fn fibre_line_sums() {
-        // MODEL.md §4: 0°: 2(a + 2a + 3a) = 6 mm; 45°: 6√2·a.
+        // docs/MODEL.md §4: 0°: 2(a + 2a + 3a) = 6 mm; 45°: 6√2·a.
         let a = 0.0005;
         assert!((fibre_line_length_sum([1, 0], a, 3.0 * a) - 0.006).abs() < 1e-15);
         assert!((fibre_line_length_sum([1, 1], a, 3.0 * a) - 6.0 * 2f64.sqrt() * a).abs() < 1e-15);

@@ -35,7 +35,7 @@ impl Constants {
         }
     }
 
-    /// c_S of the short-range contact (MODEL.md [D11]): c (isotropic) or cm (laminate).
+    /// c_S of the short-range contact (docs/MODEL.md [D11]): c (isotropic) or cm (laminate).
     pub fn contact_micromodulus(&self) -> f64 {
         match self {
             Constants::Isotropic(c) => c.micromodulus,
@@ -106,7 +106,7 @@ impl Body {
 }
 
 mod laminate {
-    //! Laminate bond families (MODEL.md §4 [D3–D5]): in-ply matrix and fibre bonds, interlayer bonds
+    //! Laminate bond families (docs/MODEL.md §4 [D3–D5]): in-ply matrix and fibre bonds, interlayer bonds
     //! between adjacent plies only.
     use super::*;
     use crate::config::layup::{FibreDirection, Layup};

@@ -1,4 +1,4 @@
-//! Short-range repulsion between nodes (MODEL.md §5 [D11], the LAMMPS peri form): any two nodes closer
+//! Short-range repulsion between nodes (docs/MODEL.md §5 [D11], the LAMMPS peri form): any two nodes closer
 //! than d_ij = min(0.9‖X_i − X_j‖, 1.35a) push apart with force density 15·c_S·(d_ij − r)/δ · V_j.
 //!
 //! Candidate pairs come from a Verlet list (cutoff 1.35a + skin) built with a counting-sort cell list and

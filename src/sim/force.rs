@@ -1,5 +1,5 @@
 //! The bond force kernel: PMB and rate-dependent (Kelvin–Voigt) bonds, the break test and the
-//! time-dependent critical stretch (MODEL.md §2–§3, Eqs. 2–4, 6, 9–11).
+//! time-dependent critical stretch (docs/MODEL.md §2–§3, Eqs. 2–4, 6, 9–11).
 //!
 //! One call handles one group of rows. For each run of bonds it streams both ends from contiguous memory
 //! and accumulates into the group's own nodes only, in run order, so every node sums its bonds in the

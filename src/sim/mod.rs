@@ -1,4 +1,4 @@
-//! The time loop: velocity Verlet over the body's state, the projectile and the contacts (MODEL.md §6).
+//! The time loop: velocity Verlet over the body's state, the projectile and the contacts (docs/MODEL.md §6).
 //! Compute only — no I/O, no channels, no printing.
 
 pub mod contact;
@@ -27,7 +27,7 @@ use state::State;
 pub enum SimError {
     #[error(transparent)]
     Model(#[from] ModelError),
-    /// Δt above 0.8·Δt_crit without `allow_unstable_dt` (MODEL.md §6).
+    /// Δt above 0.8·Δt_crit without `allow_unstable_dt` (docs/MODEL.md §6).
     #[error(
         "dt_s = {dt_s:e} s exceeds 0.8 × the critical step: Δt_crit = {dt_crit_s:e} s (ω_max = {omega:.4e} rad/s, ζ = {zeta:.4}), Eq. 14 estimate {dt_eq14_s:e} s; allowed dt_s ≤ {limit:e} s, or set run.allow_unstable_dt = true"
     )]
@@ -93,7 +93,7 @@ pub struct Simulation {
     threads: usize,
 }
 
-/// Quiet time after which the optional early stop ends a run (MODEL.md §8).
+/// Quiet time after which the optional early stop ends a run (docs/MODEL.md §8).
 pub const EARLY_STOP_QUIET_S: f64 = 20e-6;
 
 impl Simulation {

@@ -1,4 +1,4 @@
-//! Observables (MODEL.md §7): damage, damaged areas per face and edge slice, delamination, the energy
+//! Observables (docs/MODEL.md §7): damage, damaged areas per face and edge slice, delamination, the energy
 //! budget, and the projectile's state, packed into `Sample`s and `Snapshot`s. Read-only on the run.
 
 use rayon::prelude::*;
@@ -132,7 +132,7 @@ pub fn contact_energy(sim: &Simulation) -> f64 {
     e
 }
 
-/// The full energy budget of MODEL.md §7.
+/// The full energy budget of docs/MODEL.md §7.
 pub fn energy_budget(sim: &Simulation) -> EnergyBudget {
     let mut e = EnergyBudget {
         projectile_kinetic_initial: sim.initial_kinetic_j(),
@@ -169,7 +169,7 @@ pub fn projectile_sample(sim: &Simulation) -> ProjectileSample {
     }
 }
 
-/// Which region of a face a node belongs to: centre r < R − 2δ, edge r ≥ R − 2δ (MODEL.md [D12]).
+/// Which region of a face a node belongs to: centre r < R − 2δ, edge r ≥ R − 2δ (docs/MODEL.md [D12]).
 fn is_edge_region(body: &Body, node: usize) -> bool {
     match body.lattice.shape {
         Shape::Plate { radius_m, .. } => {
@@ -266,7 +266,7 @@ fn in_plane_bounds(body: &Body) -> (i32, i32, i32, i32) {
     (i_lo, i_hi, j_lo, j_hi)
 }
 
-/// Number of angular bins of the edge slice: arc length a at radius R − δ (MODEL.md §7).
+/// Number of angular bins of the edge slice: arc length a at radius R − δ (docs/MODEL.md §7).
 pub fn edge_bins(body: &Body) -> usize {
     match body.lattice.shape {
         Shape::Plate { radius_m, .. } => ((2.0 * std::f64::consts::PI * (radius_m - body.horizon_m)

@@ -1,4 +1,4 @@
-//! The rigid spherical projectile and its contact with the plate (MODEL.md §5 [D10]).
+//! The rigid spherical projectile and its contact with the plate (docs/MODEL.md §5 [D10]).
 
 use crate::config::{ContactLaw, Motion, ProjectileSpec};
 

@@ -1,4 +1,4 @@
-//! Stable time step (MODEL.md §6): the Eq. 14 estimate and the damped limit from ω_max, found by power
+//! Stable time step (docs/MODEL.md §6): the Eq. 14 estimate and the damped limit from ω_max, found by power
 //! iteration on the linearised bond stiffness.
 
 use rayon::prelude::*;

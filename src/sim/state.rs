@@ -14,7 +14,7 @@ pub struct State {
     /// 1 while a directed bond is intact, 0 once broken (per bond, run order).
     pub intact: Vec<u8>,
     /// β_i = −α·min_j s_ij of the previous evaluation: bond i–j breaks when
-    /// s > s_family + min(β_i, β_j), which is MODEL.md §3's `s > min(s0_i, s0_j)` for one family.
+    /// s > s_family + min(β_i, β_j), which is docs/MODEL.md §3's `s > min(s0_i, s0_j)` for one family.
     /// +∞ before the first evaluation and for nodes without intact bonds.
     pub beta: Vec<f64>,
     /// β being written by the current evaluation (swapped with `beta` afterwards).
