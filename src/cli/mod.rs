@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and the subcommands. The binary's `main` only calls
-//! [`main`]. Exit status: 0 success, 1 runtime failure, 2 bad input (preset, override or arguments).
+//! [`main`]. Exit status: 0 success, 1 runtime failure, 2 bad input (preset, override or arguments),
+//! 128 + the signal number when SIGINT (130), SIGHUP (129) or SIGTERM (143) stopped a run.
 
 mod bench;
 mod compare;
@@ -33,9 +34,41 @@ pub struct CaseArgs {
     /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub overrides: Vec<String>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 4 × the cores (default: all cores).
+    #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,
+}
+
+/// The most worker threads a run may use: 4 × the cores. More only slows the run down (each step
+/// waits for every thread) and, in the thousands, exhausts the system.
+pub fn max_threads() -> usize {
+    4 * std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Check a thread count: 1 to [`max_threads`]. Zero is refused rather than read as "all cores",
+/// because leaving the option out already means that.
+pub fn check_threads(threads: usize) -> Result<usize, String> {
+    let max = max_threads();
+    if (1..=max).contains(&threads) {
+        Ok(threads)
+    } else {
+        Err(format!(
+            "{threads} threads: allowed 1 to {max} (4 × the {} cores); leave --threads out to use all cores",
+            max / 4
+        ))
+    }
+}
+
+/// The clap parser of `--threads`: a whole number checked by [`check_threads`].
+pub fn parse_threads(arg: &str) -> Result<usize, String> {
+    let n: usize = arg.trim().parse().map_err(|_| {
+        format!(
+            "{}: allowed a whole number from 1 to {}",
+            config::clip(arg),
+            max_threads()
+        )
+    })?;
+    check_threads(n)
 }
 
 /// The subcommands.
@@ -64,7 +97,8 @@ pub enum CliError {
     /// Bad user input: exit status 2.
     #[error("{0}")]
     Input(String),
-    /// The user stopped the run (Ctrl-C) after its results were written: exit status 130.
+    /// A signal (SIGINT, SIGTERM, SIGHUP) stopped the run after its results were written: exit status
+    /// 128 + the signal number ([`crate::stop::exit_status`]).
     #[error("interrupted: the results written so far are marked \"interrupted\": true")]
     Interrupted,
     /// Anything else: exit status 1.
@@ -115,8 +149,12 @@ pub fn main() -> ExitCode {
             ExitCode::from(2)
         }
         Err(CliError::Interrupted) => {
-            eprintln!("{}", CliError::Interrupted);
-            ExitCode::from(130)
+            eprintln!(
+                "stopped by {}; {}",
+                crate::stop::describe(),
+                CliError::Interrupted
+            );
+            ExitCode::from(crate::stop::exit_status())
         }
         Err(CliError::Runtime(e)) => {
             eprintln!("error: {e:#}");

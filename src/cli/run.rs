@@ -4,7 +4,7 @@
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::Context;
@@ -32,8 +32,8 @@ pub struct RunArgs {
     /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub overrides: Vec<String>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    /// Worker threads, 1 to 4 × the cores (default: all cores). Results do not depend on it.
+    #[arg(long, value_parser = super::parse_threads)]
     pub threads: Option<usize>,
     /// Re-run the case recorded in DIR/manifest.json, bit for bit (`--set` makes a variation of it).
     #[arg(long, value_name = "DIR")]
@@ -124,17 +124,10 @@ fn scenario_from(dir: &Path, overrides: &[String]) -> Result<Scenario, CliError>
     Ok(stored.scenario(&label, overrides)?)
 }
 
-/// Ctrl-C sets this flag (the handler is installed once per process; runs poll the flag every step).
+/// The process-wide stop flag, set by SIGINT, SIGTERM and SIGHUP ([`crate::stop`]); runs poll it every
+/// step.
 pub(super) fn interrupt_flag() -> Arc<AtomicBool> {
-    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
-    FLAG.get_or_init(|| {
-        let flag = Arc::new(AtomicBool::new(false));
-        let handler_flag = flag.clone();
-        // Installing fails only if another handler exists; then Ctrl-C ends the process as usual.
-        let _ = ctrlc::set_handler(move || handler_flag.store(true, Ordering::SeqCst));
-        flag
-    })
-    .clone()
+    crate::stop::install()
 }
 
 /// What to write for one case.
@@ -175,6 +168,9 @@ pub(super) fn execute(
     let started_unix_s = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
+    if let Some(t) = threads {
+        super::check_threads(t).map_err(|e| CliError::Input(format!("--threads {e}")))?;
+    }
     let mut sim = Simulation::new(scenario, threads).map_err(|e| sim_error(scenario, e))?;
     let every_steps = out
         .export_every_us

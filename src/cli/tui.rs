@@ -17,8 +17,8 @@ pub struct TuiArgs {
     /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub overrides: Vec<String>,
-    /// Worker threads per simulation (default: all cores).
-    #[arg(long)]
+    /// Worker threads per simulation, 1 to 4 × the cores (default: all cores).
+    #[arg(long, value_parser = super::parse_threads)]
     pub threads: Option<usize>,
     /// Colour depth: auto detects from NO_COLOR, COLORTERM and TERM.
     #[arg(long, value_enum, default_value_t = ColorChoice::Auto)]

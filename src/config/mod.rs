@@ -4,12 +4,14 @@
 pub mod layup;
 pub mod presets;
 pub mod schema;
+pub mod text;
 mod validate;
 
 use std::fmt;
 use std::path::Path;
 
 pub use schema::*;
+pub use text::{clip, num};
 
 /// A validated simulation case, with every default resolved.
 #[derive(Debug, Clone, PartialEq)]

@@ -4,8 +4,7 @@
 //! never waits on the simulation.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant, SystemTime};
 
 use crossbeam_channel::{unbounded, Receiver, Sender};
@@ -238,14 +237,9 @@ fn event_loop(
     fps: u32,
 ) -> anyhow::Result<()> {
     let frame_time = Duration::from_secs_f64(1.0 / f64::from(fps.max(1)));
-    // In raw mode Ctrl-C is a key; a SIGINT from elsewhere (kill -INT) ends the loop cleanly too, so
-    // that the terminal is restored. A handler may already exist (e.g. in tests): then the default
-    // applies.
-    let interrupted = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupted.clone();
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
-    }
+    // In raw mode Ctrl-C is a key; SIGINT, SIGTERM, SIGHUP or SIGQUIT from elsewhere (`kill`, a closed
+    // terminal) end the loop cleanly too, so that the terminal is restored.
+    let interrupted = crate::stop::install_with_quit();
     let mut last_draw: Option<Instant> = None;
     let mut last_log = Instant::now();
     loop {
