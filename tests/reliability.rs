@@ -1,7 +1,7 @@
 //! Issue 10, "nothing lost, nothing mixed": signals, thread limits, output folders, setup progress and
 //! error messages, tried as a hostile but realistic user would (each test fails without its fix).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::Duration;
 
@@ -128,4 +128,234 @@ fn thread_counts_outside_the_range_are_refused() {
             );
         }
     }
+}
+
+/// A case that runs in a fraction of a second.
+const TINY: &[&str] = &[
+    "--preset",
+    "small-plate",
+    "--set",
+    "run.end_time_s=6e-6",
+    "--quiet",
+];
+
+fn run_into(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run"];
+    args.extend_from_slice(TINY);
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    pdimpact(&args)
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Item 2: a second run into a folder replaces it whole: no `vtu/`, `run.pvd` or any other file of the
+/// first run stays.
+#[test]
+fn a_second_run_replaces_the_folder_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_into(&out, &["--export-every-us", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("vtu").is_dir() && out.join("run.pvd").exists());
+    let o = run_into(&out, &["--no-vtu"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        names(&out),
+        [
+            "damage.csv",
+            "damage.png",
+            "manifest.json",
+            "summary.json",
+            "timeseries.csv"
+        ]
+    );
+    // Nothing is left beside it either (build folder, lock file).
+    assert_eq!(names(dir.path()), ["out"]);
+}
+
+/// Item 2: a folder with files pdimpact did not write is refused (exit 2, before the run, naming them),
+/// and replaced only with --force.
+#[test]
+fn a_folder_with_foreign_files_is_refused_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("thesis");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("chapter1.tex"), "precious").unwrap();
+    let o = run_into(&out, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("chapter1.tex") && stderr(&o).contains("--force"));
+    assert!(!stdout(&o).contains("energy (J)"), "refused before the run");
+    assert_eq!(names(&out), ["chapter1.tex"]);
+    // A pdimpact folder with one foreign file added is refused too.
+    let ours = dir.path().join("ours");
+    assert!(run_into(&ours, &[]).status.success());
+    std::fs::write(ours.join("notes.txt"), "mine").unwrap();
+    assert_eq!(run_into(&ours, &[]).status.code(), Some(2));
+    // --force replaces it.
+    let o = run_into(&out, &["--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("summary.json").exists() && !out.join("chapter1.tex").exists());
+}
+
+/// Item 3: while a run writes a folder, a second run into it is refused with exit 2, naming the first.
+#[test]
+fn a_second_run_into_a_busy_folder_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let first = long_run(&out);
+    let pid = first.id();
+    let lock = dir.path().join(".out.lock");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&lock).map_or(true, |s| s.is_empty()) {
+        assert!(t0.elapsed() < Duration::from_secs(30), "no lock file");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let o = run_into(&out, &[]);
+    let err = stderr(&o);
+    kill(first.id(), "INT");
+    let first_out = first.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("process {pid}")), "{err}");
+    assert_eq!(first_out.status.code(), Some(130), "{}", stderr(&first_out));
+    assert_eq!(json(&out.join("summary.json"))["interrupted"], true);
+    assert_eq!(
+        names(dir.path()),
+        ["out"],
+        "the lock file goes with the run"
+    );
+}
+
+/// Item 4: a folder that cannot be a run folder is refused before the run (exit 2, nothing printed as
+/// a result).
+#[test]
+fn an_unusable_out_is_refused_before_the_run() {
+    for out in ["/proc/self", "/proc/version", "/proc/no-such-dir/out"] {
+        let o = run_into(Path::new(out), &[]);
+        assert_eq!(o.status.code(), Some(2), "{out}: {}", stderr(&o));
+        assert!(stderr(&o).contains(out), "{out}: {}", stderr(&o));
+        assert!(
+            !stdout(&o).contains("energy (J)"),
+            "{out}: refused before the run"
+        );
+    }
+}
+
+/// Item 9: temporaries and build folders that a killed process left are removed by the next run.
+#[test]
+fn orphans_of_killed_runs_are_cleaned_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    assert!(run_into(&out, &[]).status.success());
+    let mut gone = Command::new("true").spawn().unwrap();
+    let dead = gone.id();
+    gone.wait().unwrap();
+    let orphan_file = out.join(format!(".final.vtu.tmp-{dead}-0"));
+    std::fs::write(&orphan_file, vec![0u8; 1 << 20]).unwrap();
+    let orphan_dir = dir.path().join(format!(".out.pdimpact-{dead}-0"));
+    std::fs::create_dir(&orphan_dir).unwrap();
+    std::fs::write(orphan_dir.join(format!(".final.vtu.tmp-{dead}-1")), "x").unwrap();
+    let o = run_into(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!orphan_file.exists() && !orphan_dir.exists());
+    assert_eq!(names(dir.path()), ["out"]);
+}
+
+/// A small tmpfs, unmounted on drop; `None` where this process cannot mount one (not root, no tmpfs).
+struct SmallDisk(PathBuf);
+
+impl SmallDisk {
+    fn mount(size: &str) -> Option<SmallDisk> {
+        let dir = tempfile::tempdir().ok()?.keep();
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(&dir)
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then_some(SmallDisk(dir))
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+        let _ = std::fs::remove_dir(&self.0);
+    }
+}
+
+/// Items 1 and 4: a run into a folder with an earlier run, on a disk that fills up part-way, fails
+/// (exit 1) with the summary on stdout and the folder named, and the folder still holds the earlier run
+/// complete and unmixed.
+#[test]
+fn a_failed_overwrite_on_a_full_disk_keeps_the_old_run_whole() {
+    let Some(disk) = SmallDisk::mount("700k") else {
+        eprintln!("skipped: cannot mount a small tmpfs here (needs root)");
+        return;
+    };
+    let out = disk.0.join("p");
+    let o = pdimpact(&[
+        "run",
+        "--preset",
+        "small-plate",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before: Vec<(String, Vec<u8>)> = names(&out)
+        .into_iter()
+        .map(|n| (n.clone(), std::fs::read(out.join(&n)).unwrap()))
+        .collect();
+    // Fill the disk to about 100 KB free, as in the issue.
+    let free_kb = {
+        let df = Command::new("df")
+            .args(["-k", "--output=avail"])
+            .arg(&disk.0)
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&df.stdout)
+            .lines()
+            .nth(1)
+            .unwrap()
+            .trim()
+            .parse::<usize>()
+            .unwrap()
+    };
+    std::fs::write(
+        disk.0.join("fill"),
+        vec![0u8; free_kb.saturating_sub(100) * 1024],
+    )
+    .unwrap();
+    let o = pdimpact(&[
+        "run",
+        "--preset",
+        "small-plate",
+        "--quiet",
+        "--set",
+        "projectile.velocity_m_s=50",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("50.00 →"),
+        "the summary is printed: {}",
+        stdout(&o)
+    );
+    assert!(stderr(&o).contains(out.to_str().unwrap()), "{}", stderr(&o));
+    let after: Vec<(String, Vec<u8>)> = names(&out)
+        .into_iter()
+        .map(|n| (n.clone(), std::fs::read(out.join(&n)).unwrap()))
+        .collect();
+    assert!(before == after, "the folder changed");
+    assert_eq!(names(&disk.0), ["fill", "p"], "nothing left beside it");
 }

@@ -14,7 +14,7 @@ use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::batch::{self, BatchResult};
 use crate::config::Scenario;
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
-use crate::export::{self, VtuSeries};
+use crate::export::{self, OutDir, VtuSeries};
 use crate::report::{self, Summary};
 use crate::sim::{observe, SimError, Simulation};
 
@@ -39,9 +39,13 @@ pub struct RunArgs {
     #[arg(long, value_name = "DIR")]
     pub from: Option<PathBuf>,
     /// Folder for summary.json, timeseries.csv, damage.csv, damage.png, final.vtu and manifest.json
-    /// (created if missing; nothing is written unless the run starts).
+    /// (created if missing; nothing is written unless the run starts). The run replaces the folder
+    /// whole when it ends: it is built beside it as .NAME.pdimpact-PID-N and swapped in.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace --out even if it holds files pdimpact did not write (they are deleted).
+    #[arg(long, requires = "out")]
+    pub force: bool,
     /// Also write vtu/step-NNNNNN.vtu every T µs of simulated time, listed in run.pvd (needs --out).
     #[arg(long, value_name = "T", requires = "out")]
     pub export_every_us: Option<f64>,
@@ -72,10 +76,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     };
     let stop = interrupt_flag();
     let mut bar: Option<ProgressBar> = None;
-    let outcome = execute(
+    let outcome = execute_case(
         &scenario,
         args.threads,
         &outputs,
+        args.force,
         &|| stop.load(Ordering::SeqCst),
         &mut |s| {
             let b = bar.get_or_insert_with(|| progress_bar(s, args.quiet));
@@ -88,6 +93,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         b.finish_and_clear();
     }
     print!("{}", outcome.summary.text());
+    if let Some(e) = outcome.write_error {
+        // The result is on stdout above; the folder keeps what it held before this run.
+        let dir = args.out.as_deref().unwrap_or(Path::new("?"));
+        return Err(CliError::Runtime(e.context(format!(
+            "the results above were not written to {} (it keeps what it held before this run)",
+            dir.display()
+        ))));
+    }
     if let Some(dir) = &args.out {
         println!("  wrote {}/{{{}}}", dir.display(), outcome.files.join(", "));
         if let Some((frames, every)) = outcome.frames {
@@ -151,16 +164,38 @@ pub(super) struct CaseOutcome {
     pub frames: Option<(usize, u64)>,
     /// The run stopped on a non-finite state; everything up to then is written.
     pub failure: Option<SimError>,
+    /// Writing the result folder failed (it keeps what it held before); the summary is still valid.
+    pub write_error: Option<anyhow::Error>,
 }
 
 /// Build the simulation, run it to its end (or until `stop()`), and write the result folder:
-/// `timeseries.csv`, `damage.csv`, `damage.png` (+ `delamination.png`), `final.vtu`, `manifest.json`,
-/// and `summary.json` last, so a folder with a summary is complete. Nothing is written when the case
-/// cannot start. `progress` is called every few steps.
+/// `timeseries.csv`, `damage.csv`, `damage.png` (+ `delamination.png`), `final.vtu`, `manifest.json`
+/// and `summary.json`, built beside the folder and swapped in whole ([`OutDir`]), so the folder holds
+/// one complete run or what it held before. Nothing is written when the case cannot start, and a
+/// folder that cannot be used is refused before the run. `progress` is called every few steps.
+/// A failed write is an error here (for `sweep` and `compare`); `run` uses [`execute_case`].
 pub(super) fn execute(
     scenario: &Scenario,
     threads: Option<usize>,
     out: &Outputs,
+    stop: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(&Simulation),
+    started: Instant,
+) -> Result<CaseOutcome, CliError> {
+    let mut outcome = execute_case(scenario, threads, out, false, stop, progress, started)?;
+    match outcome.write_error.take() {
+        Some(e) => Err(CliError::Runtime(e)),
+        None => Ok(outcome),
+    }
+}
+
+/// [`execute`], but a failed write comes back in [`CaseOutcome::write_error`] with the summary, so that
+/// the result can still be shown; `force` replaces a folder that holds files pdimpact did not write.
+fn execute_case(
+    scenario: &Scenario,
+    threads: Option<usize>,
+    out: &Outputs,
+    force: bool,
     stop: &dyn Fn() -> bool,
     progress: &mut dyn FnMut(&Simulation),
     started: Instant,
@@ -176,19 +211,20 @@ pub(super) fn execute(
         .export_every_us
         .map(|t| frame_interval(t, sim.dt_s()))
         .transpose()?;
+    let folder = out
+        .dir
+        .map(|d| OutDir::prepare(d, force))
+        .transpose()
+        .map_err(|e| CliError::Input(format!("--out {e}")))?;
     let mut series = None;
-    if let Some(dir) = out.dir {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create output folder {}", dir.display()))?;
-        if let Some(every) = every_steps {
-            series = Some(VtuSeries::new(dir, every).with_context(|| {
-                format!(
-                    "cannot create {}/{}",
-                    dir.display(),
-                    export::series::FRAMES_DIR
-                )
-            })?);
-        }
+    if let (Some(folder), Some(every)) = (&folder, every_steps) {
+        series = Some(VtuSeries::new(folder.path(), every).with_context(|| {
+            format!(
+                "cannot create {}/{}",
+                folder.path().display(),
+                export::series::FRAMES_DIR
+            )
+        })?);
     }
     let mut export_error = None;
     let result = batch::run_to_end_with(&mut sim, stop, progress, &mut |s| match series
@@ -201,32 +237,45 @@ pub(super) fn execute(
         }
         _ => ControlFlow::Continue(()),
     });
-    if let Some(e) = export_error {
-        return Err(CliError::Runtime(
-            anyhow::Error::new(e).context("cannot write a VTU frame"),
-        ));
-    }
-    if let Some(v) = series.as_mut() {
-        v.finish(&sim).context("cannot write the last VTU frame")?;
-    }
     let summary = Summary::new(&sim, &result);
+    let mut write_error =
+        export_error.map(|e| anyhow::Error::new(e).context("cannot write a VTU frame"));
+    if write_error.is_none() {
+        if let Some(v) = series.as_mut() {
+            write_error = v
+                .finish(&sim)
+                .context("cannot write the last VTU frame")
+                .err();
+        }
+    }
     let mut files = Vec::new();
-    if let Some(dir) = out.dir {
-        files = write_results(
-            dir,
+    if let (Some(folder), None) = (folder, &write_error) {
+        let written = write_results(
+            folder.path(),
             &sim,
             &result,
             &summary,
             out.vtu,
             started,
             started_unix_s,
-        )?;
+        )
+        .and_then(|f| {
+            folder
+                .commit()
+                .context("cannot move the new results into place")?;
+            Ok(f)
+        });
+        match written {
+            Ok(f) => files = f,
+            Err(e) => write_error = Some(e),
+        }
     }
     Ok(CaseOutcome {
         summary,
         files,
         frames: series.map(|v| (v.frames(), v.every_steps())),
         failure: result.failure,
+        write_error,
     })
 }
 
@@ -251,7 +300,7 @@ fn write_results(
     vtu: bool,
     started: Instant,
     started_unix_s: u64,
-) -> Result<Vec<String>, CliError> {
+) -> anyhow::Result<Vec<String>> {
     let mut files = Vec::new();
     let mut done = |name: &str| files.push(name.to_string());
     report::write_timeseries(&dir.join("timeseries.csv"), &result.history)

@@ -56,6 +56,54 @@ fn temp_path(path: &Path) -> io::Result<PathBuf> {
     Ok(path.with_file_name(temp_name))
 }
 
+/// The process id in the name of a temporary of [`write_atomic`] (`.{file}.tmp-{pid}-{n}`), if `name` is one.
+pub fn temporary_owner(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?;
+    let (_, tail) = rest.rsplit_once(".tmp-")?;
+    let (pid, n) = tail.split_once('-')?;
+    n.parse::<u64>().ok()?;
+    pid.parse().ok()
+}
+
+/// Whether process `pid` is gone (so that its temporaries are orphans). Unknown means alive: a
+/// temporary of a live process must never be removed under it.
+pub fn process_is_gone(pid: u32) -> bool {
+    #[cfg(unix)]
+    {
+        let Ok(pid) = libc::pid_t::try_from(pid) else {
+            return false;
+        };
+        // SAFETY: signal 0 only checks whether the process exists; it sends nothing.
+        let r = unsafe { libc::kill(pid, 0) };
+        r == -1 && io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH)
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = pid;
+        false
+    }
+}
+
+/// Remove the temporaries that processes which no longer exist left in `dir` (a SIGKILL or power loss
+/// during a write); returns how many were removed. Temporaries of running processes stay. Best effort:
+/// an unreadable folder removes nothing.
+pub fn remove_orphan_temporaries(dir: &Path) -> usize {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = temporary_owner(&name.to_string_lossy()) else {
+            continue;
+        };
+        if pid != process::id() && process_is_gone(pid) && fs::remove_file(entry.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
+}
+
 /// Makes the rename itself durable where the platform allows it. Best effort: the new file is already in
 /// place, so a failure here is no reason to report the export as failed.
 fn sync_parent_dir(path: &Path) {
@@ -193,6 +241,30 @@ mod tests {
         let path = dir.path().join("no/such/dir/out.txt");
         let err = write_atomic(&path, b"x").expect_err("no directory");
         assert_eq!(err.kind(), io::ErrorKind::NotFound);
+    }
+
+    #[test]
+    fn orphan_temporaries_of_dead_processes_are_removed() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        // A process that has ended: its id is free (until reused, which takes far longer than this).
+        let mut child = std::process::Command::new("true")
+            .spawn()
+            .expect("spawn true");
+        let dead = child.id();
+        child.wait().expect("wait");
+        let orphan = format!(".final.vtu.tmp-{dead}-3");
+        let live = format!(".final.vtu.tmp-{}-4", process::id());
+        for name in [orphan.as_str(), live.as_str(), "final.vtu", ".hidden"] {
+            fs::write(dir.path().join(name), b"x").expect("write");
+        }
+        assert_eq!(temporary_owner(&orphan), Some(dead));
+        assert_eq!(temporary_owner("final.vtu"), None);
+        assert_eq!(remove_orphan_temporaries(dir.path()), 1);
+        let mut left = dir_entries(dir.path());
+        left.sort();
+        let mut want = vec![".hidden".to_string(), live, "final.vtu".to_string()];
+        want.sort();
+        assert_eq!(left, want);
     }
 
     #[test]

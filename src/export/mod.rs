@@ -8,6 +8,7 @@
 //! previous file or the complete new one, and a failed export leaves nothing behind.
 //!
 //! - [`atomic`]: temp-file-and-rename writes.
+//! - [`outdir`]: a run's output folder: locked, built beside `--out` and swapped in whole.
 //! - [`colormap`]: value → colour maps, shared with the terminal UI.
 //! - [`png`]: side-by-side heatmap panels with colour bar, labels and scale bar, drawn with an embedded
 //!   bitmap font so output is deterministic; [`figure`] stacks rows of them under a caption.
@@ -25,6 +26,7 @@ pub mod figure;
 mod font;
 pub mod manifest;
 pub mod maps;
+pub mod outdir;
 pub mod plot;
 pub mod png;
 pub mod series;
@@ -37,6 +39,7 @@ pub use self::fields::{write_vtu_for, NodeFields, VTU_ARRAYS};
 pub use self::figure::Figure;
 pub use self::manifest::{read_manifest, write_manifest, Manifest, Program};
 pub use self::maps::{comparison_figure, damage_figure, write_snapshot_pngs};
+pub use self::outdir::{OutDir, OutDirError};
 pub use self::png::{
     encode_png, encode_png_to, render_heatmaps, render_heatmaps_placed, write_png, HeatmapPng,
     MapPlacement, RgbImage,

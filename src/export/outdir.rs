@@ -1,0 +1,447 @@
+//! A run owns its output folder: it is built whole beside `--out` and swapped in at the end, so that the
+//! folder holds one complete run, never a mix of two.
+//!
+//! [`OutDir::prepare`], before the simulation starts:
+//! 1. takes a lock (`flock` on `.NAME.lock` beside the folder, holding the process id), so a second run
+//!    into the same folder is refused, naming the first;
+//! 2. refuses a folder that holds files pdimpact did not write (no `manifest.json`, or names a run never
+//!    writes), unless forced; and a folder that is not writable;
+//! 3. removes what dead processes left: temporary files inside the folder and build folders beside it;
+//! 4. creates the fresh build folder `.NAME.pdimpact-PID-N` beside `--out` (same file system), which also
+//!    proves that the place can be written.
+//!
+//! [`OutDir::commit`] at the end renames the old folder away, the build folder in, and deletes the old one.
+//! Dropping an uncommitted [`OutDir`] (a failed write, a panic) deletes the build folder and leaves the
+//! old folder as it was.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, Read, Seek, Write};
+use std::path::{Path, PathBuf};
+use std::process;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use super::atomic::{process_is_gone, remove_orphan_temporaries, temporary_owner};
+use super::manifest::MANIFEST;
+use super::series::{COLLECTION, FRAMES_DIR};
+
+/// The names a run writes into its folder (besides hidden temporaries).
+pub const RUN_FILES: [&str; 9] = [
+    "summary.json",
+    "timeseries.csv",
+    "damage.csv",
+    "damage.png",
+    "delamination.png",
+    "final.vtu",
+    MANIFEST,
+    COLLECTION,
+    FRAMES_DIR,
+];
+
+/// Marks build and retired folders beside the target: `.NAME.pdimpact-PID-N` / `.NAME.pdimpact-old-PID-N`.
+const BUILD_TAG: &str = ".pdimpact-";
+
+/// Distinguishes build folders of one process.
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// Why an output folder cannot be used. All are found before the run starts.
+#[derive(Debug, thiserror::Error)]
+pub enum OutDirError {
+    /// Another run is writing the folder now.
+    #[error("{dir} is being written by another pdimpact run (process {pid}); wait for it to end or choose another --out")]
+    Locked { dir: String, pid: String },
+    /// The folder holds files pdimpact did not write.
+    #[error("{dir} holds files pdimpact did not write ({names}); a run replaces its folder whole: choose another --out, or add --force to replace it anyway (those files are deleted)")]
+    Foreign { dir: String, names: String },
+    /// The path cannot be a run folder, or cannot be written.
+    #[error("{dir}: {reason}")]
+    Unusable { dir: String, reason: String },
+}
+
+/// An output folder being written: see the module documentation.
+#[derive(Debug)]
+pub struct OutDir {
+    target: PathBuf,
+    build: PathBuf,
+    lock: Option<Lock>,
+    committed: bool,
+}
+
+impl OutDir {
+    /// Lock `target`, check that a run may replace it, clean orphans, create the build folder.
+    pub fn prepare(target: &Path, force: bool) -> Result<OutDir, OutDirError> {
+        let shown = target.display().to_string();
+        let unusable = |reason: String| OutDirError::Unusable {
+            dir: shown.clone(),
+            reason,
+        };
+        let name = match target.file_name() {
+            Some(n) => n.to_string_lossy().into_owned(),
+            _ => {
+                return Err(unusable(
+                    "--out must name a folder (not `.`, `..` or `/`)".into(),
+                ))
+            }
+        };
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        fs::create_dir_all(&parent)
+            .map_err(|e| unusable(format!("cannot create {}: {e}", parent.display())))?;
+        let lock = Lock::take(&parent.join(format!(".{name}.lock")), &shown)?;
+        if target.exists() {
+            check_owned(target, force)?;
+            remove_orphan_temporaries(target);
+            remove_orphan_temporaries(&target.join(FRAMES_DIR));
+        }
+        remove_orphan_builds(&parent, &name);
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let build = parent.join(format!(".{name}{BUILD_TAG}{}-{n}", process::id()));
+        fs::create_dir(&build)
+            .map_err(|e| unusable(format!("cannot write into {}: {e}", parent.display())))?;
+        Ok(OutDir {
+            target: target.to_path_buf(),
+            build,
+            lock: Some(lock),
+            committed: false,
+        })
+    }
+
+    /// The folder to write into now (the build folder; it becomes the target on [`commit`](Self::commit)).
+    pub fn path(&self) -> &Path {
+        &self.build
+    }
+
+    /// The folder the results end up in.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Swap the build folder in place of the target: old folder renamed away, new one in, old deleted.
+    /// On failure the old folder is put back, and the build folder deleted on drop.
+    pub fn commit(mut self) -> io::Result<()> {
+        let retired = self.target.exists().then(|| {
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            sibling(&self.target, &format!("old-{}-{n}", process::id()))
+        });
+        if let Some(old) = &retired {
+            fs::rename(&self.target, old)?;
+        }
+        if let Err(e) = fs::rename(&self.build, &self.target) {
+            if let Some(old) = &retired {
+                let _ = fs::rename(old, &self.target);
+            }
+            return Err(e);
+        }
+        self.committed = true;
+        if let Some(old) = &retired {
+            let _ = fs::remove_dir_all(old);
+        }
+        if let Some(parent) = self.target.parent() {
+            if let Ok(d) = File::open(if parent.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                parent
+            }) {
+                let _ = d.sync_all();
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.build);
+        }
+        drop(self.lock.take());
+    }
+}
+
+/// `.NAME.pdimpact-TAIL` beside `target`.
+fn sibling(target: &Path, tail: &str) -> PathBuf {
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    target.with_file_name(format!(".{name}{BUILD_TAG}{tail}"))
+}
+
+/// A run may replace `target` if it is an empty folder, or a run folder that pdimpact wrote (it has a
+/// `manifest.json` and nothing but the names a run writes and hidden temporaries), or when forced.
+fn check_owned(target: &Path, force: bool) -> Result<(), OutDirError> {
+    let dir = target.display().to_string();
+    let meta = fs::metadata(target).map_err(|e| OutDirError::Unusable {
+        dir: dir.clone(),
+        reason: format!("cannot read: {e}"),
+    })?;
+    if !meta.is_dir() {
+        return Err(OutDirError::Unusable {
+            dir,
+            reason: "exists and is not a folder".into(),
+        });
+    }
+    if !writable(target) {
+        return Err(OutDirError::Unusable {
+            dir,
+            reason: "the folder is not writable".into(),
+        });
+    }
+    if force {
+        return Ok(());
+    }
+    let entries = fs::read_dir(target).map_err(|e| OutDirError::Unusable {
+        dir: dir.clone(),
+        reason: format!("cannot list: {e}"),
+    })?;
+    let names: Vec<String> = entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    if names.is_empty() {
+        return Ok(());
+    }
+    let mut foreign: Vec<&String> = names
+        .iter()
+        .filter(|n| !RUN_FILES.contains(&n.as_str()) && temporary_owner(n).is_none())
+        .collect();
+    foreign.sort();
+    let has_manifest = super::read_manifest(target).is_ok();
+    if foreign.is_empty() && has_manifest {
+        return Ok(());
+    }
+    let mut listed: Vec<String> = foreign.iter().take(5).map(|s| s.to_string()).collect();
+    if foreign.len() > 5 {
+        listed.push(format!("and {} more", foreign.len() - 5));
+    }
+    if !has_manifest {
+        listed.insert(0, format!("no pdimpact {MANIFEST}"));
+    }
+    Err(OutDirError::Foreign {
+        dir,
+        names: listed.join(", "),
+    })
+}
+
+/// Whether this process may create files in `dir`.
+fn writable(dir: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else {
+            return false;
+        };
+        // SAFETY: `c` is a valid NUL-terminated path for the duration of the call.
+        unsafe { libc::access(c.as_ptr(), libc::W_OK) == 0 }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        true
+    }
+}
+
+/// Remove `.NAME.pdimpact-PID-…` folders beside the target left by processes that no longer exist.
+fn remove_orphan_builds(parent: &Path, name: &str) {
+    let prefix = format!(".{name}{BUILD_TAG}");
+    let Ok(entries) = fs::read_dir(parent) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some(tail) = file.strip_prefix(&prefix) else {
+            continue;
+        };
+        let pid = tail.strip_prefix("old-").unwrap_or(tail);
+        let Some(pid) = pid.split('-').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        if pid != process::id() && process_is_gone(pid) {
+            let _ = fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
+/// An exclusive `flock` on a lock file holding the owner's process id; the file is removed on drop.
+#[derive(Debug)]
+struct Lock {
+    path: PathBuf,
+    _file: File,
+}
+
+impl Lock {
+    /// Take the lock without waiting; `Locked` names the holder's process id.
+    fn take(path: &Path, shown: &str) -> Result<Lock, OutDirError> {
+        let unusable = |e: io::Error| OutDirError::Unusable {
+            dir: shown.to_string(),
+            reason: format!(
+                "cannot write into {} (lock file {}): {e}",
+                path.parent().map_or(Path::new("."), |p| p).display(),
+                path.display()
+            ),
+        };
+        // The holder removes the file when it ends; a run that opened the old file just before then
+        // must not hold a lock on a file that is no longer there, so it checks and tries again.
+        for _ in 0..100 {
+            let mut file = OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(path)
+                .map_err(unusable)?;
+            if !try_flock(&file).map_err(unusable)? {
+                let mut pid = String::new();
+                let _ = file.read_to_string(&mut pid);
+                let pid = pid.trim();
+                return Err(OutDirError::Locked {
+                    dir: shown.to_string(),
+                    pid: if pid.is_empty() {
+                        "unknown".into()
+                    } else {
+                        pid.into()
+                    },
+                });
+            }
+            if same_file(&file, path) {
+                file.set_len(0).map_err(unusable)?;
+                file.rewind().map_err(unusable)?;
+                write!(file, "{}", process::id()).map_err(unusable)?;
+                return Ok(Lock {
+                    path: path.to_path_buf(),
+                    _file: file,
+                });
+            }
+        }
+        Err(unusable(io::Error::other("the lock file keeps changing")))
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        // Remove while still holding the lock; closing the file then releases it.
+        let _ = fs::remove_file(&self.path);
+    }
+}
+
+/// Try an exclusive lock: `Ok(false)` if another open file holds it.
+fn try_flock(file: &File) -> io::Result<bool> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::io::AsRawFd;
+        // SAFETY: a valid open descriptor; flock has no memory effects.
+        let r = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+        if r == 0 {
+            return Ok(true);
+        }
+        let e = io::Error::last_os_error();
+        if e.raw_os_error() == Some(libc::EWOULDBLOCK) {
+            Ok(false)
+        } else {
+            Err(e)
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = file;
+        Ok(true)
+    }
+}
+
+/// Whether the open `file` is still the file at `path`.
+fn same_file(file: &File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (file.metadata(), fs::metadata(path)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (file, path);
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .expect("list")
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_second_prepare_is_locked_out_and_the_lock_goes_with_the_first() {
+        let root = tempfile::tempdir().expect("temp dir");
+        let target = root.path().join("out");
+        let first = OutDir::prepare(&target, false).expect("first");
+        let err = OutDir::prepare(&target, false).expect_err("locked");
+        assert!(
+            err.to_string()
+                .contains(&format!("process {}", process::id())),
+            "{err}"
+        );
+        drop(first);
+        assert!(names(root.path()).is_empty(), "{:?}", names(root.path()));
+        OutDir::prepare(&target, false).expect("free again");
+    }
+
+    #[test]
+    fn commit_replaces_the_folder_whole_and_a_failed_run_keeps_the_old_one() {
+        let root = tempfile::tempdir().expect("temp dir");
+        let target = root.path().join("out");
+        fs::create_dir(&target).expect("mkdir");
+        fs::write(target.join(MANIFEST), "{}").expect("write");
+        fs::write(target.join("delamination.png"), "old").expect("write");
+        // A failed run: dropped without commit.
+        let failed = OutDir::prepare(&target, true).expect("prepare");
+        fs::write(failed.path().join("summary.json"), "new").expect("write");
+        drop(failed);
+        assert_eq!(names(&target), ["delamination.png", MANIFEST]);
+        assert_eq!(names(root.path()), ["out"]);
+        // A run that commits: nothing of the old one stays.
+        let ok = OutDir::prepare(&target, true).expect("prepare");
+        fs::write(ok.path().join("summary.json"), "new").expect("write");
+        ok.commit().expect("commit");
+        assert_eq!(names(&target), ["summary.json"]);
+        assert_eq!(names(root.path()), ["out"]);
+    }
+
+    #[test]
+    fn foreign_files_are_refused_unless_forced() {
+        let root = tempfile::tempdir().expect("temp dir");
+        let target = root.path().join("thesis");
+        fs::create_dir(&target).expect("mkdir");
+        fs::write(target.join("chapter1.tex"), "precious").expect("write");
+        let err = OutDir::prepare(&target, false).expect_err("foreign");
+        assert!(matches!(err, OutDirError::Foreign { .. }), "{err}");
+        assert!(err.to_string().contains("chapter1.tex"), "{err}");
+        assert!(err.to_string().contains("--force"), "{err}");
+        assert!(target.join("chapter1.tex").exists());
+        OutDir::prepare(&target, true).expect("forced");
+    }
+
+    #[test]
+    fn build_folders_of_dead_processes_are_removed() {
+        let root = tempfile::tempdir().expect("temp dir");
+        let mut child = std::process::Command::new("true").spawn().expect("spawn");
+        let dead = child.id();
+        child.wait().expect("wait");
+        let orphan = root.path().join(format!(".out.pdimpact-{dead}-0"));
+        fs::create_dir(&orphan).expect("mkdir");
+        fs::write(orphan.join(".final.vtu.tmp-1-0"), "x").expect("write");
+        let dir = OutDir::prepare(&root.path().join("out"), false).expect("prepare");
+        assert!(!orphan.exists());
+        drop(dir);
+    }
+}
