@@ -359,3 +359,102 @@ fn a_failed_overwrite_on_a_full_disk_keeps_the_old_run_whole() {
     assert!(before == after, "the folder changed");
     assert_eq!(names(&disk.0), ["fill", "p"], "nothing left beside it");
 }
+
+/// Runs `tmux` on a private server, killed on drop.
+struct Tmux(String);
+
+impl Tmux {
+    fn start(command: &str) -> Option<Tmux> {
+        let t = Tmux(format!(
+            "pdimpact-test-{}-{}",
+            std::process::id(),
+            rand_tag()
+        ));
+        let ok = Command::new("tmux")
+            .args([
+                "-L",
+                &t.0,
+                "new-session",
+                "-d",
+                "-x",
+                "120",
+                "-y",
+                "40",
+                command,
+            ])
+            .args([";", "set-option", "-g", "remain-on-exit", "on"])
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then_some(t)
+    }
+
+    fn display(&self, format: &str) -> String {
+        let o = Command::new("tmux")
+            .args(["-L", &self.0, "display", "-p", format])
+            .output()
+            .expect("tmux display");
+        String::from_utf8_lossy(&o.stdout).trim().to_string()
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = Command::new("tmux")
+            .args(["-L", &self.0, "kill-server"])
+            .stderr(Stdio::null())
+            .status();
+    }
+}
+
+fn rand_tag() -> u128 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos())
+}
+
+/// Item 6: the explorer killed by SIGTERM, SIGHUP or SIGQUIT leaves the terminal as it found it: main
+/// screen, mouse reporting off; it exits with 128 + the signal number.
+#[test]
+fn the_explorer_restores_the_terminal_on_signals() {
+    if Command::new("tmux").arg("-V").output().is_err() {
+        eprintln!("skipped: tmux is not installed");
+        return;
+    }
+    for (signal, status) in [("TERM", "143"), ("HUP", "129"), ("QUIT", "131")] {
+        let dir = tempfile::tempdir().unwrap();
+        let pid_file = dir.path().join("pid");
+        let command = format!(
+            "sh -c 'echo $$ > {}; exec {} tui --preset small-plate --threads 1'",
+            pid_file.display(),
+            env!("CARGO_BIN_EXE_pdimpact")
+        );
+        let tmux = Tmux::start(&command).expect("tmux starts");
+        let t0 = std::time::Instant::now();
+        while tmux.display("#{alternate_on}") != "1" {
+            assert!(
+                t0.elapsed() < Duration::from_secs(20),
+                "the explorer never started"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        let pid: u32 = std::fs::read_to_string(&pid_file)
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap();
+        kill(pid, signal);
+        while tmux.display("#{pane_dead}") != "1" {
+            assert!(
+                t0.elapsed() < Duration::from_secs(30),
+                "SIG{signal}: still running"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        assert_eq!(
+            tmux.display("#{alternate_on} #{mouse_any_flag} #{pane_dead_status}"),
+            format!("0 0 {status}"),
+            "SIG{signal}: alternate screen, mouse reporting, exit status"
+        );
+    }
+}

@@ -143,6 +143,9 @@ pub fn main() -> ExitCode {
         None => tui::tui(&tui::TuiArgs::default()),
     };
     match result {
+        // A command that ended cleanly on a signal (the explorer restores the terminal and returns)
+        // still reports the signal, as a shell does.
+        Ok(()) if crate::stop::signal().is_some() => ExitCode::from(crate::stop::exit_status()),
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError::Input(msg)) => {
             eprintln!("error: {msg}");
