@@ -26,6 +26,29 @@ pub struct ProjectileSummary {
     pub rebounded: bool,
 }
 
+impl ProjectileSummary {
+    /// How the run left the ball: perforated, rebounded, in contact / embedded, or "no contact" when
+    /// the contact force never rose above zero (a ball at rest, or a run too short to reach the plate).
+    pub fn status(&self) -> &'static str {
+        if self.perforated {
+            "perforated"
+        } else if self.rebounded {
+            "rebounded"
+        } else if self.max_force_n > 0.0 {
+            "in contact / embedded"
+        } else {
+            "no contact"
+        }
+    }
+}
+
+/// The energy balance error as a percentage of the initial kinetic energy E₀; `None` when E₀ = 0 (a
+/// ball at rest), where no relative figure exists.
+pub fn balance_error_percent(e: &EnergyBudget) -> Option<f64> {
+    (e.projectile_kinetic_initial > 0.0)
+        .then(|| 100.0 * e.balance_error / e.projectile_kinetic_initial)
+}
+
 /// `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -91,7 +114,8 @@ impl Summary {
             failure: result.failure.as_ref().map(|e| e.to_string()),
             projectile: ProjectileSummary {
                 v0_m_s: v0,
-                v_final_m_s: -last.projectile.vz_m_s,
+                // `+ 0.0` turns the −0 of a ball at rest into 0.
+                v_final_m_s: -last.projectile.vz_m_s + 0.0,
                 max_force_n: sim.max_force_n(),
                 perforated: last.projectile.perforated,
                 rebounded: last.projectile.rebounded,
@@ -136,13 +160,7 @@ impl Summary {
             p.v0_m_s,
             p.v_final_m_s,
             p.max_force_n,
-            if p.perforated {
-                "perforated"
-            } else if p.rebounded {
-                "rebounded"
-            } else {
-                "in contact / embedded"
-            }
+            p.status()
         );
         s += &format!(
             "  damaged area (φ ≥ {}): top {:.2} mm² (centre {:.2}, edge {:.2}), bottom {:.2} mm² (centre {:.2}, edge {:.2}), edge slice {:.2} mm²; broken bonds {:.4}%\n",
@@ -168,7 +186,7 @@ impl Summary {
             );
         }
         s += &format!(
-            "  energy (J): initial {:.4}, projectile {:.4}, plate kinetic {:.4}, strain {:.4}, broken bonds {:.4}, damping {:.4}, contact {:.4}, balance error {:.2e} ({:.3}%)\n",
+            "  energy (J): initial {:.4}, projectile {:.4}, plate kinetic {:.4}, strain {:.4}, broken bonds {:.4}, damping {:.4}, contact {:.4}, balance error {:.2e} ({})\n",
             e.projectile_kinetic_initial,
             e.projectile_kinetic,
             e.plate_kinetic,
@@ -177,7 +195,7 @@ impl Summary {
             e.damping,
             e.contact,
             e.balance_error,
-            100.0 * e.balance_error / e.projectile_kinetic_initial.max(1e-300)
+            balance_error_percent(e).map_or("no initial energy: no relative figure".to_string(), |p| format!("{p:.3}%"))
         );
         if let Some(f) = &self.failure {
             s += &format!("  FAILED: {f}\n");

@@ -458,3 +458,26 @@ fn the_explorer_restores_the_terminal_on_signals() {
         );
     }
 }
+
+/// Item 12: a ball at rest has no initial energy: no relative balance figure, and "no contact" (not
+/// "in contact / embedded") with a maximum force of 0 N.
+#[test]
+fn a_ball_at_rest_gets_no_relative_figures() {
+    let o = pdimpact(&[
+        "run",
+        "--preset",
+        "small-plate",
+        "--set",
+        "run.end_time_s=6e-6",
+        "--set",
+        "projectile.velocity_m_s=0",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("max force 0 N, no contact"), "{text}");
+    assert!(!text.contains("embedded"), "{text}");
+    let energy = text.lines().find(|l| l.contains("balance error")).unwrap();
+    assert!(energy.contains("no relative figure"), "{energy}");
+    assert!(energy.len() < 250, "{energy}");
+}
