@@ -1,11 +1,14 @@
 //! The files `pdimpact run` writes: `final.vtu` (well-formed, node-count arrays, values that round-trip),
-//! VTU frames with their `.pvd`, `damage.png` (size and pixel colours of a known map),
+//! VTU frames with their `.pvd`, `damage.png` and `delamination.png` (size, pixel colours of a known
+//! map, axis labels and interface names in the figure's SVG),
 //! `manifest.json`, and `run --from DIR` reproducing a run bit for bit. Runs are tiny (radius 4 mm,
 //! 6 µs), so each takes a fraction of a second.
 
 use std::path::Path;
 use std::process::{Command, Output};
 
+use pdimpact::config::layup::FibreDirection;
+use pdimpact::export::maps::delamination_figure;
 use pdimpact::export::{damage_figure, write_snapshot_pngs, ColorMap, VTU_ARRAYS};
 use pdimpact::snapshot::{Grid, Sample, Snapshot};
 
@@ -286,10 +289,12 @@ fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
 #[test]
 fn damage_png_has_the_figure_size_and_the_colour_map_colours() {
     let s = known_snapshot();
-    let (img, places) = damage_figure(&s, "known");
+    let figure = damage_figure(&s, "known", &[]);
+    let img = figure.to_image().expect("rasterises");
+    let places = &figure.placements;
     assert_eq!(places.len(), 3, "top, bottom, edge");
     let dir = tempfile::tempdir().expect("tempdir");
-    let written = write_snapshot_pngs(dir.path(), &s, "known").expect("write pngs");
+    let written = write_snapshot_pngs(dir.path(), &s, "known", &[]).expect("write pngs");
     assert_eq!(
         written,
         [dir.path().join("damage.png")],
@@ -297,6 +302,7 @@ fn damage_png_has_the_figure_size_and_the_colour_map_colours() {
     );
     let (w, h, pixels) = decode(&written[0]);
     assert_eq!((w, h), (img.width, img.height));
+    assert_eq!((w, h), (figure.width, figure.height), "the SVG's own size");
     assert_eq!(pixels, img.pixels);
     let pixel = |x: u32, y: u32| {
         let i = ((y * w + x) * 3) as usize;
@@ -320,11 +326,10 @@ fn damage_png_has_the_figure_size_and_the_colour_map_colours() {
                 } else {
                     ColorMap::Damage.rgb(f64::from(v))
                 };
-                // Both corners of the cell's square.
+                // Both corners of the cell's block: nearest-neighbour scaling keeps it one colour.
                 assert_eq!(pixel(x, y), expected, "cell ({col}, {row}) = {v}");
-                let far = place.scale - 1;
                 assert_eq!(
-                    pixel(x + far, y + far),
+                    pixel(x + place.cell_w - 1, y + place.cell_h - 1),
                     expected,
                     "cell ({col}, {row}) = {v}"
                 );
@@ -334,19 +339,63 @@ fn damage_png_has_the_figure_size_and_the_colour_map_colours() {
     // Known corners: top-left of the top map is row 2 col 0 (0.3); bottom-right is row 0 col 3 (0.75).
     let (x, y) = places[0].cell_pixel(0, 2);
     assert_eq!(pixel(x, y), ColorMap::Damage.rgb(0.3));
-    assert_eq!((x, y + places[0].scale * 2), places[0].cell_pixel(0, 0));
+    assert_eq!((x, y + places[0].cell_h * 2), places[0].cell_pixel(0, 0));
+    // The thin edge ring is stretched across rows, the faces are square.
+    assert_eq!(places[0].cell_w, places[0].cell_h);
+    assert!(places[2].cell_h > places[2].cell_w);
 }
 
 #[test]
-fn laminate_snapshots_also_get_delamination_png() {
+fn damage_figure_has_axes_in_mm_degrees_and_says_how_the_faces_are_seen() {
+    let s = known_snapshot();
+    let svg = damage_figure(&s, "known", &[]).svg;
+    for label in [
+        ">x (mm)<",
+        ">y (mm)<",
+        ">z (mm)<",
+        ">θ (°) from +x towards +y<",
+        ">Top face (impacted), seen from above<",
+        ">Bottom face, seen from above (through the plate)<",
+        "font-family=\"DejaVu Sans Mono\"",
+    ] {
+        assert!(svg.contains(label), "{label} in the SVG");
+    }
+    // The 4 × 3 face (1 mm cells, centres at 0..3 mm) is 32 px wide at 8 px per cell: ticks are at
+    // least 48 px apart, so 0 is its only tick. The edge ring's 10 bins (80 px) span 0..360°, ticked
+    // every 180°.
+    for tick in [">0<", ">180<", ">360<"] {
+        assert!(svg.contains(tick), "tick {tick}");
+    }
+    assert!(
+        !svg.contains("0° fibre direction"),
+        "no fibres on an isotropic plate"
+    );
+}
+
+#[test]
+fn laminate_snapshots_also_get_delamination_png_with_interfaces_named_by_ply_angles() {
+    use FibreDirection::{Deg0, Minus45, Plus45};
     let mut s = known_snapshot();
     s.delamination = vec![s.top.clone(), s.bottom.clone()];
     s.delamination_mm2 = vec![1.0, 2.0];
+    let plies = [Plus45, Minus45, Deg0];
     let dir = tempfile::tempdir().expect("tempdir");
-    let written = write_snapshot_pngs(dir.path(), &s, "lam").expect("write pngs");
+    let written = write_snapshot_pngs(dir.path(), &s, "lam", &plies).expect("write pngs");
     assert_eq!(written.len(), 2);
+    let figure = delamination_figure(&s, "lam", &plies).expect("a laminate");
     let (w, h, _) = decode(&dir.path().join("delamination.png"));
+    assert_eq!((w, h), (figure.width, figure.height));
     assert!(w > 100 && h > 100, "{w} × {h}");
+    for text in [
+        ">+45|−45 (plies 1|2): 1.00 mm²<",
+        ">−45|0 (plies 2|3): 2.00 mm²<",
+        "interfaces bottom first",
+        "0° fibre direction (+x)",
+    ] {
+        assert!(figure.svg.contains(text), "{text} in the SVG");
+    }
+    let damage = damage_figure(&s, "lam", &plies).svg;
+    assert!(damage.contains("0° fibre direction (+x)"));
 }
 
 #[test]

@@ -12,7 +12,7 @@ use super::CliError;
 use crate::config::Scenario;
 use crate::export::maps::{comparison_figure, Labelled};
 use crate::export::tables::{compare_markdown, read_damage_csv, write_compare_csv, ComparePair};
-use crate::export::{write_atomic, write_png};
+use crate::export::write_atomic;
 use crate::model::Body;
 use crate::sim::observe;
 use crate::snapshot::Grid;
@@ -223,8 +223,8 @@ fn write_pictures(g: &Group, points: &[Point], names: (&str, &str)) -> Result<()
     .into_iter()
     .enumerate()
     {
-        let caption = format!("{what} damage, {speed} (damaged: φ >= {phi_c})");
-        let (img, _) = comparison_figure(
+        let caption = format!("{what} damage, {speed} (damaged: φ ≥ {phi_c})");
+        let figure = comparison_figure(
             &caption,
             Labelled {
                 label: &label_a,
@@ -237,7 +237,9 @@ fn write_pictures(g: &Group, points: &[Point], names: (&str, &str)) -> Result<()
             stacked,
         );
         let path = g.dir.join(file);
-        write_png(&path, &img).with_context(|| format!("cannot write {}", path.display()))?;
+        figure
+            .write_png(&path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
 }

@@ -268,8 +268,13 @@ fn write_results(
         "{} at {} m/s",
         sim.scenario.name, sim.scenario.spec.projectile.velocity_m_s
     );
-    for path in
-        export::write_snapshot_pngs(dir, &snapshot, &label).context("cannot write damage.png")?
+    for path in export::write_snapshot_pngs(
+        dir,
+        &snapshot,
+        &label,
+        &export::labels::plies(&sim.scenario.spec.material),
+    )
+    .context("cannot write damage.png")?
     {
         done(
             &path

@@ -8,29 +8,40 @@
 use std::io;
 use std::path::{Path, PathBuf};
 
-use super::figure::Figure;
-use super::png::{write_png, HeatmapPng, MapPlacement, RgbImage};
+use super::figure::{Figure, FigureSvg};
+use super::labels::{interface_label, INTERFACE_ORDER};
+use super::panel::{Axes, MapPanel};
 use super::ColorMap;
+use crate::config::layup::FibreDirection;
 use crate::snapshot::{Grid, Snapshot};
 
 /// Largest map width (pixels) the automatic cell scale aims for.
 const TARGET_MAP_PX: usize = 330;
 /// Delamination panels per row.
 const PANELS_PER_ROW: usize = 3;
+/// The thin edge ring and cross-section are stretched across rows to at least this height (px).
+const MIN_THIN_MAP_PX: u32 = 60;
+/// The most rows are stretched.
+const MAX_STRETCH: u32 = 8;
+
+/// Title of the top face map (both faces are seen from above, +z towards the viewer).
+pub const TOP_TITLE: &str = "Top face (impacted), seen from above";
+/// Title of the bottom face map: seen from above through the plate, i.e. not mirrored, so that a
+/// feature at +x is on the right in both maps.
+pub const BOTTOM_TITLE: &str = "Bottom face, seen from above (through the plate)";
+/// Title of the unrolled edge ring.
+pub const EDGE_TITLE: &str = "Edge ring, unrolled (max φ per angular bin and layer)";
 
 /// Pixels per cell that draw a grid `width_cells` wide at about 330 px (the paper plate at 4 px per node), between 2 and 8.
 pub fn cell_scale(width_cells: usize) -> u32 {
     (TARGET_MAP_PX / width_cells.max(1)).clamp(2, 8) as u32
 }
 
-fn damage_panel<'a>(title: &'a str, grid: &'a Grid) -> HeatmapPng<'a> {
-    HeatmapPng {
-        title,
-        grid,
-        map: ColorMap::Damage,
-        range: (0.0, 1.0),
-        unit_label: "damage φ",
-    }
+/// How many times taller than wide the rows of a thin grid are drawn so that it is at least
+/// [`MIN_THIN_MAP_PX`] high at `scale` pixels per cell.
+pub fn thin_stretch(rows: usize, scale: u32) -> u32 {
+    let h = (rows as u32).max(1) * scale.max(1);
+    MIN_THIN_MAP_PX.div_ceil(h).clamp(1, MAX_STRETCH)
 }
 
 /// `{case}: t = 20.0 µs (step 100 of 100)`: the first caption line of every run picture.
@@ -43,69 +54,63 @@ fn time_caption(case_label: &str, s: &Snapshot) -> String {
     )
 }
 
-/// The damage figure of a snapshot: caption, then top and bottom faces side by side, then the unrolled
-/// edge ring (omitted for a block, which has none). Returns the image and the placement of each map:
-/// top, bottom, then edge when present.
-pub fn damage_figure(snapshot: &Snapshot, case_label: &str) -> (RgbImage, Vec<MapPlacement>) {
+/// The damage figure of a snapshot: caption, then top and bottom faces side by side (x/y in mm, both
+/// seen from above), then the unrolled edge ring with θ and z axes (omitted for a block, which has
+/// none). `plies` (bottom first, empty for an isotropic plate) adds the 0° fibre direction. The
+/// placements are top, bottom, then edge when present.
+pub fn damage_figure(snapshot: &Snapshot, case_label: &str, plies: &[FibreDirection]) -> FigureSvg {
     let d = &snapshot.current.damage;
     let scale = cell_scale(snapshot.top.width.max(snapshot.bottom.width));
+    let laminate = !plies.is_empty();
     let mut figure = Figure::new()
         .caption(time_caption(case_label, snapshot))
         .caption(format!(
-            "damaged area (φ >= {}): top {:.2} mm², bottom {:.2} mm², edge ring {:.2} mm²",
+            "damaged area (φ ≥ {}): top {:.2} mm², bottom {:.2} mm², edge ring {:.2} mm²",
             d.threshold, d.top_area_mm2, d.bottom_area_mm2, d.edge_area_mm2
         ))
         .row(
             vec![
-                damage_panel("Top face (impacted)", &snapshot.top),
-                damage_panel("Bottom face", &snapshot.bottom),
+                MapPanel::damage(TOP_TITLE, &snapshot.top).fibre_arrow(laminate),
+                MapPanel::damage(BOTTOM_TITLE, &snapshot.bottom).fibre_arrow(laminate),
             ],
             scale,
         );
     if snapshot.edge.width > 0 {
+        let edge = &snapshot.edge;
         figure = figure.row(
-            vec![damage_panel(
-                "Edge ring, unrolled 0-360° (layers bottom to top)",
-                &snapshot.edge,
-            )],
+            vec![MapPanel::damage(EDGE_TITLE, edge)
+                .with_axes(Axes::ring(edge))
+                .stretched(thin_stretch(edge.height, scale))],
             scale,
         );
     }
     figure.render()
 }
 
-/// The delamination maps of a laminate snapshot, one panel per interface (bottom first), or `None`
-/// for an isotropic plate.
+/// The delamination maps of a laminate snapshot, one panel per interface, bottom first, each named by
+/// its ply angles ([`interface_label`]); `None` for an isotropic plate.
 pub fn delamination_figure(
     snapshot: &Snapshot,
     case_label: &str,
-) -> Option<(RgbImage, Vec<MapPlacement>)> {
-    if snapshot.delamination.is_empty() {
-        return None;
-    }
-    let titles: Vec<String> = (0..snapshot.delamination.len())
-        .map(|k| {
-            format!(
-                "Interface {}|{}: {:.2} mm²",
-                k,
-                k + 1,
-                snapshot.delamination_mm2.get(k).copied().unwrap_or(0.0)
-            )
-        })
-        .collect();
-    let scale = cell_scale(snapshot.delamination[0].width);
+    plies: &[FibreDirection],
+) -> Option<FigureSvg> {
+    let first = snapshot.delamination.first()?;
+    let scale = cell_scale(first.width);
     let mut figure = Figure::new()
         .caption(time_caption(case_label, snapshot))
         .caption(
             "delamination: fraction of a node's interlayer bonds to the interface that are broken",
-        );
-    let panels: Vec<HeatmapPng> = snapshot
+        )
+        .caption(format!("{INTERFACE_ORDER}; seen from above"));
+    let panels: Vec<MapPanel> = snapshot
         .delamination
         .iter()
-        .zip(&titles)
-        .map(|(g, t)| HeatmapPng {
-            unit_label: "broken fraction",
-            ..damage_panel(t, g)
+        .enumerate()
+        .map(|(k, g)| {
+            let area = snapshot.delamination_mm2.get(k).copied().unwrap_or(0.0);
+            MapPanel::damage(format!("{}: {area:.2} mm²", interface_label(plies, k)), g)
+                .with_map(ColorMap::Damage, (0.0, 1.0), "broken fraction")
+                .fibre_arrow(!plies.is_empty())
         })
         .collect();
     for chunk in panels.chunks(PANELS_PER_ROW) {
@@ -115,19 +120,21 @@ pub fn delamination_figure(
 }
 
 /// Writes `damage.png` (and `delamination.png` for a laminate) into `dir`, atomically; returns the
-/// paths written. `case_label` (preset name, velocity, …) heads the caption.
+/// paths written. `case_label` (preset name, velocity, …) heads the caption; `plies` are the fibre
+/// directions bottom first ([`super::labels::plies`]), empty for an isotropic plate.
 pub fn write_snapshot_pngs(
     dir: &Path,
     snapshot: &Snapshot,
     case_label: &str,
+    plies: &[FibreDirection],
 ) -> io::Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     let path = dir.join("damage.png");
-    write_png(&path, &damage_figure(snapshot, case_label).0)?;
+    damage_figure(snapshot, case_label, plies).write_png(&path)?;
     written.push(path);
-    if let Some((img, _)) = delamination_figure(snapshot, case_label) {
+    if let Some(figure) = delamination_figure(snapshot, case_label, plies) {
         let path = dir.join("delamination.png");
-        write_png(&path, &img)?;
+        figure.write_png(&path)?;
         written.push(path);
     }
     Ok(written)
@@ -156,26 +163,23 @@ pub struct Labelled<'a> {
 }
 
 /// A | B | B − A: the two damage maps and their difference on the diverging map over −1..1 (red where
-/// B has more damage). `stacked` puts the three panels under each other (for the wide edge ring).
-/// When the grids differ in shape there is no difference panel.
-pub fn comparison_figure(
-    caption: &str,
-    a: Labelled,
-    b: Labelled,
-    stacked: bool,
-) -> (RgbImage, Vec<MapPlacement>) {
+/// B has more damage). `stacked` puts the three panels under each other and gives them edge-ring axes
+/// (θ, z) instead of x/y. When the grids differ in shape there is no difference panel.
+pub fn comparison_figure(caption: &str, a: Labelled, b: Labelled, stacked: bool) -> FigureSvg {
     let diff = difference(a.grid, b.grid);
-    let mut panels = vec![damage_panel(a.label, a.grid), damage_panel(b.label, b.grid)];
-    if let Some(d) = &diff {
-        panels.push(HeatmapPng {
-            title: "B − A",
-            grid: d,
-            map: ColorMap::Difference,
-            range: (-1.0, 1.0),
-            unit_label: "damage difference",
-        });
-    }
     let scale = cell_scale(a.grid.width.max(b.grid.width));
+    let mut panels = vec![
+        ring_panel(MapPanel::damage(a.label, a.grid), stacked, scale),
+        ring_panel(MapPanel::damage(b.label, b.grid), stacked, scale),
+    ];
+    if let Some(d) = &diff {
+        let panel = MapPanel::damage("B − A", d).with_map(
+            ColorMap::Difference,
+            (-1.0, 1.0),
+            "damage difference",
+        );
+        panels.push(ring_panel(panel, stacked, scale));
+    }
     let mut figure = Figure::new().caption(caption);
     if diff.is_none() {
         figure = figure.caption("(no difference map: the two grids have different shapes)");
@@ -188,6 +192,16 @@ pub fn comparison_figure(
         figure = figure.row(panels, scale);
     }
     figure.render()
+}
+
+/// `p` with edge-ring axes and stretched rows when `ring`, else unchanged.
+fn ring_panel(p: MapPanel, ring: bool, scale: u32) -> MapPanel {
+    if ring {
+        let (axes, rows) = (Axes::ring(p.grid), p.grid.height);
+        p.with_axes(axes).stretched(thin_stretch(rows, scale))
+    } else {
+        p
+    }
 }
 
 #[cfg(test)]
@@ -212,7 +226,7 @@ mod tests {
         a.values = vec![0.0; 9];
         let mut b = a.clone();
         b.values[4] = 1.0;
-        let (img, places) = comparison_figure(
+        let fig = comparison_figure(
             "c",
             Labelled {
                 label: "A",
@@ -224,12 +238,13 @@ mod tests {
             },
             false,
         );
+        let (img, places) = (fig.to_image().expect("renders"), fig.placements);
         assert_eq!(places.len(), 3);
         let (x, y) = places[2].cell_pixel(1, 1);
         assert_eq!(img.pixel(x, y), Some(ColorMap::Difference.rgb(1.0)));
         let (x, y) = places[2].cell_pixel(0, 0);
         assert_eq!(img.pixel(x, y), Some(ColorMap::Difference.rgb(0.5)));
-        let (_, stacked) = comparison_figure(
+        let stacked = comparison_figure(
             "c",
             Labelled {
                 label: "A",
@@ -240,7 +255,8 @@ mod tests {
                 grid: &b,
             },
             true,
-        );
+        )
+        .placements;
         assert!(stacked[1].y > stacked[0].y && stacked[1].x == stacked[0].x);
     }
 

@@ -9,8 +9,12 @@
 //!
 //! - [`atomic`]: temp-file-and-rename writes.
 //! - [`colormap`]: value → colour maps, shared with the terminal UI.
-//! - [`png`]: side-by-side heatmap panels with colour bar, labels and scale bar, drawn with an embedded
-//!   bitmap font so output is deterministic; [`figure`] stacks rows of them under a caption.
+//! - One image pipeline: every figure is an SVG ([`svg`]) of [`panel`]s (a heatmap with axes in mm or
+//!   degrees, a colour bar and labels) stacked in rows under a caption by [`figure`], rasterised by
+//!   [`raster`] (resvg/tiny-skia with the embedded DejaVu Sans Mono, so the pixels are the same on every
+//!   machine) and written as RGB PNG by [`png`]. The sweep plot and the explorer screenshots use the
+//!   same rasteriser.
+//! - [`labels`]: ply angles and interface names shared by every picture of a laminate.
 //! - [`maps`]: the pictures of a run (`damage.png`, `delamination.png`) and A | B | B − A comparisons.
 //! - [`vtu`]: ASCII VTK UnstructuredGrid (`.vtu`) point clouds and `.pvd` time collections;
 //!   [`fields`] builds them from a simulation ([`write_vtu_for`]) and [`series`] writes a run's frames.
@@ -22,24 +26,25 @@ pub mod atomic;
 pub mod colormap;
 pub mod fields;
 pub mod figure;
-mod font;
+pub mod labels;
 pub mod manifest;
 pub mod maps;
+pub mod panel;
 pub mod plot;
 pub mod png;
+pub mod raster;
 pub mod series;
+pub mod svg;
 pub mod tables;
 pub mod vtu;
 
 pub use self::atomic::{write_atomic, write_atomic_with};
 pub use self::colormap::{normalize, ColorMap};
 pub use self::fields::{write_vtu_for, NodeFields, VTU_ARRAYS};
-pub use self::figure::Figure;
+pub use self::figure::{Figure, FigureSvg};
 pub use self::manifest::{read_manifest, write_manifest, Manifest, Program};
 pub use self::maps::{comparison_figure, damage_figure, write_snapshot_pngs};
-pub use self::png::{
-    encode_png, encode_png_to, render_heatmaps, render_heatmaps_placed, write_png, HeatmapPng,
-    MapPlacement, RgbImage,
-};
+pub use self::panel::{Axes, MapPanel, MapPlacement};
+pub use self::png::{encode_png, encode_png_to, write_png, RgbImage};
 pub use self::series::VtuSeries;
 pub use self::vtu::{write_pvd, write_pvd_to, write_vtu, write_vtu_to, PointCloud, PointData};

@@ -11,8 +11,8 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::atomic::write_atomic;
+use super::raster::svg_to_png;
 use super::tables::SweepRow;
-use crate::tui::screenshot::svg_to_png;
 
 /// Font family of every text element (embedded by the rasteriser).
 const FONT: &str = "DejaVu Sans Mono";

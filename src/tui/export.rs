@@ -11,19 +11,14 @@ use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use super::app::{difference, ExportJob};
-use crate::export::png::{render_heatmaps, write_png, HeatmapPng};
-use crate::export::{write_atomic, ColorMap};
+use crate::export::labels;
+use crate::export::maps::{cell_scale, thin_stretch, BOTTOM_TITLE, EDGE_TITLE, TOP_TITLE};
+use crate::export::{write_atomic, Axes, ColorMap, Figure, MapPanel};
 use crate::report;
 use crate::runner::Report;
-use crate::snapshot::Grid;
 
 /// Default folder that export folders are created in (relative to the working directory).
 pub const EXPORT_ROOT: &str = "exports";
-
-/// Pixels per grid cell in the PNGs.
-const SCALE_PX: u32 = 4;
-/// Vertical stretch of the thin edge slice and cross-section images.
-const THIN_STRETCH: usize = 4;
 
 /// `YYYYMMDD-HHMMSS` (UTC) of a time, for folder names.
 pub fn timestamp(now: SystemTime) -> String {
@@ -47,93 +42,72 @@ pub fn timestamp(now: SystemTime) -> String {
     )
 }
 
-/// A copy of `grid` with every row repeated `k` times (for thin grids in images).
-fn stretch_rows(grid: &Grid, k: usize) -> Grid {
-    let mut out = grid.clone();
-    out.height = grid.height * k;
-    out.cell_height_m = grid.cell_height_m / k as f64;
-    out.values = (0..out.height)
-        .flat_map(|r| {
-            let row = r / k;
-            grid.values[row * grid.width..(row + 1) * grid.width]
-                .iter()
-                .copied()
-        })
-        .collect();
-    out
-}
-
-/// Damage panel of a grid.
-fn damage_panel<'a>(title: &'a str, grid: &'a Grid) -> HeatmapPng<'a> {
-    HeatmapPng {
-        title,
-        grid,
-        map: ColorMap::Damage,
-        range: (0.0, 1.0),
-        unit_label: "damage φ",
-    }
-}
-
 /// Write one run's files into `dir` (which exists).
 fn write_part(dir: &Path, report: &Report) -> io::Result<Vec<String>> {
     let s = &report.snapshot;
     let d = &s.current.damage;
+    let plies = labels::plies(&report.scenario.spec.material);
+    let laminate = !plies.is_empty();
     let mut files = Vec::new();
-    let top_title = format!("Top face {:.1} mm²", d.top_area_mm2);
-    let bottom_title = format!("Bottom face {:.1} mm²", d.bottom_area_mm2);
-    let faces = render_heatmaps(
-        &[
-            damage_panel(&top_title, &s.top),
-            damage_panel(&bottom_title, &s.bottom),
-        ],
-        SCALE_PX,
-    );
-    write_png(&dir.join("faces.png"), &faces)?;
+    let scale = cell_scale(s.top.width.max(s.bottom.width));
+    Figure::new()
+        .row(
+            vec![
+                MapPanel::damage(format!("{TOP_TITLE}: {:.1} mm²", d.top_area_mm2), &s.top)
+                    .fibre_arrow(laminate),
+                MapPanel::damage(
+                    format!("{BOTTOM_TITLE}: {:.1} mm²", d.bottom_area_mm2),
+                    &s.bottom,
+                )
+                .fibre_arrow(laminate),
+            ],
+            scale,
+        )
+        .render()
+        .write_png(&dir.join("faces.png"))?;
     files.push("faces.png".to_string());
     if s.edge.width > 0 {
-        let edge = stretch_rows(&s.edge, THIN_STRETCH);
-        let title = format!(
-            "Edge slice 0-360° {:.1} mm² (z ×{THIN_STRETCH})",
-            d.edge_area_mm2
-        );
-        write_png(
-            &dir.join("edge.png"),
-            &render_heatmaps(&[damage_panel(&title, &edge)], SCALE_PX),
-        )?;
+        let title = format!("{EDGE_TITLE}: {:.1} mm²", d.edge_area_mm2);
+        let panel = MapPanel::damage(title, &s.edge)
+            .with_axes(Axes::ring(&s.edge))
+            .stretched(thin_stretch(s.edge.height, scale));
+        Figure::new()
+            .row(vec![panel], scale)
+            .render()
+            .write_png(&dir.join("edge.png"))?;
         files.push("edge.png".to_string());
     }
     if s.cross_section.width > 0 {
-        let cross = stretch_rows(&s.cross_section, THIN_STRETCH);
-        let title = format!("Cross-section y = 0 (z ×{THIN_STRETCH})");
-        write_png(
-            &dir.join("cross-section.png"),
-            &render_heatmaps(&[damage_panel(&title, &cross)], SCALE_PX),
-        )?;
+        let cross = &s.cross_section;
+        let panel = MapPanel::damage("Cross-section y = 0", cross)
+            .with_axes(Axes::section(cross))
+            .stretched(thin_stretch(cross.height, scale));
+        Figure::new()
+            .row(vec![panel], scale)
+            .render()
+            .write_png(&dir.join("cross-section.png"))?;
         files.push("cross-section.png".to_string());
     }
     if !s.delamination.is_empty() {
-        let titles: Vec<String> = s
-            .delamination_mm2
-            .iter()
-            .enumerate()
-            .map(|(k, a)| format!("{}|{} {a:.1} mm²", k + 1, k + 2))
-            .collect();
-        let panels: Vec<HeatmapPng> = s
+        let panels: Vec<MapPanel> = s
             .delamination
             .iter()
-            .zip(&titles)
-            .map(|(g, t)| HeatmapPng {
-                title: t,
-                grid: g,
-                map: ColorMap::Damage,
-                range: (0.0, 1.0),
-                unit_label: "broken",
+            .enumerate()
+            .map(|(k, g)| {
+                let area = s.delamination_mm2.get(k).copied().unwrap_or(0.0);
+                MapPanel::damage(
+                    format!("{}: {area:.1} mm²", labels::interface_label(&plies, k)),
+                    g,
+                )
+                .with_map(ColorMap::Damage, (0.0, 1.0), "broken fraction")
+                .fibre_arrow(laminate)
             })
             .collect();
-        write_png(
-            &dir.join("delamination.png"),
-            &render_heatmaps(&panels, SCALE_PX),
-        )?;
+        Figure::new()
+            .caption(format!("{}; seen from above", labels::INTERFACE_ORDER))
+            .row(panels, scale)
+            .render()
+            .write_png(&dir.join("delamination.png"))?;
         files.push("delamination.png".to_string());
     }
     report::write_summary(&dir.join("summary.json"), &report.summary)?;
@@ -163,21 +137,19 @@ fn write_difference(dir: &Path, pmb: &Report, rate: &Report) -> io::Result<()> {
     else {
         return Ok(());
     };
-    let panel = |title, grid| HeatmapPng {
-        title,
-        grid,
-        map: ColorMap::Difference,
-        range: (-1.0, 1.0),
-        unit_label: "rate − PMB",
+    let panel = |title: &str, grid| {
+        MapPanel::damage(title, grid).with_map(ColorMap::Difference, (-1.0, 1.0), "rate − PMB")
     };
-    let img = render_heatmaps(
-        &[
-            panel("Top: rate − PMB damage", &top),
-            panel("Bottom: rate − PMB damage", &bottom),
-        ],
-        SCALE_PX,
-    );
-    write_png(&dir.join("difference.png"), &img)
+    Figure::new()
+        .row(
+            vec![
+                panel("Top: rate − PMB damage", &top),
+                panel("Bottom: rate − PMB damage", &bottom),
+            ],
+            cell_scale(top.width),
+        )
+        .render()
+        .write_png(&dir.join("difference.png"))
 }
 
 /// Write `job` into a new folder under `root` named `<name>-<timestamp>` (with `-2`, `-3`… if taken);
@@ -229,14 +201,5 @@ mod tests {
         assert_eq!(timestamp(UNIX_EPOCH), "19700101-000000");
         let t = UNIX_EPOCH + Duration::from_secs(1_709_251_199); // 2024-02-29 23:59:59
         assert_eq!(timestamp(t), "20240229-235959");
-    }
-
-    #[test]
-    fn stretching_repeats_rows() {
-        let mut g = Grid::empty(2, 2, 1.0, 1.0);
-        g.values = vec![1.0, 2.0, 3.0, 4.0];
-        let s = stretch_rows(&g, 2);
-        assert_eq!(s.height, 4);
-        assert_eq!(s.values, vec![1.0, 2.0, 1.0, 2.0, 3.0, 4.0, 3.0, 4.0]);
     }
 }

@@ -11,8 +11,8 @@ use super::app::{App, Hitboxes, Layer, MapId, Source};
 use super::heatmap::{y_stretch_for, ColorBar, Heatmap};
 use super::theme::ColorMap;
 use super::ui::{block, Tier};
-use crate::config::layup::{FibreDirection, Layup};
-use crate::config::MaterialSpec;
+use crate::config::layup::FibreDirection;
+use crate::export::labels;
 use crate::snapshot::{Grid, Snapshot};
 
 /// How one heat map is coloured.
@@ -493,12 +493,7 @@ pub fn render_delamination(frame: &mut Frame, area: Rect, app: &App, hits: &mut 
         .max_by_key(|&(w, _, _, _)| w)
         .unwrap_or((0, 0, 1, 1));
     let (w, h, cols, rows) = best;
-    let plies = match &app.main.scenario.spec.material {
-        MaterialSpec::Laminate(m) => Layup::parse(&m.layup)
-            .map(|l| l.directions())
-            .unwrap_or_default(),
-        MaterialSpec::Isotropic(_) => Vec::new(),
-    };
+    let plies = labels::plies(&app.main.scenario.spec.material);
     let row_areas = Layout::vertical(vec![Constraint::Length(h); rows as usize]).split(maps_area);
     for (k, (grid, area_mm2)) in s.delamination.iter().zip(&s.delamination_mm2).enumerate() {
         let (r, c) = (k as u16 / cols, k as u16 % cols);
@@ -529,11 +524,14 @@ pub fn render_delamination(frame: &mut Frame, area: Rect, app: &App, hits: &mut 
     );
 }
 
-/// `k|k+1`, with the fibre angles of the two plies when the panel is wide enough.
+/// The interface's name as in every picture ([`labels::interface_label`]), or just its ply numbers
+/// when the panel is too narrow for it.
 fn interface_name(plies: &[FibreDirection], k: usize, width: u16) -> String {
-    match (plies.get(k), plies.get(k + 1)) {
-        (Some(a), Some(b)) if width >= 26 => format!("{}|{} {a}/{b}°", k + 1, k + 2),
-        _ => format!("{}|{}", k + 1, k + 2),
+    let full = labels::interface_label(plies, k);
+    if full.chars().count() + 12 <= usize::from(width) {
+        full
+    } else {
+        labels::interface_plies(k)
     }
 }
 

@@ -1,54 +1,28 @@
-//! Screenshots of a rendered terminal [`Buffer`]: to SVG, then to PNG with resvg.
+//! Screenshots of a rendered terminal [`Buffer`]: to SVG, then to PNG with the export layer's
+//! rasteriser ([`svg_to_png`]).
 //!
 //! The explorer draws into a ratatui `Buffer` (a `TestBackend` in tests and for `pdimpact screenshots`),
 //! and this module paints that buffer the way a terminal would: every cell a background rectangle, text
-//! in DejaVu Sans Mono (embedded, so output does not depend on the fonts installed), and the block and
-//! box-drawing characters the widgets use drawn as rectangles, so that half-block heat maps and borders
-//! tile without the gaps glyphs leave between lines. [`Color::Reset`] becomes a dark background and a
+//! in DejaVu Sans Mono (embedded by [`crate::export::raster`], so output does not depend on the fonts
+//! installed), and the block and box-drawing characters the widgets use drawn as rectangles, so that
+//! half-block heat maps and borders tile without the gaps glyphs leave between lines. [`Color::Reset`] becomes a dark background and a
 //! light foreground; named and indexed colours take xterm's default RGB values.
 
 use std::fmt::Write as _;
-use std::sync::{Arc, OnceLock};
 
 use ratatui::buffer::{Buffer, Cell};
 use ratatui::style::{Color, Modifier};
-use resvg::{tiny_skia, usvg};
 
 use super::theme::{color_to_rgb, Rgb};
+use crate::export::raster::{
+    svg_to_png, RasterError, ADVANCE_EM, ASCENT_EM, DESCENT_EM, FONT_FAMILY,
+};
+use crate::export::svg::escape;
 
 /// Background for cells whose background is [`Color::Reset`].
 pub const DEFAULT_BG: Rgb = (24, 24, 32);
 /// Foreground for cells whose foreground is [`Color::Reset`].
 pub const DEFAULT_FG: Rgb = (222, 222, 230);
-
-/// The font family every text element uses.
-const FONT_FAMILY: &str = "DejaVu Sans Mono";
-/// DejaVu Sans Mono, regular and bold (see `assets/DejaVu-LICENSE`).
-const FONT_REGULAR: &[u8] = include_bytes!("../../assets/DejaVuSansMono.ttf");
-const FONT_BOLD: &[u8] = include_bytes!("../../assets/DejaVuSansMono-Bold.ttf");
-/// DejaVu Sans Mono metrics in em: advance width (1233/2048), ascent (1901/2048), descent (483/2048).
-const ADVANCE_EM: f32 = 0.602;
-const ASCENT_EM: f32 = 0.928;
-const DESCENT_EM: f32 = 0.236;
-
-/// What can go wrong turning an SVG into a PNG.
-#[derive(Debug, thiserror::Error)]
-pub enum ScreenshotError {
-    /// The SVG did not parse.
-    #[error("invalid SVG: {0}")]
-    Svg(#[from] usvg::Error),
-    /// The SVG's size is zero or too large for a pixmap.
-    #[error("cannot rasterise an SVG of {width} × {height} px")]
-    Size {
-        /// Width in pixels.
-        width: f32,
-        /// Height in pixels.
-        height: f32,
-    },
-    /// PNG encoding failed.
-    #[error("PNG encoding failed: {0}")]
-    Encode(String),
-}
 
 /// The buffer as an SVG document of `cell_w_px × cell_h_px` pixels per terminal cell.
 ///
@@ -91,54 +65,9 @@ pub fn buffer_to_svg(buf: &Buffer, cell_w_px: f32, cell_h_px: f32) -> String {
     svg
 }
 
-/// Rasterises an SVG (such as one from [`buffer_to_svg`]) to PNG bytes at its own pixel size, with the
-/// embedded DejaVu Sans Mono as the only font, so the result is the same on every machine.
-pub fn svg_to_png(svg: &str) -> Result<Vec<u8>, ScreenshotError> {
-    let options = usvg::Options {
-        font_family: FONT_FAMILY.to_owned(),
-        fontdb: font_database(),
-        ..usvg::Options::default()
-    };
-    let tree = usvg::Tree::from_str(svg, &options)?;
-    let size = tree.size();
-    let too_big = || ScreenshotError::Size {
-        width: size.width(),
-        height: size.height(),
-    };
-    let int_size = size.to_int_size();
-    let mut pixmap =
-        tiny_skia::Pixmap::new(int_size.width(), int_size.height()).ok_or_else(too_big)?;
-    resvg::render(
-        &tree,
-        tiny_skia::Transform::identity(),
-        &mut pixmap.as_mut(),
-    );
-    pixmap
-        .encode_png()
-        .map_err(|e| ScreenshotError::Encode(e.to_string()))
-}
-
 /// [`buffer_to_svg`] then [`svg_to_png`].
-pub fn buffer_to_png(
-    buf: &Buffer,
-    cell_w_px: f32,
-    cell_h_px: f32,
-) -> Result<Vec<u8>, ScreenshotError> {
+pub fn buffer_to_png(buf: &Buffer, cell_w_px: f32, cell_h_px: f32) -> Result<Vec<u8>, RasterError> {
     svg_to_png(&buffer_to_svg(buf, cell_w_px, cell_h_px))
-}
-
-/// The embedded fonts, loaded once.
-fn font_database() -> Arc<usvg::fontdb::Database> {
-    static DATABASE: OnceLock<Arc<usvg::fontdb::Database>> = OnceLock::new();
-    DATABASE
-        .get_or_init(|| {
-            let mut db = usvg::fontdb::Database::new();
-            db.load_font_data(FONT_REGULAR.to_vec());
-            db.load_font_data(FONT_BOLD.to_vec());
-            db.set_monospace_family(FONT_FAMILY);
-            Arc::new(db)
-        })
-        .clone()
 }
 
 /// Cell size and the font size and baseline that fit a cell.
@@ -438,22 +367,6 @@ fn text_decoration(style: &TextStyle) -> &'static str {
         (false, true) => r#" text-decoration="line-through""#,
         (false, false) => "",
     }
-}
-
-/// Escapes XML special characters.
-fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c => out.push(c),
-        }
-    }
-    out
 }
 
 #[cfg(test)]
