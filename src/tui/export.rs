@@ -12,7 +12,9 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use super::app::{difference, ExportJob};
 use crate::export::labels;
-use crate::export::maps::{cell_scale, thin_stretch, BOTTOM_TITLE, EDGE_TITLE, TOP_TITLE};
+use crate::export::maps::{
+    cell_scale, delamination_figure, thin_stretch, BOTTOM_TITLE, EDGE_TITLE, TOP_TITLE,
+};
 use crate::export::{write_atomic, Axes, ColorMap, Figure, MapPanel};
 use crate::report;
 use crate::runner::Report;
@@ -88,26 +90,8 @@ fn write_part(dir: &Path, report: &Report) -> io::Result<Vec<String>> {
             .write_png(&dir.join("cross-section.png"))?;
         files.push("cross-section.png".to_string());
     }
-    if !s.delamination.is_empty() {
-        let panels: Vec<MapPanel> = s
-            .delamination
-            .iter()
-            .enumerate()
-            .map(|(k, g)| {
-                let area = s.delamination_mm2.get(k).copied().unwrap_or(0.0);
-                MapPanel::damage(
-                    format!("{}: {area:.1} mm²", labels::interface_label(&plies, k)),
-                    g,
-                )
-                .with_map(ColorMap::Damage, (0.0, 1.0), "broken fraction")
-                .fibre_arrow(laminate)
-            })
-            .collect();
-        Figure::new()
-            .caption(format!("{}; seen from above", labels::INTERFACE_ORDER))
-            .row(panels, scale)
-            .render()
-            .write_png(&dir.join("delamination.png"))?;
+    if let Some(figure) = delamination_figure(s, &report.scenario.source.label, &plies) {
+        figure.write_png(&dir.join("delamination.png"))?;
         files.push("delamination.png".to_string());
     }
     report::write_summary(&dir.join("summary.json"), &report.summary)?;
