@@ -224,7 +224,7 @@ fn emitted_jobs_collect_into_the_same_table_as_a_local_sweep() {
     assert!(slurm.contains("#SBATCH --array=0-1\n"), "{slurm}");
     assert!(slurm.contains("POINTS=(v060 v150)"), "{slurm}");
     let parallel = read(&jobs.join("run-parallel.sh"));
-    assert!(parallel.contains("::: v060 v150"), "{parallel}");
+    assert!(parallel.contains("set -- v060 v150\n"), "{parallel}");
     assert!(read(&jobs.join("points/v150.toml")).contains("velocity_m_s = 150.0"));
 
     // Nothing finished yet: collect refuses.
@@ -233,9 +233,8 @@ fn emitted_jobs_collect_into_the_same_table_as_a_local_sweep() {
 
     // Run the tasks the way the scripts do, from the jobs folder.
     for p in ["v060", "v150"] {
-        let preset = format!("points/{p}.toml");
         ok(
-            pdimpact_in(Some(&jobs), &["run", "-q", "--preset", &preset, "--out", p]),
+            pdimpact_in(Some(&jobs), &["sweep", "-q", "--run-point", p]),
             "task",
         );
     }

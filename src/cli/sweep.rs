@@ -27,13 +27,13 @@ pub const SWEEP_INFO: &str = "sweep.json";
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
     /// Embedded preset name (see `pdimpact presets`) or path to a TOML file.
-    #[arg(long, short = 'p', required_unless_present = "collect")]
+    #[arg(long, short = 'p', required_unless_present_any = ["collect", "run_point"])]
     pub preset: Option<String>,
     /// Impact velocities (m/s): START:STOP:STEP, inclusive (e.g. 30:200:10), or a list (60,100,140).
     #[arg(
         long,
         value_name = "LIST",
-        required_unless_present = "collect",
+        required_unless_present_any = ["collect", "run_point"],
         allow_hyphen_values = true
     )]
     pub velocities: Option<String>,
@@ -48,7 +48,7 @@ pub struct SweepArgs {
     pub threads: Option<u64>,
     /// Sweep folder: DIR/sweep.csv, DIR/sweep.svg, DIR/sweep.png and DIR/vXXX/ per point. Points
     /// already complete in DIR are skipped.
-    #[arg(long, value_name = "DIR", required_unless_present_any = ["emit_jobs", "collect"], conflicts_with_all = ["emit_jobs", "collect"])]
+    #[arg(long, value_name = "DIR", required_unless_present_any = ["emit_jobs", "collect", "run_point"], conflicts_with_all = ["emit_jobs", "collect"])]
     pub out: Option<PathBuf>,
     /// Do not run: write DIR/points/vXXX.toml, a Slurm job array DIR/sweep.slurm and a GNU parallel
     /// script DIR/run-parallel.sh.
@@ -57,6 +57,10 @@ pub struct SweepArgs {
     /// Do not run: merge the per-point results in DIR (from --emit-jobs) into DIR/sweep.csv and the plot.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["preset", "velocities", "overrides"])]
     pub collect: Option<PathBuf>,
+    /// Run one point of an --emit-jobs folder, DIR/LABEL (what the job scripts call); skipped when
+    /// its results are complete.
+    #[arg(long, value_name = "DIR/LABEL", conflicts_with_all = ["preset", "velocities", "overrides", "out", "emit_jobs", "collect"])]
+    pub run_point: Option<PathBuf>,
     /// Do not write each point's final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
@@ -125,6 +129,9 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.collect {
         return scale_out::collect(dir);
     }
+    if let Some(point) = &args.run_point {
+        return scale_out::run_point(point, args.threads.map(|t| t as usize), args.quiet);
+    }
     let (Some(preset), Some(list)) = (&args.preset, &args.velocities) else {
         return Err(CliError::Input(
             "give --preset NAME and --velocities LIST (or --collect DIR)".into(),
@@ -153,7 +160,12 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             .collect(),
     };
     if let Some(dir) = &args.emit_jobs {
-        return scale_out::emit(dir, &info, &points, args.threads.map(|t| t as usize));
+        let opts = scale_out::EmitOptions {
+            threads: args.threads.map(|t| t as usize),
+            jobs: args.jobs as usize,
+            vtu: !args.no_vtu,
+        };
+        return scale_out::emit(dir, &info, &points, opts);
     }
     let opts = PoolOptions {
         jobs: args.jobs as usize,

@@ -1,78 +1,247 @@
 //! Scaling a sweep out to a cluster: `sweep --emit-jobs DIR` writes one preset per point, a Slurm
-//! job-array script and a GNU parallel script; `sweep --collect DIR` merges the results into the same
-//! `sweep.csv` and plot as a local sweep.
+//! job-array script and a GNU parallel script; each job runs `sweep --run-point LABEL` in DIR; `sweep
+//! --collect DIR` merges the results into the same `sweep.csv` and plot as a local sweep.
 //!
 //! Layout of DIR (the same as `sweep --out DIR`, so a local sweep can resume an emitted one):
-//! `sweep.json`, `points/vXXX.toml`, `sweep.slurm`, `run-parallel.sh`, `logs/`, and after the jobs ran,
-//! `vXXX/` with each point's results.
+//! `sweep.json`, `jobs.json`, `points/LABEL.toml`, `sweep.slurm`, `run-parallel.sh`, `logs/`, and
+//! after the jobs ran, `LABEL/` with each point's results.
 
-use std::path::Path;
+mod cost;
+mod scripts;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use serde::{Deserialize, Serialize};
 
-use super::points::{status, Point, Status};
+use super::points::{run_points, status, Point, PoolOptions, Status};
 use super::{write_outputs, SweepInfo};
 use crate::cli::CliError;
+use crate::config;
 use crate::export::manifest::preset_toml;
 use crate::export::tables::SummaryRecord;
 use crate::export::{write_atomic, Program};
+pub use cost::Cost;
 
 /// Folder of the per-point presets inside DIR.
 pub const POINTS_DIR: &str = "points";
+/// File name of the job description inside DIR.
+pub const JOBS_FILE: &str = "jobs.json";
+/// Threads (Slurm CPUs per task) of a point when `--threads` is not given: one, so a task starts on
+/// any node; the points of a sweep already run side by side as array tasks.
+pub const DEFAULT_THREADS: usize = 1;
 
-/// Slurm CPUs per task when `--threads` is not given.
-const DEFAULT_SLURM_THREADS: usize = 4;
+/// What `--emit-jobs` takes from the other `sweep` flags.
+#[derive(Debug, Clone, Copy)]
+pub struct EmitOptions {
+    /// `--threads`: threads per point.
+    pub threads: Option<usize>,
+    /// `--jobs`: the default of `run-parallel.sh`.
+    pub jobs: usize,
+    /// Write each point's `final.vtu` (`--no-vtu` clears it).
+    pub vtu: bool,
+}
 
-/// Writes the job files for `points` into `dir`; `threads` is each task's thread count (default: 4 per
-/// Slurm task, cores / jobs with GNU parallel).
+/// `jobs.json`: how each point is run, so a job needs nothing but DIR.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobsFile {
+    /// Program that wrote the jobs.
+    pub program: Program,
+    /// Write each point's `final.vtu`.
+    pub vtu: bool,
+    /// The points, in array-index order.
+    pub points: Vec<JobPoint>,
+}
+
+/// One point of `jobs.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobPoint {
+    /// Folder name, e.g. `v060`.
+    pub label: String,
+    /// The base preset as given to `sweep --preset`: the point's results record it as their case.
+    pub preset: String,
+    /// Every `--set` of the point (the sweep's and the point's own), as a direct sweep records them.
+    pub overrides: Vec<String>,
+    /// Size of the run, for the time and memory requests.
+    pub cost: Cost,
+}
+
+impl JobsFile {
+    fn read(dir: &Path) -> Result<JobsFile, String> {
+        let path = dir.join(JOBS_FILE);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        serde_json::from_str(&text)
+            .map_err(|e| format!("{} is not a pdimpact job description: {e}", path.display()))
+    }
+}
+
+/// Writes the job files for `points` into `dir`.
 pub fn emit(
     dir: &Path,
     info: &SweepInfo,
     points: &[Point],
-    threads: Option<usize>,
+    opts: EmitOptions,
 ) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let abs =
+        std::fs::canonicalize(dir).with_context(|| format!("cannot resolve {}", dir.display()))?;
+    let abs_text = abs.display().to_string();
+    if abs_text.contains(|c: char| c.is_whitespace() || c == '%') {
+        return Err(CliError::Input(format!(
+            "--emit-jobs {}: the folder's absolute path {abs_text:?} holds a space or '%', which \
+             Slurm's #SBATCH --chdir/--output cannot take; choose a folder without them",
+            dir.display()
+        )));
+    }
+    let threads = opts.threads.unwrap_or(DEFAULT_THREADS).max(1);
+    let job_points = plan_jobs(points)?;
     let points_dir = dir.join(POINTS_DIR);
     std::fs::create_dir_all(&points_dir)
         .with_context(|| format!("cannot create {}", points_dir.display()))?;
     std::fs::create_dir_all(dir.join("logs"))
         .with_context(|| format!("cannot create {}/logs", dir.display()))?;
-    let program = Program::current().describe();
-    for p in points {
+    let program = Program::current();
+    for (p, j) in points.iter().zip(&job_points) {
         let header = format!(
-            "# Sweep point {} of preset {} ({} m/s){}; written by {program}.\n# Run: pdimpact run --preset {POINTS_DIR}/{}.toml --out {}\n\n",
+            "# Sweep point {} of preset {}{}; written by {}.\n# Run: pdimpact sweep --run-point {} (in {abs_text})\n\n",
             p.label,
-            info.preset,
-            p.scenario.spec.projectile.velocity_m_s,
-            if info.overrides.is_empty() {
+            j.preset,
+            if j.overrides.is_empty() {
                 String::new()
             } else {
-                format!(" with --set {}", info.overrides.join(" --set "))
+                format!(" with --set {}", j.overrides.join(" --set "))
             },
+            program.describe(),
             p.label,
-            p.label
         );
         let body = preset_toml(&p.scenario.spec).context("cannot write a preset as TOML")?;
-        let path = points_dir.join(format!("{}.toml", p.label));
+        let path = point_file(dir, &p.label);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("cannot create {}", parent.display()))?;
+        }
         write_atomic(&path, format!("{header}{body}").as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
+    let jobs_file = JobsFile {
+        program: program.clone(),
+        vtu: opts.vtu,
+        points: job_points,
+    };
+    let json = serde_json::to_vec_pretty(&jobs_file).map_err(anyhow::Error::from)?;
+    write_atomic(&dir.join(JOBS_FILE), &json)
+        .with_context(|| format!("cannot write {}", dir.join(JOBS_FILE).display()))?;
+
+    let binary = std::env::current_exe()
+        .and_then(std::fs::canonicalize)
+        .map_or_else(|_| "pdimpact".to_string(), |p| p.display().to_string());
     let labels: Vec<&str> = points.iter().map(|p| p.label.as_str()).collect();
-    write_script(
-        &dir.join("sweep.slurm"),
-        &slurm_script(&labels, threads.unwrap_or(DEFAULT_SLURM_THREADS)),
-    )?;
+    let (time, mem, note) = requests(&jobs_file.points, threads);
+    let jobs = scripts::Jobs {
+        dir: &abs_text,
+        binary: &binary,
+        labels: &labels,
+        threads,
+        threads_given: opts.threads.is_some(),
+        jobs: opts.jobs.max(1),
+        time,
+        mem,
+        estimate_note: note,
+    };
+    write_script(&dir.join("sweep.slurm"), &scripts::slurm_script(&jobs))?;
     write_script(
         &dir.join("run-parallel.sh"),
-        &parallel_script(&labels, threads),
+        &scripts::parallel_script(&jobs),
     )?;
     info.write(dir)?;
     println!(
-        "wrote {n} point presets into {pd}/, {d}/sweep.slurm and {d}/run-parallel.sh\n  Slurm:        cd {d} && sbatch sweep.slurm\n  GNU parallel: {d}/run-parallel.sh [JOBS]\n  then:         pdimpact sweep --collect {d}",
-        n = points.len(),
-        pd = points_dir.display(),
-        d = dir.display()
+        "wrote {} into {}/ ({}, time {} and memory {} per task)\n  Slurm:        sbatch {d}/sweep.slurm\n  GNU parallel: {d}/run-parallel.sh [JOBS]\n  binary:       {binary} ($PDIMPACT overrides it)\n  then:         pdimpact sweep --collect {d}",
+        plural(points.len(), "point preset"),
+        points_dir.display(),
+        plural(threads, "thread"),
+        jobs.time,
+        jobs.mem,
+        d = abs_text,
     );
     Ok(())
+}
+
+/// The base preset, overrides and cost of every point; points that share a lattice (all but the
+/// projectile, run and output sections equal) share one body build.
+fn plan_jobs(points: &[Point]) -> Result<Vec<JobPoint>, CliError> {
+    let mut built: HashMap<String, (usize, usize)> = HashMap::new();
+    points
+        .iter()
+        .map(|p| {
+            let spec = &p.scenario.spec;
+            let key = serde_json::to_string(&(&spec.geometry, &spec.material, &spec.model))
+                .map_err(anyhow::Error::from)?;
+            let steps = p.total_steps();
+            let (nodes, directed_bonds) = match built.get(&key) {
+                Some(&c) => c,
+                None => {
+                    let c = Cost::of(&p.scenario, steps)
+                        .map_err(|e| CliError::Input(format!("sweep point {}: {e}", p.label)))?;
+                    built.insert(key, (c.nodes, c.directed_bonds));
+                    (c.nodes, c.directed_bonds)
+                }
+            };
+            Ok(JobPoint {
+                label: p.label.clone(),
+                preset: p.scenario.name.clone(),
+                overrides: p.scenario.source.overrides.clone(),
+                cost: Cost {
+                    nodes,
+                    directed_bonds,
+                    steps,
+                },
+            })
+        })
+        .collect()
+}
+
+/// Slurm `--time`, `--mem` and the comment lines that say how they were estimated: the largest point
+/// decides, since one array has one request.
+fn requests(points: &[JobPoint], threads: usize) -> (String, String, Vec<String>) {
+    let seconds = points
+        .iter()
+        .map(|p| p.cost.seconds(threads))
+        .fold(0.0, f64::max);
+    let bytes = points.iter().map(|p| p.cost.bytes()).fold(0.0, f64::max);
+    let biggest = points
+        .iter()
+        .max_by(|a, b| a.cost.seconds(threads).total_cmp(&b.cost.seconds(threads)));
+    let mut note = vec![
+        "Time and memory requests, estimated by pdimpact's cost model for the largest point:"
+            .into(),
+    ];
+    if let Some(b) = biggest {
+        note.push(format!(
+            "  {}: {} directed bonds × {} steps ÷ ({:.0e} bond updates/s per thread × {}) = {:.1} s,",
+            b.label, b.cost.directed_bonds, b.cost.steps, cost::RATE_PER_THREAD, threads, seconds
+        ));
+        note.push(format!(
+            "  × {} margin, at least {} min; memory {:.0} MiB ({} nodes, {} bonds, {} steps) × {} margin,",
+            cost::TIME_MARGIN,
+            cost::MIN_TIME_S / 60.0,
+            bytes / (1024.0 * 1024.0),
+            b.cost.nodes,
+            b.cost.directed_bonds / 2,
+            b.cost.steps,
+            cost::MEM_MARGIN
+        ));
+        note.push(format!(
+            "  at least {} MiB. The rates are measured (see src/cli/sweep/scale_out/cost.rs).",
+            cost::MIN_MEM_BYTES / (1024.0 * 1024.0)
+        ));
+    }
+    (cost::slurm_time(seconds), cost::slurm_mem(bytes), note)
+}
+
+fn point_file(dir: &Path, label: &str) -> PathBuf {
+    dir.join(POINTS_DIR).join(format!("{label}.toml"))
 }
 
 fn write_script(path: &Path, text: &str) -> Result<(), CliError> {
@@ -87,54 +256,80 @@ fn write_script(path: &Path, text: &str) -> Result<(), CliError> {
     Ok(())
 }
 
-/// A Slurm job array with one task per point, run from DIR (`cd DIR && sbatch sweep.slurm`).
-pub fn slurm_script(labels: &[&str], threads: usize) -> String {
-    format!(
-        r#"#!/bin/bash
-# pdimpact sweep as a Slurm job array: one task per velocity. Submit from this folder
-# (`sbatch sweep.slurm`), then merge the results with `pdimpact sweep --collect .`
-# Set PDIMPACT to the binary's path if it is not on PATH.
-#SBATCH --job-name=pdimpact-sweep
-#SBATCH --array=0-{last}
-#SBATCH --cpus-per-task={threads}
-#SBATCH --output=logs/%x-%A_%a.out
-set -euo pipefail
-cd "${{SLURM_SUBMIT_DIR:-.}}"
-POINTS=({points})
-P=${{POINTS[$SLURM_ARRAY_TASK_ID]}}
-"${{PDIMPACT:-pdimpact}}" run --preset "points/$P.toml" --out "$P" --quiet --threads "${{SLURM_CPUS_PER_TASK:-{threads}}}"
-"#,
-        last = labels.len().saturating_sub(1),
-        points = labels.join(" "),
-    )
+/// "1 point", "3 points".
+fn plural(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
 }
 
-/// A GNU parallel command line over the points: `./run-parallel.sh [JOBS]` (default 1), each point
-/// with `threads` threads (default: cores / JOBS).
-pub fn parallel_script(labels: &[&str], threads: Option<usize>) -> String {
-    let threads = match threads {
-        Some(t) => t.to_string(),
-        None => "$(( $(nproc) / JOBS ))".to_string(),
+/// The point `path` (`DIR/LABEL`, or `LABEL` inside DIR) of an emitted sweep, as a direct sweep would
+/// plan it: the stored preset, named by the base preset and its overrides.
+fn job_point(path: &Path) -> Result<(Point, bool), CliError> {
+    let bad = |why: String| CliError::Input(format!("--run-point {}: {why}", path.display()));
+    let label = path
+        .file_name()
+        .and_then(|l| l.to_str())
+        .ok_or_else(|| bad("give DIR/LABEL, e.g. v060".into()))?
+        .to_string();
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
     };
-    format!(
-        r#"#!/bin/sh
-# pdimpact sweep with GNU parallel, JOBS points at a time: ./run-parallel.sh [JOBS]
-# then merge the results with: pdimpact sweep --collect .
-# Set PDIMPACT to the binary's path if it is not on PATH, THREADS to the threads per point.
-set -eu
-cd "$(dirname "$0")"
-JOBS=${{1:-1}}
-THREADS=${{THREADS:-{threads}}}
-[ "$THREADS" -ge 1 ] || THREADS=1
-parallel --jobs "$JOBS" --joblog logs/parallel.log \
-  "${{PDIMPACT:-pdimpact}}" run --preset points/{{}}.toml --out {{}} --quiet --threads "$THREADS" \
-  ::: {points}
-"#,
-        points = labels.join(" "),
-    )
+    let jobs = JobsFile::read(&dir).map_err(|e| {
+        bad(format!(
+            "{e} (write it with `pdimpact sweep --emit-jobs {}`)",
+            dir.display()
+        ))
+    })?;
+    let Some(j) = jobs.points.iter().find(|p| p.label == label) else {
+        let known: Vec<&str> = jobs.points.iter().map(|p| p.label.as_str()).collect();
+        return Err(bad(format!(
+            "no point {label:?} in {}; its points: {}",
+            dir.join(JOBS_FILE).display(),
+            known.join(", ")
+        )));
+    };
+    let file = point_file(&dir, &label);
+    let text = std::fs::read_to_string(&file)
+        .map_err(|e| bad(format!("cannot read {}: {e}", file.display())))?;
+    let label_text = format!("{POINTS_DIR}/{label}.toml");
+    // The stored preset already holds the overrides: applying them again changes nothing, and
+    // records them in the point's manifest as a direct sweep does.
+    let scenario = config::parse(&label_text, &j.preset, &text, &j.overrides)?;
+    Ok((
+        Point {
+            dir: dir.join(&label),
+            label,
+            scenario,
+        },
+        jobs.vtu,
+    ))
 }
 
-/// `sweep --collect DIR`: the complete points of DIR into `sweep.csv` and the plot.
+/// `sweep --run-point DIR/LABEL`: one emitted point, skipped when its results are complete.
+pub fn run_point(path: &Path, threads: Option<usize>, quiet: bool) -> Result<(), CliError> {
+    let (point, vtu) = job_point(path)?;
+    let opts = PoolOptions {
+        jobs: 1,
+        threads,
+        vtu,
+        quiet,
+    };
+    let report = run_points(std::slice::from_ref(&point), &opts, &mut |_| Ok(()))?;
+    if report.interrupted {
+        return Err(CliError::Interrupted);
+    }
+    if let Some((label, why)) = report.failed.first() {
+        return Err(CliError::Runtime(anyhow::anyhow!("{label} failed: {why}")));
+    }
+    Ok(())
+}
+
+/// `sweep --collect DIR`: the complete points of DIR into `sweep.csv` and the plot; an error (after
+/// writing them) when points are missing, with the command that reruns just those.
 pub fn collect(dir: &Path) -> Result<(), CliError> {
     let info = SweepInfo::read(dir).map_err(|e| {
         CliError::Input(format!(
@@ -148,9 +343,9 @@ pub fn collect(dir: &Path) -> Result<(), CliError> {
     let mut missing = Vec::new();
     for p in &info.points {
         let point_dir = dir.join(&p.label);
-        let stored = dir.join(POINTS_DIR).join(format!("{}.toml", p.label));
+        let stored = point_file(dir, &p.label);
         // Check against the emitted preset when there is one, else take a complete run as it is.
-        let verdict = match crate::config::load(&stored.display().to_string(), &[]) {
+        let verdict = match config::load(&stored.display().to_string(), &[]) {
             Ok(scenario) if stored.is_file() => status(&Point {
                 label: p.label.clone(),
                 scenario,
@@ -165,53 +360,61 @@ pub fn collect(dir: &Path) -> Result<(), CliError> {
         match verdict {
             Status::Done(s) => results.push(Some(*s)),
             Status::Todo(why) => {
-                missing.push(match why {
-                    Some(w) => format!("{} ({w})", p.label),
-                    None => p.label.clone(),
-                });
+                missing.push((p.label.clone(), why.unwrap_or_else(|| "not run".into())));
                 results.push(None);
             }
         }
     }
     let found = results.iter().flatten().count();
-    if found == 0 {
-        return Err(CliError::Input(format!(
-            "--collect {}: none of the {} points has finished results in {}/vXXX/",
-            dir.display(),
-            info.points.len(),
+    let total = info.points.len();
+    if found > 0 {
+        write_outputs(dir, &info, &results)?;
+        println!(
+            "collected {found} of {} into {}/sweep.csv and sweep.png",
+            plural(total, "point"),
             dir.display()
-        )));
-    }
-    write_outputs(dir, &info, &results)?;
-    println!(
-        "collected {found} of {} points into {}/sweep.csv and sweep.png",
-        info.points.len(),
-        dir.display()
-    );
-    if !missing.is_empty() {
-        eprintln!(
-            "warning: {} points have no finished results: {}",
-            missing.len(),
-            missing.join(", ")
         );
     }
-    Ok(())
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let list: Vec<String> = missing.iter().map(|(l, w)| format!("{l} ({w})")).collect();
+    let labels: Vec<&str> = missing.iter().map(|(l, _)| l.as_str()).collect();
+    let message = format!(
+        "--collect {}: {} of {} {} no finished results: {}\n{}",
+        dir.display(),
+        missing.len(),
+        plural(total, "point"),
+        if missing.len() == 1 { "has" } else { "have" },
+        list.join(", "),
+        rerun_hint(dir, &labels)
+    );
+    if found == 0 {
+        Err(CliError::Input(message))
+    } else {
+        Err(CliError::Runtime(anyhow::anyhow!(message)))
+    }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn slurm_array_covers_every_point() {
-        let s = slurm_script(&["v030", "v040", "v050"], 4);
-        assert!(s.contains("#SBATCH --array=0-2\n"));
-        assert!(s.contains("POINTS=(v030 v040 v050)"));
-        assert!(s.contains(r#"run --preset "points/$P.toml" --out "$P""#));
-        let p = parallel_script(&["v030", "v040"], Some(2));
-        assert!(p.contains("::: v030 v040"));
-        assert!(p.contains("THREADS=${THREADS:-2}"));
-        assert!(parallel_script(&["v030"], None).contains("$(( $(nproc) / JOBS ))"));
-        assert!(p.contains("--preset points/{}.toml --out {}"));
+/// The commands that run only the `missing` points of `dir` again.
+fn rerun_hint(dir: &Path, missing: &[&str]) -> String {
+    let d = dir.display();
+    match JobsFile::read(dir) {
+        Ok(jobs) => {
+            let indices: Vec<String> = missing
+                .iter()
+                .filter_map(|l| jobs.points.iter().position(|p| p.label == *l))
+                .map(|i| i.to_string())
+                .collect();
+            let names: Vec<String> = missing.iter().map(|l| scripts::sh_quote(l)).collect();
+            format!(
+                "rerun them with:  sbatch --array={} {d}/sweep.slurm\n              or:  {d}/run-parallel.sh 1 {}\n(logs in {d}/logs/), then collect again",
+                indices.join(","),
+                names.join(" ")
+            )
+        }
+        Err(_) => format!(
+            "rerun them with the same `pdimpact sweep ... --out {d}` (it skips the finished points)"
+        ),
     }
 }
