@@ -31,4 +31,5 @@ pub mod report;
 pub mod runner;
 pub mod sim;
 pub mod snapshot;
+pub mod study;
 pub mod tui;
