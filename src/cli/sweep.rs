@@ -1,11 +1,13 @@
-//! `pdimpact sweep`: one preset at many impact velocities, each point in its own folder, then
-//! `sweep.csv` and the damaged-area-against-velocity plot (the paper's Fig. 9).
+//! `pdimpact sweep`: one preset at many impact velocities (or at many values of any preset key, one
+//! key a line, two a grid: [`vary`]), each point in its own folder, then `sweep.csv` and the plot of
+//! damaged area against the varied key (the paper's Fig. 9 for velocities; a heat map for a grid).
 //!
 //! Resumable (complete points are skipped), `--jobs` points at a time, and scalable out to a cluster
 //! with `--emit-jobs` / `--collect` ([`scale_out`]).
 
 mod points;
 mod scale_out;
+mod vary;
 mod velocities;
 
 use std::path::{Path, PathBuf};
@@ -15,9 +17,11 @@ use serde::{Deserialize, Serialize};
 
 use super::CliError;
 use crate::config::{self, Scenario};
-use crate::export::tables::{write_sweep_csv, SummaryRecord, SweepRow};
+use crate::export::tables::{write_keyed_sweep_csv, write_sweep_csv, SummaryRecord, SweepRow};
 use crate::export::{plot, write_atomic, Program};
 pub(super) use points::{run_points, Point, PoolOptions};
+use vary::{check_keys, grid, parse_vary, point_label, VELOCITY_KEY};
+pub(super) use vary::{number_text, Vary};
 pub(super) use velocities::{parse_velocities, velocity_label};
 
 /// File name of the sweep description in the sweep folder.
@@ -30,13 +34,18 @@ pub struct SweepArgs {
     #[arg(long, short = 'p', required_unless_present = "collect")]
     pub preset: Option<String>,
     /// Impact velocities (m/s): START:STOP:STEP, inclusive (e.g. 30:200:10), or a list (60,100,140).
+    /// The short form of `--vary projectile.velocity_m_s=LIST`.
     #[arg(
         long,
         value_name = "LIST",
-        required_unless_present = "collect",
+        required_unless_present_any = ["collect", "vary"],
         allow_hyphen_values = true
     )]
     pub velocities: Option<String>,
+    /// Vary any preset key: KEY=START:STOP:STEP (inclusive), KEY=a,b,c (numbers or words). Once: a line
+    /// of points; twice: a grid (with --velocities, velocity is the first key).
+    #[arg(long, value_name = "KEY=LIST", allow_hyphen_values = true)]
+    pub vary: Vec<String>,
     /// Override a preset value for every point, e.g. `--set run.end_time_s=2e-4` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub overrides: Vec<String>,
@@ -55,7 +64,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "DIR", conflicts_with = "collect")]
     pub emit_jobs: Option<PathBuf>,
     /// Do not run: merge the per-point results in DIR (from --emit-jobs) into DIR/sweep.csv and the plot.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["preset", "velocities", "overrides"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["preset", "velocities", "vary", "overrides"])]
     pub collect: Option<PathBuf>,
     /// Do not write each point's final.vtu.
     #[arg(long)]
@@ -76,7 +85,10 @@ pub struct SweepInfo {
     pub overrides: Vec<String>,
     /// Damage threshold φ_c of the areas (from the preset).
     pub damage_threshold: f64,
-    /// The points in velocity order.
+    /// The varied keys with their values (absent in sweeps written before `--vary`: velocity only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub vary: Vec<Vary>,
+    /// The points in order: by the first key, then by the second.
     pub points: Vec<PointInfo>,
 }
 
@@ -87,15 +99,35 @@ pub struct PointInfo {
     pub label: String,
     /// Impact velocity (m/s).
     pub velocity_m_s: f64,
+    /// The value of each varied key.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub values: Vec<String>,
 }
 
 impl SweepInfo {
     /// Title of the plot.
     fn title(&self) -> String {
+        let against = match self.keys()[..] {
+            [] => "impact velocity".to_string(),
+            [k] if k == VELOCITY_KEY => "impact velocity".to_string(),
+            [k] => k.to_string(),
+            [a, b] => format!("{a} × {b}"),
+            _ => String::new(),
+        };
         format!(
-            "{}: damaged area (φ >= {}) vs impact velocity",
+            "{}: damaged area (φ >= {}) vs {against}",
             self.preset, self.damage_threshold
         )
+    }
+
+    /// The varied keys (empty for a velocity sweep written before `--vary`).
+    fn keys(&self) -> Vec<&str> {
+        self.vary.iter().map(|v| v.key.as_str()).collect()
+    }
+
+    /// The sweep is a plain velocity sweep (the original `sweep.csv` and Fig. 9 plot).
+    fn is_velocity_line(&self) -> bool {
+        matches!(self.keys()[..], [] | [VELOCITY_KEY])
     }
 
     /// Writes `dir/sweep.json` atomically.
@@ -125,30 +157,32 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.collect {
         return scale_out::collect(dir);
     }
-    let (Some(preset), Some(list)) = (&args.preset, &args.velocities) else {
+    let Some(preset) = &args.preset else {
         return Err(CliError::Input(
-            "give --preset NAME and --velocities LIST (or --collect DIR)".into(),
+            "give --preset NAME and --velocities LIST or --vary KEY=LIST (or --collect DIR)".into(),
         ));
     };
-    let velocities = parse_velocities(list).map_err(CliError::Input)?;
+    let vary = parse_keys(args.velocities.as_deref(), &args.vary).map_err(CliError::Input)?;
     let root = args
         .out
         .as_ref()
         .or(args.emit_jobs.as_ref())
         .cloned()
         .unwrap_or_default();
-    let points = plan(preset, &args.overrides, &velocities, &root)?;
+    let (points, values) = plan(preset, &args.overrides, &vary, &root)?;
     let info = SweepInfo {
         program: Program::current(),
         preset: preset.clone(),
         overrides: args.overrides.clone(),
         damage_threshold: points[0].scenario.spec.output.damage_threshold,
+        vary,
         points: points
             .iter()
-            .zip(&velocities)
-            .map(|(p, &v)| PointInfo {
+            .zip(values)
+            .map(|(p, values)| PointInfo {
                 label: p.label.clone(),
-                velocity_m_s: v,
+                velocity_m_s: p.scenario.spec.projectile.velocity_m_s,
+                values,
             })
             .collect(),
     };
@@ -202,34 +236,86 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The points of a sweep: the preset with `--set` overrides and the velocity, each validated now so
-/// that bad input stops the sweep before anything is written.
+/// The varied keys of `--velocities LIST` (first) and each `--vary KEY=LIST`.
+fn parse_keys(velocities: Option<&str>, vary: &[String]) -> Result<Vec<Vary>, String> {
+    let mut keys = Vec::new();
+    if let Some(list) = velocities {
+        let v = parse_velocities(list)?;
+        keys.push(Vary {
+            key: VELOCITY_KEY.into(),
+            values: v.iter().map(|&x| number_text(x)).collect(),
+            numeric: true,
+        });
+    }
+    for arg in vary {
+        let v = parse_vary(arg)?;
+        if v.key == VELOCITY_KEY && velocities.is_some() {
+            return Err(format!(
+                "--vary {arg}: the velocity is already varied by --velocities; give one of them"
+            ));
+        }
+        keys.push(v);
+    }
+    check_keys(&keys)?;
+    Ok(keys)
+}
+
+/// The points of a sweep: the preset with `--set` overrides and one value of each varied key, each
+/// validated now so that bad input stops the sweep before anything is written. Also returns each
+/// point's values.
 fn plan(
     preset: &str,
     overrides: &[String],
-    velocities: &[f64],
+    vary: &[Vary],
     root: &Path,
-) -> Result<Vec<Point>, CliError> {
-    if let Some(o) = overrides
-        .iter()
-        .find(|o| o.split('=').next().map(str::trim) == Some("projectile.velocity_m_s"))
-    {
-        return Err(CliError::Input(format!(
-            "--set {o}: the velocity of each point comes from --velocities; drop this override"
-        )));
+) -> Result<(Vec<Point>, Vec<Vec<String>>), CliError> {
+    for v in vary {
+        if let Some(o) = overrides
+            .iter()
+            .find(|o| o.split('=').next().map(str::trim) == Some(v.key.as_str()))
+        {
+            let by = if v.key == VELOCITY_KEY {
+                "--velocities"
+            } else {
+                "--vary"
+            };
+            return Err(CliError::Input(format!(
+                "--set {o}: {} of each point comes from {by}; drop this override",
+                v.key
+            )));
+        }
     }
-    velocities
-        .iter()
-        .map(|&v| {
-            let scenario = load_at(preset, overrides, Some(v))?;
-            let label = velocity_label(v);
-            Ok(Point {
-                dir: root.join(&label),
-                label,
-                scenario,
-            })
-        })
-        .collect()
+    let mut points = Vec::new();
+    let mut values = Vec::new();
+    for index in grid(vary) {
+        let mut sets = overrides.to_vec();
+        let mut these = Vec::new();
+        for (v, &i) in vary.iter().zip(&index) {
+            sets.push(format!("{}={}", v.key, v.values[i]));
+            these.push(v.values[i].clone());
+        }
+        let scenario = config::load(preset, &sets).map_err(|mut e| {
+            if let Some(set) = e.origin.strip_prefix("--set ") {
+                if let Some(v) = vary.iter().find(|v| set.split('=').next() == Some(&v.key)) {
+                    let value = set.split_once('=').map_or("", |x| x.1);
+                    e.origin = if v.key == VELOCITY_KEY && vary.len() == 1 {
+                        format!("--velocities: {value} m/s")
+                    } else {
+                        format!("--vary {}: value {value}", v.key)
+                    };
+                }
+            }
+            CliError::from(e)
+        })?;
+        let label = point_label(vary, &index);
+        points.push(Point {
+            dir: root.join(&label),
+            label,
+            scenario,
+        });
+        values.push(these);
+    }
+    Ok((points, values))
 }
 
 /// Loads `preset` with `overrides` and, when given, the impact velocity `v` (m/s); an out-of-range
@@ -260,14 +346,56 @@ fn write_outputs(
     info: &SweepInfo,
     results: &[Option<SummaryRecord>],
 ) -> Result<(), CliError> {
-    let rows: Vec<SweepRow> = results
-        .iter()
-        .flatten()
-        .map(SweepRow::from_summary)
-        .collect();
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     info.write(dir)?;
-    write_sweep_csv(&dir.join("sweep.csv"), &rows).context("cannot write sweep.csv")?;
-    plot::write_sweep_plot(dir, &info.title(), &rows).context("cannot write the sweep plot")?;
+    let csv = dir.join("sweep.csv");
+    if info.is_velocity_line() {
+        let rows: Vec<SweepRow> = results
+            .iter()
+            .flatten()
+            .map(SweepRow::from_summary)
+            .collect();
+        write_sweep_csv(&csv, &rows).context("cannot write sweep.csv")?;
+        plot::write_sweep_plot(dir, &info.title(), &rows).context("cannot write the sweep plot")?;
+        return Ok(());
+    }
+    // One column per varied key other than the velocity (which has its own column).
+    let keyed: Vec<usize> = (0..info.vary.len())
+        .filter(|&k| info.vary[k].key != VELOCITY_KEY)
+        .collect();
+    let names: Vec<String> = keyed.iter().map(|&k| info.vary[k].key.clone()).collect();
+    let mut rows = Vec::new();
+    let mut cells = Vec::new();
+    for (point, result) in info.points.iter().zip(results) {
+        let Some(s) = result else { continue };
+        let row = SweepRow::from_summary(s);
+        rows.push((
+            keyed.iter().map(|&k| point.values[k].clone()).collect(),
+            row,
+        ));
+        let index: Vec<usize> = info
+            .vary
+            .iter()
+            .zip(&point.values)
+            .map(|(v, x)| v.values.iter().position(|y| y == x).unwrap_or(0))
+            .collect();
+        cells.push((index, row));
+    }
+    write_keyed_sweep_csv(&csv, &names, &rows).context("cannot write sweep.csv")?;
+    let axes: Vec<plot::Axis> = info
+        .vary
+        .iter()
+        .map(|v| plot::Axis {
+            label: if v.key == VELOCITY_KEY {
+                "impact velocity (m/s)".into()
+            } else {
+                v.key.clone()
+            },
+            values: v.values.clone(),
+            numbers: v.numbers(),
+        })
+        .collect();
+    plot::write_vary_plot(dir, &info.title(), &axes, &cells)
+        .context("cannot write the sweep plot")?;
     Ok(())
 }

@@ -9,6 +9,7 @@ use std::io;
 use std::path::Path;
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::atomic::write_atomic;
 use super::tables::SweepRow;
@@ -27,10 +28,133 @@ const BOTTOM: RGBColor = RGBColor(30, 90, 200);
 pub fn sweep_svg(title: &str, rows: &[SweepRow]) -> io::Result<String> {
     let mut rows = rows.to_vec();
     rows.sort_by(|a, b| a.velocity_m_s.total_cmp(&b.velocity_m_s));
+    let points: Vec<(f64, SweepRow)> = rows.iter().map(|r| (r.velocity_m_s, *r)).collect();
     let mut svg = String::new();
-    draw(&mut svg, title, &rows)
+    draw(&mut svg, title, "impact velocity (m/s)", None, &points)
         .map_err(|e| io::Error::other(format!("cannot draw the sweep plot: {e}")))?;
     Ok(svg)
+}
+
+/// One varied key of a `--vary` sweep, as an axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// Axis title (the key, or "impact velocity (m/s)").
+    pub label: String,
+    /// The values as written.
+    pub values: Vec<String>,
+    /// The values as numbers, for a numeric key (then the axis is to scale).
+    pub numbers: Option<Vec<f64>>,
+}
+
+/// The SVG of a `--vary` sweep: one axis gives damaged area against the key (to scale for a number,
+/// evenly spaced words otherwise); two give a heat map of top + bottom damaged area over the grid.
+/// `cells` holds the value index of each key and the point's row.
+pub fn vary_svg(
+    title: &str,
+    axes: &[Axis],
+    cells: &[(Vec<usize>, SweepRow)],
+) -> io::Result<String> {
+    let mut svg = String::new();
+    let drawn = match axes {
+        [x] => {
+            let mut points: Vec<(f64, SweepRow)> = cells
+                .iter()
+                .map(|(i, r)| {
+                    let k = i[0];
+                    let at = x.numbers.as_ref().map_or(k as f64, |n| n[k]);
+                    (at, *r)
+                })
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let words = x.numbers.is_none().then_some(x.values.as_slice());
+            draw(&mut svg, title, &x.label, words, &points)
+        }
+        [x, y] => heat_map(&mut svg, title, x, y, cells),
+        _ => return Err(io::Error::other("a sweep plot has one or two varied keys")),
+    };
+    drawn.map_err(|e| io::Error::other(format!("cannot draw the sweep plot: {e}")))?;
+    Ok(svg)
+}
+
+/// Writes `sweep.svg` and `sweep.png` of a `--vary` sweep into `dir`, atomically.
+pub fn write_vary_plot(
+    dir: &Path,
+    title: &str,
+    axes: &[Axis],
+    cells: &[(Vec<usize>, SweepRow)],
+) -> io::Result<()> {
+    let svg = vary_svg(title, axes, cells)?;
+    let png = svg_to_png(&svg).map_err(io::Error::other)?;
+    write_atomic(&dir.join("sweep.svg"), svg.as_bytes())?;
+    write_atomic(&dir.join("sweep.png"), &png)
+}
+
+/// Heat map of top + bottom damaged area: the first key down the rows (y), the second across (x), one
+/// cell per point with its value in mm², "P" for a perforated plate.
+fn heat_map(
+    svg: &mut String,
+    title: &str,
+    rows_axis: &Axis,
+    cols_axis: &Axis,
+    cells: &[(Vec<usize>, SweepRow)],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (nx, ny) = (cols_axis.values.len().max(1), rows_axis.values.len().max(1));
+    let total = |r: &SweepRow| r.top_area_mm2 + r.bottom_area_mm2;
+    let max = cells
+        .iter()
+        .map(|(_, r)| total(r))
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
+        .max(1e-9);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(format!("{title} (top + bottom, mm²)"), (FONT, 18))
+        .margin(18)
+        .x_label_area_size(56)
+        .y_label_area_size(110)
+        .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)?;
+    let name = |axis: &Axis, v: f64| {
+        let k = (v - 0.5).round();
+        if (v - 0.5 - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < axis.values.len() {
+            axis.values[k as usize].clone()
+        } else {
+            String::new()
+        }
+    };
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(cols_axis.label.as_str())
+        .y_desc(rows_axis.label.as_str())
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .x_labels(2 * nx + 1)
+        .y_labels(2 * ny + 1)
+        .x_label_formatter(&|v| name(cols_axis, *v))
+        .y_label_formatter(&|v| name(rows_axis, *v))
+        .draw()?;
+    for (index, row) in cells {
+        let (i, j) = (index[1] as f64, index[0] as f64);
+        let value = total(row);
+        let c = colorous::VIRIDIS.eval_continuous((value / max).clamp(0.0, 1.0));
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(i, j), (i + 1.0, j + 1.0)],
+            RGBColor(c.r, c.g, c.b).filled(),
+        )))?;
+        let ink = if value / max > 0.6 { BLACK } else { WHITE };
+        let text = format!("{}{}", tick(value), if row.perforated { " P" } else { "" });
+        chart.draw_series(std::iter::once(Text::new(
+            text,
+            (i + 0.5, j + 0.5),
+            (FONT, 15)
+                .into_font()
+                .color(&ink)
+                .pos(Pos::new(HPos::Center, VPos::Center)),
+        )))?;
+    }
+    root.present()?;
+    Ok(())
 }
 
 /// Writes `sweep.svg` and `sweep.png` into `dir`, atomically.
@@ -41,33 +165,48 @@ pub fn write_sweep_plot(dir: &Path, title: &str, rows: &[SweepRow]) -> io::Resul
     write_atomic(&dir.join("sweep.png"), &png)
 }
 
-/// Axis ranges: velocities padded by half a step (10 m/s for one point), areas from 0 to 110 % of the
-/// largest.
-fn ranges(rows: &[SweepRow]) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
-    let vmin = rows.first().map_or(0.0, |r| r.velocity_m_s);
-    let vmax = rows.last().map_or(1.0, |r| r.velocity_m_s);
-    let pad = if rows.len() > 1 {
-        0.5 * (vmax - vmin) / (rows.len() - 1) as f64
+/// Axis ranges: x padded by half a step (10 % of |x|, at least 0.5, for one point), areas from 0 to
+/// 110 % of the largest. `points` are sorted by x.
+fn ranges(points: &[(f64, SweepRow)]) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let vmin = points.first().map_or(0.0, |p| p.0);
+    let vmax = points.last().map_or(1.0, |p| p.0);
+    let pad = if points.len() > 1 && vmax > vmin {
+        0.5 * (vmax - vmin) / (points.len() - 1) as f64
     } else {
-        10.0
+        (0.1 * vmin.abs()).max(0.5)
     };
-    let amax = rows
+    let amax = points
         .iter()
-        .flat_map(|r| [r.top_area_mm2, r.bottom_area_mm2])
+        .flat_map(|(_, r)| [r.top_area_mm2, r.bottom_area_mm2])
         .filter(|a| a.is_finite())
         .fold(0.0, f64::max);
     let amax = if amax > 0.0 { 1.1 * amax } else { 1.0 };
     ((vmin - pad)..(vmax + pad), 0.0..amax)
 }
 
+/// The line plot: top and bottom damaged area at each `(x, row)`, sorted by x; `words` names the
+/// points of a text key (x = 0, 1, …).
 fn draw(
     svg: &mut String,
     title: &str,
-    rows: &[SweepRow],
+    x_desc: &str,
+    words: Option<&[String]>,
+    points: &[(f64, SweepRow)],
 ) -> Result<(), Box<dyn std::error::Error>> {
     let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
     root.fill(&WHITE)?;
-    let (x, y) = ranges(rows);
+    let (x, y) = ranges(points);
+    let label = |v: f64| match words {
+        Some(w) => {
+            let k = v.round();
+            if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < w.len() {
+                w[k as usize].clone()
+            } else {
+                String::new()
+            }
+        }
+        None => tick(v),
+    };
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 22))
         .margin(18)
@@ -76,11 +215,12 @@ fn draw(
         .build_cartesian_2d(x, y)?;
     chart
         .configure_mesh()
-        .x_desc("impact velocity (m/s)")
+        .x_desc(x_desc)
         .y_desc("damaged area (mm²)")
         .label_style((FONT, 16))
         .axis_desc_style((FONT, 18))
-        .x_label_formatter(&|v| tick(*v))
+        .x_labels(words.map_or(10, |w| 4 * w.len() + 1))
+        .x_label_formatter(&|v| label(*v))
         .y_label_formatter(&|v| tick(*v))
         .light_line_style(RGBColor(246, 246, 246))
         .draw()?;
@@ -88,15 +228,17 @@ fn draw(
         (
             "top face (impacted)",
             TOP,
-            rows.iter()
-                .map(|r| (r.velocity_m_s, r.top_area_mm2))
+            points
+                .iter()
+                .map(|(x, r)| (*x, r.top_area_mm2))
                 .collect::<Vec<_>>(),
         ),
         (
             "bottom face",
             BOTTOM,
-            rows.iter()
-                .map(|r| (r.velocity_m_s, r.bottom_area_mm2))
+            points
+                .iter()
+                .map(|(x, r)| (*x, r.bottom_area_mm2))
                 .collect(),
         ),
     ];
@@ -121,15 +263,10 @@ fn draw(
             )?;
         }
     }
-    let perforated: Vec<(f64, f64)> = rows
+    let perforated: Vec<(f64, f64)> = points
         .iter()
-        .filter(|r| r.perforated)
-        .flat_map(|r| {
-            [
-                (r.velocity_m_s, r.top_area_mm2),
-                (r.velocity_m_s, r.bottom_area_mm2),
-            ]
-        })
+        .filter(|(_, r)| r.perforated)
+        .flat_map(|(x, r)| [(*x, r.top_area_mm2), (*x, r.bottom_area_mm2)])
         .collect();
     if !perforated.is_empty() {
         chart

@@ -172,6 +172,24 @@ pub fn write_sweep_csv(path: &Path, rows: &[SweepRow]) -> io::Result<()> {
     })
 }
 
+/// Writes the `sweep.csv` of a `--vary` sweep atomically: first one column per varied key (named by
+/// the key), then the columns of [`SWEEP_HEADER`]; rows in point order.
+pub fn write_keyed_sweep_csv(
+    path: &Path,
+    keys: &[String],
+    rows: &[(Vec<String>, SweepRow)],
+) -> io::Result<()> {
+    write_atomic_with(path, |w: &mut dyn Write| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record(keys.iter().map(String::as_str).chain(SWEEP_HEADER))?;
+        for (values, row) in rows {
+            csv.write_record(values.iter().cloned().chain(row.cells()))?;
+        }
+        csv.flush()?;
+        Ok(())
+    })
+}
+
 /// One quantity of the comparison table: label, unit and how to read it from a summary.
 struct Quantity {
     name: &'static str,

@@ -1,18 +1,53 @@
-//! The `--velocities` list of `sweep` and `compare`: an inclusive range `START:STOP:STEP` or a comma
-//! list `60,100,140` (m/s), and the folder label of each velocity (`v060`, `v062p5`).
+//! The `--velocities` list of `sweep` and `compare` and the number lists of `--vary`: an inclusive
+//! range `START:STOP:STEP` or a comma list `60,100,140`, and the folder label of each velocity
+//! (`v060`, `v062p5`).
 
 /// Most points one sweep may have (a guard against a mistyped step).
 pub const MAX_POINTS: usize = 1000;
 
-/// What the flag accepts, for error messages.
-const EXPECTED: &str =
-    "expected START:STOP:STEP with 0 < START ≤ STOP and STEP > 0 (m/s, inclusive), \
-                        or a comma list of velocities > 0 such as 60,100,140";
+/// What a number list must look like: the flag it came from, its unit and whether values must be > 0.
+#[derive(Debug, Clone, Copy)]
+pub struct ListSpec<'a> {
+    /// Flag (and key) for messages, e.g. `--velocities` or `--vary material.alpha`.
+    pub flag: &'a str,
+    /// Unit for messages, e.g. ` m/s` (empty for none).
+    pub unit: &'a str,
+    /// Values must be > 0.
+    pub positive: bool,
+}
 
 /// Parses `--velocities` into ascending, distinct velocities (m/s). Errors name the flag and what is
 /// allowed.
 pub fn parse_velocities(text: &str) -> Result<Vec<f64>, String> {
-    let fail = |why: String| format!("--velocities {text:?}: {why}; {EXPECTED}");
+    parse_numbers(
+        &ListSpec {
+            flag: "--velocities",
+            unit: " m/s",
+            positive: true,
+        },
+        text,
+    )
+}
+
+/// Parses an inclusive `START:STOP:STEP` range or a comma list into ascending, distinct numbers.
+pub fn parse_numbers(spec: &ListSpec, text: &str) -> Result<Vec<f64>, String> {
+    let unit = spec.unit;
+    let expected = if spec.positive {
+        format!(
+            "expected START:STOP:STEP with 0 < START ≤ STOP and STEP > 0 ({}, inclusive), \
+             or a comma list of values > 0 such as 60,100,140",
+            if unit.is_empty() {
+                "inclusive"
+            } else {
+                unit.trim()
+            }
+        )
+    } else {
+        "expected START:STOP:STEP with START ≤ STOP and STEP > 0 (inclusive), or a comma list \
+         such as 0,0.25,0.5"
+            .to_string()
+    };
+    let fail = |why: String| format!("{} {text:?}: {why}; {expected}", spec.flag);
     let number = |s: &str, what: &str| -> Result<f64, String> {
         let v: f64 = s
             .trim()
@@ -22,6 +57,11 @@ pub fn parse_velocities(text: &str) -> Result<Vec<f64>, String> {
             return Err(fail(format!("{what} {v} is not finite")));
         }
         Ok(v)
+    };
+    let item = if spec.flag == "--velocities" {
+        "velocity"
+    } else {
+        "value"
     };
     let mut values = if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
@@ -36,16 +76,16 @@ pub fn parse_velocities(text: &str) -> Result<Vec<f64>, String> {
             number(stop, "STOP")?,
             number(step, "STEP")?,
         );
-        if start <= 0.0 {
-            return Err(fail(format!("START {start} m/s is not > 0")));
+        if spec.positive && start <= 0.0 {
+            return Err(fail(format!("START {start}{unit} is not > 0")));
         }
         if start > stop {
             return Err(fail(format!(
-                "START {start} m/s is greater than STOP {stop} m/s"
+                "START {start}{unit} is greater than STOP {stop}{unit}"
             )));
         }
         if step <= 0.0 {
-            return Err(fail(format!("STEP {step} m/s is not > 0")));
+            return Err(fail(format!("STEP {step}{unit} is not > 0")));
         }
         let n = ((stop - start) / step + 1e-9).floor() + 1.0;
         if n > MAX_POINTS as f64 {
@@ -57,9 +97,9 @@ pub fn parse_velocities(text: &str) -> Result<Vec<f64>, String> {
     } else {
         let mut v = Vec::new();
         for s in text.split(',') {
-            let x = number(s, "velocity")?;
-            if x <= 0.0 {
-                return Err(fail(format!("velocity {x} m/s is not > 0")));
+            let x = number(s, item)?;
+            if spec.positive && x <= 0.0 {
+                return Err(fail(format!("{item} {x}{unit} is not > 0")));
             }
             v.push(tidy(x));
         }
@@ -73,13 +113,13 @@ pub fn parse_velocities(text: &str) -> Result<Vec<f64>, String> {
     };
     values.sort_by(f64::total_cmp);
     if let Some(w) = values.windows(2).find(|w| w[0] == w[1]) {
-        return Err(fail(format!("{} m/s appears twice", w[0])));
+        return Err(fail(format!("{}{unit} appears twice", w[0])));
     }
     Ok(values)
 }
 
 /// Rounds away the binary noise of `start + i·step` (to 1 µm/s), so 0.1 + 2 × 0.1 is 0.3.
-fn tidy(v: f64) -> f64 {
+pub fn tidy(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
 }
 
