@@ -32,4 +32,5 @@ pub mod runner;
 pub mod sim;
 pub mod snapshot;
 pub mod stop;
+pub mod study;
 pub mod tui;
