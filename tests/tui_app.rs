@@ -192,6 +192,106 @@ fn typed_characters_do_not_trigger_bindings() {
     assert!(!app.quit, "Esc while typing does not quit");
 }
 
+fn ctrl(c: char) -> KeyEvent {
+    KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL)
+}
+
+/// The text being typed and the cursor (in chars).
+fn typed(app: &App) -> (String, usize) {
+    let input = app.form.editing.as_ref().expect("typing");
+    (input.value().to_string(), input.cursor())
+}
+
+#[test]
+fn enter_starts_typing_the_current_value_with_the_cursor_at_the_end() {
+    let mut app = app();
+    press(&mut app, &[key(KeyCode::Enter)]);
+    assert_eq!(typed(&app), ("100".to_string(), 3));
+    press(&mut app, &[ch('5'), key(KeyCode::Enter)]);
+    assert!(app.form.editing.is_none());
+    assert_eq!(app.form.value(FieldId::Velocity), "1005");
+}
+
+#[test]
+fn cursor_keys_move_and_delete_as_in_a_shell() {
+    let mut app = app();
+    press(&mut app, &[key(KeyCode::Enter)]);
+    // "100|" → ← ← → "10|0"; Backspace "1|0"; Home "|10"; Delete "|0"; End, type "5" → "05|".
+    press(
+        &mut app,
+        &[key(KeyCode::Left), key(KeyCode::Left), key(KeyCode::Right)],
+    );
+    assert_eq!(typed(&app), ("100".to_string(), 2));
+    press(&mut app, &[key(KeyCode::Backspace)]);
+    assert_eq!(typed(&app), ("10".to_string(), 1));
+    press(&mut app, &[key(KeyCode::Home)]);
+    assert_eq!(typed(&app), ("10".to_string(), 0));
+    press(&mut app, &[key(KeyCode::Delete)]);
+    assert_eq!(typed(&app), ("0".to_string(), 0));
+    press(&mut app, &[key(KeyCode::End), ch('5')]);
+    assert_eq!(typed(&app), ("05".to_string(), 2));
+    // Moves stop at the ends instead of wrapping or panicking.
+    press(&mut app, &[key(KeyCode::Right), key(KeyCode::Right)]);
+    assert_eq!(typed(&app).1, 2);
+    press(
+        &mut app,
+        &[
+            key(KeyCode::Home),
+            key(KeyCode::Left),
+            key(KeyCode::Backspace),
+        ],
+    );
+    assert_eq!(typed(&app), ("05".to_string(), 0));
+    // Ctrl-A / Ctrl-E are Home / End too.
+    press(&mut app, &[ctrl('e')]);
+    assert_eq!(typed(&app).1, 2);
+    press(&mut app, &[ctrl('a')]);
+    assert_eq!(typed(&app).1, 0);
+}
+
+#[test]
+fn ctrl_w_deletes_a_word_and_ctrl_u_clears() {
+    let mut app = app();
+    press(&mut app, &[key(KeyCode::Enter)]);
+    press(&mut app, &[ch(' '), ch('4'), ch('2')]);
+    assert_eq!(typed(&app), ("100 42".to_string(), 6));
+    press(&mut app, &[ctrl('w')]);
+    assert_eq!(
+        typed(&app),
+        ("100 ".to_string(), 4),
+        "the word before the cursor went"
+    );
+    press(&mut app, &[ctrl('w')]);
+    assert_eq!(
+        typed(&app),
+        ("".to_string(), 0),
+        "then the one before it, with the space"
+    );
+    press(&mut app, &[ch('8'), ch('0'), key(KeyCode::Left), ctrl('u')]);
+    assert_eq!(
+        typed(&app),
+        ("".to_string(), 0),
+        "Ctrl-U clears the whole value"
+    );
+    press(&mut app, &[ch('9'), ch('0'), key(KeyCode::Enter)]);
+    assert_eq!(app.form.value(FieldId::Velocity), "90");
+    assert!(!app.quit, "no control key leaked to the main bindings");
+}
+
+#[test]
+fn esc_cancels_typing_and_keeps_the_value() {
+    let mut app = app();
+    press(&mut app, &[key(KeyCode::Enter), ctrl('u'), ch('7')]);
+    assert_eq!(app.form.value(FieldId::Velocity), "7", "shown while typing");
+    press(&mut app, &[key(KeyCode::Esc)]);
+    assert!(app.form.editing.is_none());
+    assert_eq!(app.form.value(FieldId::Velocity), "100");
+    assert!(!app.form.is_dirty());
+    // Enter again starts from the kept value.
+    press(&mut app, &[key(KeyCode::Enter)]);
+    assert_eq!(typed(&app), ("100".to_string(), 3));
+}
+
 #[test]
 fn compare_runs_both_models_and_pauses_the_main_run() {
     let mut app = app();

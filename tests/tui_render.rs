@@ -13,7 +13,7 @@ use pdimpact::config::{self, Scenario};
 use pdimpact::runner::{snapshot_after, RunInfo, RunState, RunStats, Update};
 use pdimpact::snapshot::Snapshot;
 use pdimpact::tui::app::{App, Target, View};
-use pdimpact::tui::form::TextInput;
+use pdimpact::tui::form::Input;
 use pdimpact::tui::keymap::Action;
 use pdimpact::tui::theme::{ColorDepth, Theme};
 use pdimpact::tui::ui;
@@ -135,7 +135,7 @@ fn edited_value_and_error_80x24() {
     app.apply(Action::FocusNext);
     app.apply(Action::FocusNext);
     app.apply(Action::Activate);
-    app.form.editing = Some(TextInput::new("2.5"));
+    app.form.editing = Some(Input::from("2.5"));
     app.apply(Action::EditCommit);
     insta::assert_snapshot!(text(&draw(&mut app, 80, 24)));
 }

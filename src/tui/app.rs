@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseEvent, MouseEventKind};
 use ratatui::layout::{Position, Rect};
 
-use super::form::{FieldId, Form, Problem};
+use super::form::{FieldId, Form, InputRequest, Problem};
 use super::heatmap::Heatmap;
 use super::keymap::{self, Action, Context};
 use super::theme::Theme;
@@ -425,7 +425,7 @@ impl App {
                         .intersects(KeyModifiers::CONTROL | KeyModifiers::ALT)
                     {
                         if let Some(input) = self.form.editing.as_mut() {
-                            input.insert(c);
+                            input.handle(InputRequest::InsertChar(c));
                             self.dirty = true;
                         }
                     }
@@ -542,27 +542,18 @@ impl App {
                 self.form.cancel_edit();
                 Vec::new()
             }
-            Action::EditLeft | Action::EditRight => {
-                if let Some(input) = self.form.editing.as_mut() {
-                    input.move_by(if action == Action::EditLeft { -1 } else { 1 });
-                }
-                Vec::new()
-            }
-            Action::EditHome | Action::EditEnd => {
-                if let Some(input) = self.form.editing.as_mut() {
-                    input.jump(action == Action::EditEnd);
-                }
-                Vec::new()
-            }
-            Action::EditBackspace => {
-                if let Some(input) = self.form.editing.as_mut() {
-                    input.backspace();
-                }
-                Vec::new()
-            }
-            Action::EditDelete => {
-                if let Some(input) = self.form.editing.as_mut() {
-                    input.delete();
+            Action::EditLeft
+            | Action::EditRight
+            | Action::EditHome
+            | Action::EditEnd
+            | Action::EditBackspace
+            | Action::EditDelete
+            | Action::EditDeleteWord
+            | Action::EditClear => {
+                if let (Some(input), Some(request)) =
+                    (self.form.editing.as_mut(), edit_request(action))
+                {
+                    input.handle(request);
                 }
                 Vec::new()
             }
@@ -980,6 +971,21 @@ impl App {
         }
         layer_grid(self.snapshot(map.source)?, map.layer).cloned()
     }
+}
+
+/// The line-editor request of a key bound while typing a value (the editing itself is `tui-input`'s).
+fn edit_request(action: Action) -> Option<InputRequest> {
+    Some(match action {
+        Action::EditLeft => InputRequest::GoToPrevChar,
+        Action::EditRight => InputRequest::GoToNextChar,
+        Action::EditHome => InputRequest::GoToStart,
+        Action::EditEnd => InputRequest::GoToEnd,
+        Action::EditBackspace => InputRequest::DeletePrevChar,
+        Action::EditDelete => InputRequest::DeleteNextChar,
+        Action::EditDeleteWord => InputRequest::DeletePrevWord,
+        Action::EditClear => InputRequest::DeleteLine,
+        _ => return None,
+    })
 }
 
 /// The grid of a layer of a snapshot.

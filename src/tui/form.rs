@@ -10,6 +10,11 @@
 use crate::config::layup::{Layup, LayupError};
 use crate::config::{self, presets, ConfigError, Constitutive, MaterialSpec, Scenario};
 
+/// The line editor of a value being typed (text and a cursor counted in chars), from `tui-input`:
+/// cursor moves, deletions and word and line kills as in a shell. Re-exported so that callers need no
+/// direct dependency on it.
+pub use tui_input::{Input, InputRequest};
+
 /// The editable parameters, in display order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FieldId {
@@ -161,67 +166,6 @@ impl Problem {
     }
 }
 
-/// A value being typed: the text and a cursor (in chars).
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub struct TextInput {
-    /// The text so far.
-    pub text: String,
-    /// Cursor position in chars, 0..=len.
-    pub cursor: usize,
-}
-
-impl TextInput {
-    /// Start typing with `text`, cursor at the end.
-    pub fn new(text: &str) -> Self {
-        TextInput {
-            text: text.to_string(),
-            cursor: text.chars().count(),
-        }
-    }
-
-    fn byte_at(&self, char_index: usize) -> usize {
-        self.text
-            .char_indices()
-            .nth(char_index)
-            .map_or(self.text.len(), |(i, _)| i)
-    }
-
-    /// Insert a character at the cursor.
-    pub fn insert(&mut self, c: char) {
-        let at = self.byte_at(self.cursor);
-        self.text.insert(at, c);
-        self.cursor += 1;
-    }
-
-    /// Delete the character before the cursor.
-    pub fn backspace(&mut self) {
-        if self.cursor > 0 {
-            self.cursor -= 1;
-            let at = self.byte_at(self.cursor);
-            self.text.remove(at);
-        }
-    }
-
-    /// Delete the character under the cursor.
-    pub fn delete(&mut self) {
-        if self.cursor < self.text.chars().count() {
-            let at = self.byte_at(self.cursor);
-            self.text.remove(at);
-        }
-    }
-
-    /// Move the cursor by `delta` chars, within the text.
-    pub fn move_by(&mut self, delta: isize) {
-        let len = self.text.chars().count() as isize;
-        self.cursor = (self.cursor as isize + delta).clamp(0, len) as usize;
-    }
-
-    /// Cursor to the start (`false`) or the end (`true`).
-    pub fn jump(&mut self, to_end: bool) {
-        self.cursor = if to_end { self.text.chars().count() } else { 0 };
-    }
-}
-
 /// The parameter form.
 #[derive(Debug, Clone)]
 pub struct Form {
@@ -238,7 +182,7 @@ pub struct Form {
     /// The focused field.
     pub focus: FieldId,
     /// The value being typed into the focused field.
-    pub editing: Option<TextInput>,
+    pub editing: Option<Input>,
     /// The scenario the edited values give, or what is wrong with them.
     candidate: Result<Scenario, Problem>,
 }
@@ -359,7 +303,7 @@ impl Form {
     /// The edited value of a field as shown (the typed text while typing into it).
     pub fn value(&self, field: FieldId) -> &str {
         match &self.editing {
-            Some(input) if self.focus == field => &input.text,
+            Some(input) if self.focus == field => input.value(),
             _ => &self.values[field.index()],
         }
     }
@@ -549,7 +493,8 @@ impl Form {
             }
             FieldId::Layup if !self.is_laminate() => false,
             field => {
-                self.editing = Some(TextInput::new(&self.values[field.index()]));
+                // The current value, cursor at the end (as a shell recalls a line).
+                self.editing = Some(Input::new(self.values[field.index()].clone()));
                 true
             }
         }
@@ -561,7 +506,7 @@ impl Form {
             return;
         };
         let field = self.focus;
-        let text = input.text.trim().to_string();
+        let text = input.value().trim().to_string();
         self.values[field.index()] = if field.is_number() {
             text.parse::<f64>().map(format_number).unwrap_or(text)
         } else {
@@ -650,7 +595,7 @@ mod tests {
         let mut f = form();
         f.focus = FieldId::Threshold;
         assert!(f.activate());
-        f.editing = Some(TextInput::new("1.5"));
+        f.editing = Some("1.5".into());
         f.commit_edit();
         let p = f.problem().unwrap();
         assert_eq!(p.field(), Some(FieldId::Threshold));
@@ -662,7 +607,7 @@ mod tests {
         let mut f = form();
         f.focus = FieldId::Velocity;
         f.activate();
-        f.editing = Some(TextInput::new("fast"));
+        f.editing = Some("fast".into());
         f.commit_edit();
         assert_eq!(f.problem().unwrap().field(), Some(FieldId::Velocity));
         f.revert();
@@ -723,7 +668,7 @@ mod tests {
         assert_eq!(f.value(FieldId::Layup), "[+45/-45/0]s");
         f.focus = FieldId::Layup;
         assert!(f.activate());
-        f.editing = Some(TextInput::new("[+45/-45/30]s"));
+        f.editing = Some("[+45/-45/30]s".into());
         f.commit_edit();
         let Some(Problem::Layup(e)) = f.problem() else {
             panic!("{:?}", f.problem());
@@ -734,11 +679,11 @@ mod tests {
         assert_eq!(lines[2].find('^'), Some(2 + 9));
         // The right angles but the wrong number of plies for a 6-layer plate.
         f.activate();
-        f.editing = Some(TextInput::new("[0/90]"));
+        f.editing = Some("[0/90]".into());
         f.commit_edit();
         assert!(matches!(f.problem(), Some(Problem::Layup(_))));
         f.activate();
-        f.editing = Some(TextInput::new("[0/90/0]s"));
+        f.editing = Some("[0/90/0]s".into());
         f.commit_edit();
         assert!(f.problem().is_none(), "{:?}", f.problem());
         assert_eq!(f.overrides(), ["material.layup=\"[0/90/0]s\""]);
@@ -750,18 +695,13 @@ mod tests {
     }
 
     #[test]
-    fn text_input_edits_unicode() {
-        let mut t = TextInput::new("[±45]");
-        t.move_by(-2);
-        t.backspace();
-        t.insert('∓');
-        assert_eq!(
-            t.text, "[±∓5]",
-            "the 4 before the cursor went, ∓ came in its place"
-        );
-        t.jump(false);
-        t.delete();
-        assert_eq!(t.text, "±∓5]");
+    fn typing_starts_from_the_current_value_with_the_cursor_at_the_end() {
+        let mut f = form();
+        f.focus = FieldId::Velocity;
+        assert!(f.activate());
+        let input = f.editing.as_ref().unwrap();
+        assert_eq!(input.value(), "100");
+        assert_eq!(input.cursor(), 3);
     }
 
     #[test]

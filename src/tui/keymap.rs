@@ -92,6 +92,10 @@ pub enum Action {
     EditBackspace,
     /// Delete the character under the cursor.
     EditDelete,
+    /// Delete the word before the cursor (Ctrl-W).
+    EditDeleteWord,
+    /// Clear the value (Ctrl-U).
+    EditClear,
 }
 
 /// A key, possibly with Ctrl. Shift is ignored for characters (it is already in the character).
@@ -295,9 +299,9 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         context: Context::Editing,
         keys: &[code(KeyCode::Enter)],
-        label: "Enter",
+        label: "Enter Esc",
         action: Action::EditCommit,
-        help: "accept (r applies)",
+        help: "accept (r applies) / cancel",
         hint: Some("accept"),
     },
     Binding {
@@ -305,7 +309,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[code(KeyCode::Esc)],
         label: "Esc",
         action: Action::EditCancel,
-        help: "cancel",
+        help: "",
         hint: Some("cancel"),
     },
     Binding {
@@ -353,6 +357,22 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[code(KeyCode::Delete)],
         label: "Del",
         action: Action::EditDelete,
+        help: "",
+        hint: None,
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[ctrl('w')],
+        label: "Ctrl-W/U",
+        action: Action::EditDeleteWord,
+        help: "delete word / clear all",
+        hint: None,
+    },
+    Binding {
+        context: Context::Editing,
+        keys: &[ctrl('u')],
+        label: "Ctrl-U",
+        action: Action::EditClear,
         help: "",
         hint: None,
     },

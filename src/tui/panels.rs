@@ -106,12 +106,11 @@ pub fn render_params(frame: &mut Frame, area: Rect, app: &App, hits: &mut Hitbox
         if !form.applies(field) {
             spans.push(Span::styled("— isotropic", theme.dim));
         } else if let (true, Some(input)) = (focused, &form.editing) {
-            let chars: Vec<char> = input.text.chars().collect();
-            let before: String = chars[..input.cursor.min(chars.len())].iter().collect();
-            let at: String = chars
-                .get(input.cursor)
-                .map_or(" ".to_string(), |c| c.to_string());
-            let after: String = chars.iter().skip(input.cursor + 1).collect();
+            let chars: Vec<char> = input.value().chars().collect();
+            let cursor = input.cursor();
+            let before: String = chars[..cursor.min(chars.len())].iter().collect();
+            let at: String = chars.get(cursor).map_or(" ".to_string(), |c| c.to_string());
+            let after: String = chars.iter().skip(cursor + 1).collect();
             let style = edited_style(theme);
             spans.push(Span::styled(before, style));
             spans.push(Span::styled(at, style.add_modifier(Modifier::REVERSED)));
