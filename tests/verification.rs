@@ -3,7 +3,10 @@
 
 mod common;
 
-use common::{block, deform, node, node_energy_density, rel, scenario, stretch};
+use common::{
+    block, deform, node, node_energy_density, place, rel, scenario, set_velocity, stretch,
+};
+use nalgebra::{Matrix3, Rotation3, Vector3};
 use pdimpact::sim::{observe, Simulation};
 
 /// Bulk modulus of the epoxy (docs/MODEL.md §3).
@@ -333,7 +336,7 @@ fn v9_single_zero_ply_stiffness() {
     let eps = 1e-7;
     let mut sim = single_ply(1, "[0]");
     let centre = node(&sim, [0, 0, 0]);
-    let mut energy = |f: [[f64; 3]; 3]| {
+    let mut energy = |f: Matrix3<f64>| {
         deform(&mut sim, f);
         node_energy_density(&sim, centre)
     };
@@ -342,7 +345,8 @@ fn v9_single_zero_ply_stiffness() {
     let biax = energy(stretch(eps, eps, 0.0)) / (eps * eps);
     let c12 = biax - 0.5 * (c11 + c22);
     // Engineering shear γ: u_x = γ y → W = ½ C66 γ².
-    let c66 = 2.0 * energy([[1.0, eps, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]) / (eps * eps);
+    let shear = Matrix3::new(1.0, eps, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+    let c66 = 2.0 * energy(shear) / (eps * eps);
     // The quoted C22, C12, C66 scale with cm and match the rounded cm = 1.194e22: rescaled to the exact
     // Eq. 16 value cm = 1.193790e22 they are 8.328536, 2.650534 GPa. C11 − C22 = ½ cf V Σ‖ξ‖ (fibre).
     let cm_ratio = 1.1937897e22 / 1.194e22;
@@ -428,4 +432,88 @@ fn v12_damped_wave() {
     assert!(rel(damping, e0 - e) < 1e-3, "{damping:e} vs {:e}", e0 - e);
     let (e0, e, _) = damped_wave_ratio(2e-7);
     assert!(rel(e / e0, 0.31279) < 1e-2, "E/E0 = {} at 2e-7", e / e0);
+}
+
+/// A small clamped plate of `material` (a TOML `[material]` body) with rate-dependent bonds, α and
+/// short-range contact as in the paper's cases, and no projectile.
+fn rate_plate(material: &str) -> Simulation {
+    let text = format!(
+        r#"
+[geometry]
+kind = "plate"
+radius_m = 0.004
+thickness_m = 0.003
+spacing_m = 0.0005
+horizon_m = 0.0015
+
+[material]
+{material}
+
+[model]
+constitutive = "rate"
+damping_s = 1e-7
+short_range_contact = true
+
+[projectile]
+enabled = false
+
+[run]
+dt_s = 5e-8
+"#
+    );
+    Simulation::new(&scenario(&text, &[]), Some(1)).unwrap()
+}
+
+/// Largest force density on any node (N/m³).
+fn max_force(sim: &Simulation) -> f64 {
+    (0..sim.body.nodes())
+        .map(|i| {
+            Vector3::new(
+                sim.state.force[0][i],
+                sim.state.force[1][i],
+                sim.state.force[2][i],
+            )
+        })
+        .map(|f| f.norm())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_rigid_rotation_gives_no_bond_force_and_breaks_no_bond() {
+    // Objectivity: x = c + R(X − c) with a large rotation (0.84 rad about an oblique axis) and the
+    // rigid-body velocity v = ω × (x − c) leave every bond length unchanged (s = 0) and every stretch
+    // rate zero (ṡ ∝ (ω × y)·y = 0), so bonds, damping and short-range contact all give zero force and
+    // nothing breaks. "Zero" is round-off: below the force density of a stretch of 1e-9 on one bond,
+    // c·V·1e-9; the control below shows that a real strain of 1e-6 exceeds it by far.
+    let materials = [
+        "kind = \"isotropic\"\nalpha = 0.25",
+        "kind = \"laminate\"\nlayup = \"[+45/-45/0]s\"\nalpha = 0.25",
+    ];
+    for material in materials {
+        let mut sim = rate_plate(material);
+        let c = sim.body.constants.contact_micromodulus();
+        let tolerance = c * sim.body.node_volume_m3 * 1e-9;
+        let centre = Vector3::new(0.0, 0.0, 0.0015);
+        let rotation = Rotation3::new(Vector3::new(0.3, -0.5, 0.6));
+        let omega = Vector3::new(2e3, 1e3, -3e3);
+        place(&mut sim, |x| centre + rotation * (x - centre));
+        set_velocity(&mut sim, |x| omega.cross(&(x - centre)));
+        sim.evaluate_forces();
+        let f = max_force(&sim);
+        assert!(
+            f < tolerance,
+            "{material}: |f| = {f:e} N/m³ ≥ {tolerance:e}"
+        );
+        assert_eq!(sim.broken_bonds(), 0, "{material}");
+        assert!(sim.state.intact.iter().all(|&b| b == 1), "{material}");
+
+        // Control: the same body stretched by 1e-6 along x (its rim is then out of balance).
+        let mut strained = rate_plate(material);
+        deform(&mut strained, stretch(1e-6, 0.0, 0.0));
+        strained.evaluate_forces();
+        assert!(
+            max_force(&strained) > 1e3 * tolerance,
+            "{material}: the control shows no force"
+        );
+    }
 }

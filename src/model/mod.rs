@@ -4,6 +4,7 @@
 pub mod bonds;
 pub mod lattice;
 pub mod material;
+pub mod stiffness;
 
 use crate::config::{MaterialSpec, Scenario};
 use bonds::{BondError, BondSet};
@@ -174,25 +175,29 @@ mod laminate {
         }
     }
 
+    /// The fibre step of every layer (bottom first), from the preset's ply stack.
+    pub(super) fn ply_steps(
+        m: &LaminateSpec,
+        n_layers: usize,
+    ) -> Result<Vec<[i32; 2]>, ModelError> {
+        let invalid = |e: crate::config::layup::LayupError| ModelError::Invalid {
+            field: "material.layup".into(),
+            message: e.to_string(),
+        };
+        let layup = Layup::parse(&m.layup).map_err(invalid)?;
+        layup.check_layers(n_layers).map_err(invalid)?;
+        Ok(layup.directions().into_iter().map(fibre_step).collect())
+    }
+
     pub(super) fn build(
         lattice: Lattice,
         m: &LaminateSpec,
         spec: &PresetFile,
         a: f64,
     ) -> Result<Body, ModelError> {
-        let layup = Layup::parse(&m.layup).map_err(|e| ModelError::Invalid {
-            field: "material.layup".into(),
-            message: e.to_string(),
-        })?;
-        layup
-            .check_layers(lattice.n_layers)
-            .map_err(|e| ModelError::Invalid {
-                field: "material.layup".into(),
-                message: e.to_string(),
-            })?;
         let delta = spec.geometry.horizon_m;
         let k = LaminateConstants::derive(m, a, delta);
-        let ply_steps: Vec<[i32; 2]> = layup.directions().into_iter().map(fibre_step).collect();
+        let ply_steps = ply_steps(m, lattice.n_layers)?;
         let bonds = BondSet::build(&lattice, delta, spec.model.partial_volume, |layer, d| {
             classify(&k, m.in_ply_bonds, ply_steps[layer], d)
         })?;

@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests: building scenarios from TOML snippets and small probes.
 #![allow(dead_code, clippy::needless_range_loop)]
 
+use nalgebra::{Matrix3, Vector3};
 use pdimpact::config::{self, Scenario};
 use pdimpact::sim::Simulation;
 
@@ -46,26 +47,50 @@ pub fn rel(a: f64, b: f64) -> f64 {
 }
 
 /// The diagonal deformation gradient diag(1 + ex, 1 + ey, 1 + ez): uniaxial, biaxial or uniform strain.
-pub fn stretch(ex: f64, ey: f64, ez: f64) -> [[f64; 3]; 3] {
-    [
-        [1.0 + ex, 0.0, 0.0],
-        [0.0, 1.0 + ey, 0.0],
-        [0.0, 0.0, 1.0 + ez],
-    ]
+pub fn stretch(ex: f64, ey: f64, ez: f64) -> Matrix3<f64> {
+    Matrix3::from_diagonal(&Vector3::new(1.0 + ex, 1.0 + ey, 1.0 + ez))
 }
 
-/// Impose x ↦ F·X (a homogeneous deformation gradient) on every node and on the periodic box.
-pub fn deform(sim: &mut Simulation, f: [[f64; 3]; 3]) {
-    let x0 = sim.body.lattice.position.clone();
+/// Impose x ↦ F·X (a homogeneous deformation gradient) on every node and on the periodic box. A
+/// periodic box can only stretch along its axes, so F must not shear or rotate a periodic axis.
+pub fn deform(sim: &mut Simulation, f: Matrix3<f64>) {
     let periods = sim.body.lattice.periods_m();
-    let st = sim.state_mut();
-    for (i, x) in x0.iter().enumerate() {
-        for r in 0..3 {
-            st.pos[r][i] = (0..3).map(|c| f[r][c] * x[c]).sum();
+    for (c, period) in periods.iter().enumerate() {
+        if period.is_some() {
+            let off_axis = (0..3)
+                .filter(|&r| r != c)
+                .map(|r| f[(r, c)].abs())
+                .sum::<f64>();
+            assert!(off_axis == 0.0, "F moves periodic axis {c} off itself: {f}");
         }
     }
+    place(sim, |x| f * x);
+    let st = sim.state_mut();
     for c in 0..3 {
-        st.box_m[c] = periods[c].unwrap_or(0.0) * f[c][c];
+        st.box_m[c] = periods[c].unwrap_or(0.0) * f[(c, c)];
+    }
+}
+
+/// Move every node to `map(X)` of its reference position X.
+pub fn place(sim: &mut Simulation, map: impl Fn(Vector3<f64>) -> Vector3<f64>) {
+    let x0 = sim.body.lattice.position.clone();
+    let st = sim.state_mut();
+    for (i, x) in x0.iter().enumerate() {
+        let y = map(Vector3::from(*x));
+        for c in 0..3 {
+            st.pos[c][i] = y[c];
+        }
+    }
+}
+
+/// Give every node the velocity `field(x)` of its current position x.
+pub fn set_velocity(sim: &mut Simulation, field: impl Fn(Vector3<f64>) -> Vector3<f64>) {
+    let st = sim.state_mut();
+    for i in 0..st.pos[0].len() {
+        let v = field(Vector3::new(st.pos[0][i], st.pos[1][i], st.pos[2][i]));
+        for c in 0..3 {
+            st.vel[c][i] = v[c];
+        }
     }
 }
 
