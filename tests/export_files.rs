@@ -9,6 +9,9 @@ use std::process::{Command, Output};
 use pdimpact::export::{damage_figure, write_snapshot_pngs, ColorMap, VTU_ARRAYS};
 use pdimpact::snapshot::{Grid, Sample, Snapshot};
 
+mod vtu_reader;
+use vtu_reader::Vtu;
+
 /// A tiny case that already breaks bonds: 591 nodes, 30 steps.
 const TINY: [&str; 10] = [
     "--preset",
@@ -79,19 +82,28 @@ where
         .collect()
 }
 
-fn array_values<T: std::str::FromStr>(doc: &roxmltree::Document, name: &str) -> Vec<T>
-where
-    T::Err: std::fmt::Debug,
-{
-    let node = doc
-        .descendants()
-        .find(|n| n.has_tag_name("DataArray") && n.attribute("Name") == Some(name))
-        .unwrap_or_else(|| panic!("no DataArray {name}"));
-    node.text()
-        .unwrap_or("")
-        .split_whitespace()
-        .map(|s| s.parse().expect("value"))
-        .collect()
+/// The values of a VTU array converted to `T` (integers are exact in the reader's `f64`).
+fn array_values<T: FromF64>(vtu: &Vtu, name: &str) -> Vec<T> {
+    vtu.values(name).iter().map(|&v| T::from_f64(v)).collect()
+}
+
+trait FromF64 {
+    fn from_f64(v: f64) -> Self;
+}
+impl FromF64 for f64 {
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+}
+impl FromF64 for i32 {
+    fn from_f64(v: f64) -> Self {
+        v as i32
+    }
+}
+impl FromF64 for u8 {
+    fn from_f64(v: f64) -> Self {
+        v as u8
+    }
 }
 
 #[test]
@@ -102,37 +114,32 @@ fn final_vtu_is_well_formed_with_node_count_arrays_that_round_trip() {
     let summary = json(&out.join("summary.json"));
     let n = summary["nodes"].as_u64().expect("nodes") as usize;
     assert_eq!(n, 591);
-    let text = std::fs::read_to_string(out.join("final.vtu")).expect("final.vtu");
-    let doc = roxmltree::Document::parse(&text).expect("well-formed XML");
-    let piece = doc
-        .descendants()
-        .find(|x| x.has_tag_name("Piece"))
-        .expect("Piece");
-    assert_eq!(
-        piece.attribute("NumberOfPoints"),
-        Some(n.to_string().as_str())
-    );
-    assert_eq!(
-        piece.attribute("NumberOfCells"),
-        Some(n.to_string().as_str())
-    );
-    let point_data = doc
-        .descendants()
-        .find(|x| x.has_tag_name("PointData"))
-        .expect("PointData");
-    let names: Vec<&str> = point_data
-        .children()
-        .filter(|c| c.has_tag_name("DataArray"))
-        .map(|c| c.attribute("Name").expect("name"))
-        .collect();
-    assert_eq!(names, VTU_ARRAYS);
-    for array in doc.descendants().filter(|x| x.has_tag_name("DataArray")) {
-        let components: usize = array
-            .attribute("NumberOfComponents")
-            .map_or(1, |c| c.parse().expect("n"));
-        let count = array.text().unwrap_or("").split_whitespace().count();
-        assert_eq!(count, n * components, "{:?}", array.attribute("Name"));
+    // Binary by default; `--vtu-format ascii` holds the same values.
+    let doc = Vtu::read(&out.join("final.vtu"));
+    let ascii_out = dir.path().join("ascii");
+    tiny_run(&ascii_out, &["--vtu-format", "ascii"]);
+    let ascii = Vtu::read(&ascii_out.join("final.vtu"));
+    assert_eq!((doc.points, doc.cells), (n, n));
+    assert_eq!(doc.point_data_names(), VTU_ARRAYS);
+    assert!(doc.arrays.iter().all(|a| a.format == "appended"));
+    assert!(ascii.arrays.iter().all(|a| a.format == "ascii"));
+    assert_eq!(doc.arrays.len(), ascii.arrays.len());
+    for (b, a) in doc.arrays.iter().zip(&ascii.arrays) {
+        assert_eq!(b.values.len(), n * b.components, "{}", b.name);
+        assert_eq!((&b.name, &b.vtk_type), (&a.name, &a.vtk_type));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&b.values), bits(&a.values), "{}", b.name);
     }
+    let binary_size = std::fs::metadata(out.join("final.vtu"))
+        .expect("size")
+        .len();
+    let ascii_size = std::fs::metadata(ascii_out.join("final.vtu"))
+        .expect("size")
+        .len();
+    assert!(
+        binary_size * 2 < ascii_size,
+        "{binary_size} vs {ascii_size}"
+    );
     // Values round-trip: the VTU damage is damage.csv's, bit for bit; labels agree.
     let csv = damage_csv(&out.join("damage.csv"));
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
@@ -205,6 +212,10 @@ fn export_every_us_writes_frames_listed_in_the_pvd() {
             )
         })
         .collect();
+    // Shortest form without the binary noise of step × dt (10 × 2e-7 s is 1.9999999999999998e-6).
+    for t in ["0.0", "2e-6", "4e-6", "6e-6"] {
+        assert!(pvd.contains(&format!(r#"timestep="{t}""#)), "{pvd}");
+    }
     let files: Vec<&str> = sets.iter().map(|(_, f)| f.as_str()).collect();
     assert_eq!(
         files,
@@ -217,12 +228,10 @@ fn export_every_us_writes_frames_listed_in_the_pvd() {
     );
     for (i, (t, file)) in sets.iter().enumerate() {
         assert!((t - i as f64 * 2e-6).abs() < 1e-12, "{t}");
-        let text = std::fs::read_to_string(out.join(file)).expect("frame");
-        let frame = roxmltree::Document::parse(&text).expect("well-formed frame");
+        let frame = Vtu::read(&out.join(file));
         assert_eq!(array_values::<f64>(&frame, "damage").len(), 591);
     }
-    let first = std::fs::read_to_string(out.join("vtu/step-000000.vtu")).expect("frame 0");
-    let first = roxmltree::Document::parse(&first).expect("xml");
+    let first = Vtu::read(&out.join("vtu/step-000000.vtu"));
     assert!(
         array_values::<f64>(&first, "damage")
             .iter()

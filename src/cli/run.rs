@@ -14,7 +14,7 @@ use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::batch::{self, BatchResult};
 use crate::config::Scenario;
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
-use crate::export::{self, VtuSeries};
+use crate::export::{self, VtuFormat, VtuSeries};
 use crate::report::{self, Summary};
 use crate::sim::{observe, SimError, Simulation};
 
@@ -48,6 +48,9 @@ pub struct RunArgs {
     /// Do not write final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
+    /// Encoding of final.vtu and the frames: zlib-compressed binary, or ASCII text.
+    #[arg(long, value_enum, default_value_t = VtuFormat::Binary)]
+    pub vtu_format: VtuFormat,
     /// No progress bar.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -68,6 +71,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let outputs = Outputs {
         dir: args.out.as_deref(),
         vtu: !args.no_vtu,
+        vtu_format: args.vtu_format,
         export_every_us: args.export_every_us,
     };
     let stop = interrupt_flag();
@@ -144,6 +148,8 @@ pub(super) struct Outputs<'a> {
     pub dir: Option<&'a Path>,
     /// Write `final.vtu`.
     pub vtu: bool,
+    /// Encoding of the `.vtu` files.
+    pub vtu_format: VtuFormat,
     /// Write a VTU frame every this many µs of simulated time.
     pub export_every_us: Option<f64>,
 }
@@ -185,7 +191,7 @@ pub(super) fn execute(
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create output folder {}", dir.display()))?;
         if let Some(every) = every_steps {
-            series = Some(VtuSeries::new(dir, every).with_context(|| {
+            series = Some(VtuSeries::new(dir, every, out.vtu_format).with_context(|| {
                 format!(
                     "cannot create {}/{}",
                     dir.display(),
@@ -221,7 +227,7 @@ pub(super) fn execute(
             &sim,
             &result,
             &summary,
-            out.vtu,
+            out.vtu.then_some(out.vtu_format),
             started,
             started_unix_s,
         )?;
@@ -252,7 +258,7 @@ fn write_results(
     sim: &Simulation,
     result: &BatchResult,
     summary: &Summary,
-    vtu: bool,
+    vtu: Option<VtuFormat>,
     started: Instant,
     started_unix_s: u64,
 ) -> Result<Vec<String>, CliError> {
@@ -278,8 +284,9 @@ fn write_results(
                 .unwrap_or_default(),
         );
     }
-    if vtu {
-        export::write_vtu_for(&dir.join("final.vtu"), sim).context("cannot write final.vtu")?;
+    if let Some(format) = vtu {
+        export::write_vtu_for(&dir.join("final.vtu"), sim, format)
+            .context("cannot write final.vtu")?;
         done("final.vtu");
     }
     done(manifest::MANIFEST);

@@ -7,7 +7,7 @@
 use std::io;
 use std::path::Path;
 
-use super::vtu::{write_vtu, PointCloud, PointData};
+use super::vtu::{write_vtu, PointCloud, PointData, VtuFormat};
 use crate::report;
 use crate::sim::{observe, Simulation};
 
@@ -102,6 +102,6 @@ impl NodeFields {
 
 /// Writes the simulation's current state as a `.vtu` point cloud (one vertex cell per node, the
 /// arrays of [`VTU_ARRAYS`]), atomically.
-pub fn write_vtu_for(path: &Path, sim: &Simulation) -> io::Result<()> {
-    write_vtu(path, &NodeFields::of(sim).point_cloud())
+pub fn write_vtu_for(path: &Path, sim: &Simulation, format: VtuFormat) -> io::Result<()> {
+    write_vtu(path, &NodeFields::of(sim).point_cloud(), format)
 }

@@ -42,4 +42,6 @@ pub use self::png::{
     MapPlacement, RgbImage,
 };
 pub use self::series::VtuSeries;
-pub use self::vtu::{write_pvd, write_pvd_to, write_vtu, write_vtu_to, PointCloud, PointData};
+pub use self::vtu::{
+    write_pvd, write_pvd_to, write_vtu, write_vtu_to, PointCloud, PointData, VtuFormat,
+};

@@ -8,7 +8,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use super::fields::write_vtu_for;
-use super::vtu::write_pvd;
+use super::vtu::{write_pvd, VtuFormat};
 use crate::sim::Simulation;
 
 /// Folder of the frames, relative to the run's output folder.
@@ -26,17 +26,19 @@ pub fn frame_name(step: u64) -> String {
 pub struct VtuSeries {
     out: PathBuf,
     every_steps: u64,
+    format: VtuFormat,
     /// (time in s, path relative to `out`, step) of every frame written.
     frames: Vec<(f64, String, u64)>,
 }
 
 impl VtuSeries {
-    /// Creates `out/vtu/`. `every_steps` is at least 1.
-    pub fn new(out: &Path, every_steps: u64) -> io::Result<VtuSeries> {
+    /// Creates `out/vtu/`. `every_steps` is at least 1; frames are written in `format`.
+    pub fn new(out: &Path, every_steps: u64, format: VtuFormat) -> io::Result<VtuSeries> {
         std::fs::create_dir_all(out.join(FRAMES_DIR))?;
         Ok(VtuSeries {
             out: out.to_path_buf(),
             every_steps: every_steps.max(1),
+            format,
             frames: Vec::new(),
         })
     }
@@ -70,7 +72,7 @@ impl VtuSeries {
             return Ok(());
         }
         let rel = format!("{FRAMES_DIR}/{}", frame_name(step));
-        write_vtu_for(&self.out.join(&rel), sim)?;
+        write_vtu_for(&self.out.join(&rel), sim, self.format)?;
         self.frames.push((sim.time_s(), rel, step));
         let entries: Vec<(f64, &str)> = self
             .frames

@@ -1,16 +1,24 @@
 //! Point clouds as VTK XML UnstructuredGrid files (`.vtu`), and `.pvd` collections that put a series of
 //! them on a time axis, for ParaView, VisIt and meshio.
 //!
-//! The format is ASCII: it is what every reader accepts, and numbers are written in Rust's shortest
-//! round-trip notation (`{:?}`), so every `f64` reads back bit for bit. Non-finite values are written as
-//! `NaN`, `inf` and `-inf`. Each point is its own `VTK_VERTEX` cell, so ParaView shows the nodes without
-//! a Glyph filter.
+//! Two encodings ([`VtuFormat`]):
+//! - **binary** (the default): every array as little-endian bytes in one raw `<AppendedData>` block,
+//!   zlib-compressed in 64 KiB blocks (`compressor="vtkZLibDataCompressor"`, `header_type="UInt64"`),
+//!   the layout VTK itself writes; values are the `f64`s bit for bit.
+//! - **ascii**: numbers as text in Rust's shortest round-trip notation (`{:?}`), so every `f64` also reads
+//!   back bit for bit; non-finite values are written as `NaN`, `inf` and `-inf`. Larger and slower, but
+//!   readable with a text editor and by any reader.
+//!
+//! Each point is its own `VTK_VERTEX` cell, so ParaView shows the nodes without a Glyph filter.
 
 use std::borrow::Cow;
 use std::collections::HashSet;
 use std::fmt::Debug;
 use std::io::{self, Write};
 use std::path::Path;
+
+use flate2::write::ZlibEncoder;
+use flate2::Compression;
 
 use super::atomic::write_atomic_with;
 
@@ -19,6 +27,19 @@ const VTK_VERTEX: u8 = 1;
 /// Scalars per text line, to keep lines of a few hundred characters at most.
 const SCALARS_PER_LINE: usize = 8;
 const DATA_INDENT: &str = "          ";
+/// Uncompressed bytes per zlib block of the binary encoding (VTK's reader takes any size; 64 KiB keeps
+/// the per-block header small and lets readers decompress block by block).
+const BLOCK_BYTES: usize = 1 << 16;
+
+/// How the arrays of a `.vtu` file are encoded.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
+pub enum VtuFormat {
+    /// zlib-compressed little-endian bytes in a raw appended block.
+    #[default]
+    Binary,
+    /// Numbers as text, shortest round-trip form.
+    Ascii,
+}
 
 /// Nodes and the per-node arrays to attach to them.
 #[derive(Debug, Clone, Default)]
@@ -81,38 +102,212 @@ impl PointData<'_> {
             PointData::U8(v) => write_values(w, v.iter(), SCALARS_PER_LINE),
         }
     }
+
+    /// The values as little-endian bytes.
+    fn le_bytes(&self) -> Vec<u8> {
+        match self {
+            PointData::F64(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            PointData::Vec3(v) => v
+                .as_flattened()
+                .iter()
+                .flat_map(|x| x.to_le_bytes())
+                .collect(),
+            PointData::I32(v) => v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            PointData::U8(v) => v.to_vec(),
+        }
+    }
 }
 
-/// Writes `cloud` as an ASCII `.vtu` file, atomically (see [`write_atomic_with`]).
+/// Writes `cloud` as a `.vtu` file in `format`, atomically (see [`write_atomic_with`]).
 ///
 /// Fails with [`io::ErrorKind::InvalidInput`], writing nothing, when an array's length differs from the
 /// number of points or two arrays share a name.
-pub fn write_vtu(path: &Path, cloud: &PointCloud) -> io::Result<()> {
+pub fn write_vtu(path: &Path, cloud: &PointCloud, format: VtuFormat) -> io::Result<()> {
     validate(cloud)?;
-    write_atomic_with(path, |w| write_vtu_to(w, cloud))
+    write_atomic_with(path, |w| write_vtu_to(w, cloud, format))
 }
 
-/// Streams `cloud` as an ASCII VTK UnstructuredGrid document into `w` (same checks as [`write_vtu`]).
-pub fn write_vtu_to(w: &mut dyn Write, cloud: &PointCloud) -> io::Result<()> {
+/// One array of the document: its attributes and how to write its values.
+struct Array<'a> {
+    vtk_type: &'static str,
+    name: &'a str,
+    components: usize,
+    data: ArrayData<'a>,
+}
+
+enum ArrayData<'a> {
+    Point(PointData<'a>),
+    /// `0..n` (connectivity) or `1..=n` (offsets) as Int64.
+    Counting {
+        from: usize,
+        n: usize,
+    },
+    /// `n` times `VTK_VERTEX` as UInt8.
+    Types(usize),
+}
+
+impl Array<'_> {
+    fn write_text(&self, w: &mut dyn Write) -> io::Result<()> {
+        match self.data {
+            ArrayData::Point(d) => d.write_values(w),
+            ArrayData::Counting { from, n } => write_values(w, from..from + n, SCALARS_PER_LINE),
+            ArrayData::Types(n) => {
+                write_values(w, std::iter::repeat_n(VTK_VERTEX, n), SCALARS_PER_LINE * 4)
+            }
+        }
+    }
+
+    fn le_bytes(&self) -> Vec<u8> {
+        match self.data {
+            ArrayData::Point(d) => d.le_bytes(),
+            ArrayData::Counting { from, n } => (from..from + n)
+                .flat_map(|i| (i as i64).to_le_bytes())
+                .collect(),
+            ArrayData::Types(n) => vec![VTK_VERTEX; n],
+        }
+    }
+}
+
+/// The arrays of `cloud` in document order: point data, points, then the vertex cells (connectivity
+/// `0..n`, offsets `1..=n`, types).
+fn arrays<'a>(cloud: &PointCloud<'a>) -> Vec<Array<'a>> {
+    let n = cloud.points.len();
+    let mut out: Vec<Array> = cloud
+        .scalars
+        .iter()
+        .map(|(name, data)| Array {
+            vtk_type: data.vtk_type(),
+            name,
+            components: data.components(),
+            data: ArrayData::Point(*data),
+        })
+        .collect();
+    out.push(Array {
+        vtk_type: "Float64",
+        name: "Points",
+        components: 3,
+        data: ArrayData::Point(PointData::Vec3(cloud.points)),
+    });
+    for (name, from) in [("connectivity", 0), ("offsets", 1)] {
+        out.push(Array {
+            vtk_type: "Int64",
+            name,
+            components: 1,
+            data: ArrayData::Counting { from, n },
+        });
+    }
+    out.push(Array {
+        vtk_type: "UInt8",
+        name: "types",
+        components: 1,
+        data: ArrayData::Types(n),
+    });
+    out
+}
+
+/// Streams `cloud` as a VTK UnstructuredGrid document in `format` into `w` (same checks as
+/// [`write_vtu`]).
+pub fn write_vtu_to(w: &mut dyn Write, cloud: &PointCloud, format: VtuFormat) -> io::Result<()> {
     validate(cloud)?;
     let n = cloud.points.len();
+    let arrays = arrays(cloud);
+    // Binary: the compressed blocks of every array, and each one's offset into the appended data.
+    let blobs: Vec<Vec<u8>> = match format {
+        VtuFormat::Ascii => Vec::new(),
+        VtuFormat::Binary => arrays
+            .iter()
+            .map(|a| compressed(&a.le_bytes()))
+            .collect::<io::Result<_>>()?,
+    };
+    let mut offsets = Vec::with_capacity(blobs.len());
+    let mut offset = 0;
+    for b in &blobs {
+        offsets.push(offset);
+        offset += b.len();
+    }
     writeln!(w, r#"<?xml version="1.0"?>"#)?;
-    writeln!(
-        w,
-        r#"<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">"#
-    )?;
+    match format {
+        VtuFormat::Ascii => writeln!(
+            w,
+            r#"<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">"#
+        )?,
+        VtuFormat::Binary => writeln!(
+            w,
+            r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64" compressor="vtkZLibDataCompressor">"#
+        )?,
+    }
     writeln!(w, "  <UnstructuredGrid>")?;
     writeln!(w, r#"    <Piece NumberOfPoints="{n}" NumberOfCells="{n}">"#)?;
-    write_point_data(w, &cloud.scalars)?;
+    let points_at = cloud.scalars.len();
+    let write_array = |w: &mut dyn Write, i: usize| -> io::Result<()> {
+        let a = &arrays[i];
+        let components = if a.components == 1 {
+            String::new()
+        } else {
+            format!(r#" NumberOfComponents="{}""#, a.components)
+        };
+        let head = format!(
+            r#"        <DataArray type="{}" Name="{}"{components}"#,
+            a.vtk_type,
+            escape(a.name)
+        );
+        match format {
+            VtuFormat::Ascii => {
+                writeln!(w, r#"{head} format="ascii">"#)?;
+                a.write_text(w)?;
+                writeln!(w, "        </DataArray>")
+            }
+            VtuFormat::Binary => {
+                writeln!(w, r#"{head} format="appended" offset="{}"/>"#, offsets[i])
+            }
+        }
+    };
+    writeln!(w, "      <PointData>")?;
+    for i in 0..points_at {
+        write_array(w, i)?;
+    }
+    writeln!(w, "      </PointData>")?;
     writeln!(w, "      <Points>")?;
-    write_data_array(w, "Float64", "Points", 3, |w| {
-        write_values(w, cloud.points.as_flattened().iter(), 3)
-    })?;
+    write_array(w, points_at)?;
     writeln!(w, "      </Points>")?;
-    write_vertex_cells(w, n)?;
+    writeln!(w, "      <Cells>")?;
+    for i in points_at + 1..arrays.len() {
+        write_array(w, i)?;
+    }
+    writeln!(w, "      </Cells>")?;
     writeln!(w, "    </Piece>")?;
     writeln!(w, "  </UnstructuredGrid>")?;
+    if format == VtuFormat::Binary {
+        write!(w, "  <AppendedData encoding=\"raw\">\n   _")?;
+        for b in &blobs {
+            w.write_all(b)?;
+        }
+        writeln!(w, "\n  </AppendedData>")?;
+    }
     writeln!(w, "</VTKFile>")
+}
+
+/// `raw` as VTK's compressed layout: a UInt64 header `[blocks, block size, size of the last partial
+/// block (0: none), compressed size of each block]`, then the zlib streams of the blocks.
+fn compressed(raw: &[u8]) -> io::Result<Vec<u8>> {
+    let mut streams = Vec::new();
+    for block in raw.chunks(BLOCK_BYTES) {
+        let mut z = ZlibEncoder::new(Vec::new(), Compression::new(6));
+        z.write_all(block)?;
+        streams.push(z.finish()?);
+    }
+    let header = [
+        streams.len() as u64,
+        BLOCK_BYTES as u64,
+        (raw.len() % BLOCK_BYTES) as u64,
+    ]
+    .into_iter()
+    .chain(streams.iter().map(|s| s.len() as u64));
+    let mut out: Vec<u8> = header.flat_map(u64::to_le_bytes).collect();
+    for s in &streams {
+        out.extend_from_slice(s);
+    }
+    Ok(out)
 }
 
 /// Writes a ParaView collection (`.pvd`) listing `(time in s, .vtu file name relative to the .pvd)`
@@ -124,7 +319,8 @@ pub fn write_pvd(path: &Path, entries: &[(f64, &str)]) -> io::Result<()> {
     write_atomic_with(path, |w| write_pvd_to(w, entries))
 }
 
-/// Streams a `.pvd` collection into `w` (same checks as [`write_pvd`]).
+/// Streams a `.pvd` collection into `w` (same checks as [`write_pvd`]). Times are written as
+/// [`time_text`].
 pub fn write_pvd_to(w: &mut dyn Write, entries: &[(f64, &str)]) -> io::Result<()> {
     validate_times(entries)?;
     writeln!(w, r#"<?xml version="1.0"?>"#)?;
@@ -136,12 +332,22 @@ pub fn write_pvd_to(w: &mut dyn Write, entries: &[(f64, &str)]) -> io::Result<()
     for (time, file) in entries {
         writeln!(
             w,
-            r#"    <DataSet timestep="{time:?}" group="" part="0" file="{}"/>"#,
+            r#"    <DataSet timestep="{}" group="" part="0" file="{}"/>"#,
+            time_text(*time),
             escape(file)
         )?;
     }
     writeln!(w, "  </Collection>")?;
     writeln!(w, "</VTKFile>")
+}
+
+/// A frame time as the shortest decimal that round-trips at 12 significant digits: `step × Δt` carries
+/// binary noise in its last bits (100 × 5e-8 is 4.9999999999999996e-6), which is far below any time step
+/// (Δt / t ≥ 1e-12 for runs of less than 10¹² steps), so `5e-6` is written. Exactly the `{:?}` form of
+/// the value rounded to 12 digits.
+pub fn time_text(t: f64) -> String {
+    let rounded: f64 = format!("{t:.11e}").parse().unwrap_or(t);
+    format!("{rounded:?}")
 }
 
 fn invalid(message: String) -> io::Error {
@@ -170,53 +376,6 @@ fn validate_times(entries: &[(f64, &str)]) -> io::Result<()> {
         Some((t, file)) => Err(invalid(format!("time {t} of {file:?} is not finite"))),
         None => Ok(()),
     }
-}
-
-fn write_point_data(w: &mut dyn Write, scalars: &[(&str, PointData)]) -> io::Result<()> {
-    writeln!(w, "      <PointData>")?;
-    for (name, data) in scalars {
-        write_data_array(w, data.vtk_type(), name, data.components(), |w| {
-            data.write_values(w)
-        })?;
-    }
-    writeln!(w, "      </PointData>")
-}
-
-/// One `VTK_VERTEX` cell per point: connectivity `0..n`, offsets `1..=n`.
-fn write_vertex_cells(w: &mut dyn Write, n: usize) -> io::Result<()> {
-    writeln!(w, "      <Cells>")?;
-    write_data_array(w, "Int64", "connectivity", 1, |w| {
-        write_values(w, 0..n, SCALARS_PER_LINE)
-    })?;
-    write_data_array(w, "Int64", "offsets", 1, |w| {
-        write_values(w, 1..=n, SCALARS_PER_LINE)
-    })?;
-    write_data_array(w, "UInt8", "types", 1, |w| {
-        write_values(w, std::iter::repeat_n(VTK_VERTEX, n), SCALARS_PER_LINE * 4)
-    })?;
-    writeln!(w, "      </Cells>")
-}
-
-/// A `<DataArray>` element whose content `body` writes.
-fn write_data_array(
-    w: &mut dyn Write,
-    vtk_type: &str,
-    name: &str,
-    components: usize,
-    body: impl FnOnce(&mut dyn Write) -> io::Result<()>,
-) -> io::Result<()> {
-    let components = if components == 1 {
-        String::new()
-    } else {
-        format!(r#" NumberOfComponents="{components}""#)
-    };
-    writeln!(
-        w,
-        r#"        <DataArray type="{vtk_type}" Name="{}"{components} format="ascii">"#,
-        escape(name)
-    )?;
-    body(w)?;
-    writeln!(w, "        </DataArray>")
 }
 
 /// Writes `values` separated by spaces, `per_line` to a line. `Debug` is the shortest round-trip form for
@@ -266,7 +425,12 @@ fn escape(s: &str) -> Cow<'_, str> {
 }
 
 #[cfg(test)]
+#[path = "../../tests/vtu_reader/mod.rs"]
+mod vtu_reader;
+
+#[cfg(test)]
 mod tests {
+    use super::vtu_reader::Vtu;
     use super::*;
 
     const TRICKY: [f64; 8] = [
@@ -279,95 +443,78 @@ mod tests {
         -2.5e-7,
         123456789.0,
     ];
+    const FORMATS: [VtuFormat; 2] = [VtuFormat::Binary, VtuFormat::Ascii];
 
-    fn render(cloud: &PointCloud) -> String {
+    fn render(cloud: &PointCloud, format: VtuFormat) -> Vec<u8> {
         let mut out = Vec::new();
-        write_vtu_to(&mut out, cloud).expect("write vtu");
-        String::from_utf8(out).expect("utf-8")
+        write_vtu_to(&mut out, cloud, format).expect("write vtu");
+        out
     }
 
-    fn data_array<'a, 'i>(doc: &'a roxmltree::Document<'i>, name: &str) -> roxmltree::Node<'a, 'i> {
-        doc.descendants()
-            .find(|n| n.has_tag_name("DataArray") && n.attribute("Name") == Some(name))
-            .unwrap_or_else(|| panic!("no DataArray {name:?}"))
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
     }
 
-    fn values<T: std::str::FromStr>(node: roxmltree::Node) -> Vec<T>
-    where
-        T::Err: Debug,
-    {
-        node.text()
-            .unwrap_or("")
-            .split_whitespace()
-            .map(|s| s.parse().expect("number"))
-            .collect()
-    }
-
-    fn sample_points() -> Vec<[f64; 3]> {
-        (0..8)
-            .map(|i| [TRICKY[i], -TRICKY[7 - i], i as f64 * 1e-3])
+    fn sample_points(n: usize) -> Vec<[f64; 3]> {
+        (0..n)
+            .map(|i| [TRICKY[i % 8], -TRICKY[7 - i % 8], i as f64 * 1e-3])
             .collect()
     }
 
     #[test]
-    fn document_structure_and_counts() {
-        let points = sample_points();
-        let damage: Vec<f64> = TRICKY.to_vec();
-        let velocity: Vec<[f64; 3]> = points.iter().map(|p| [p[2], p[0], -1.5]).collect();
-        let layer: Vec<i32> = vec![i32::MIN, -1, 0, 1, 2, 3, 4, i32::MAX];
-        let flags: Vec<u8> = vec![0, 1, 2, 3, 127, 128, 254, 255];
-        let cloud = PointCloud {
-            points: &points,
-            scalars: vec![
-                ("damage", PointData::F64(&damage)),
-                ("velocity", PointData::Vec3(&velocity)),
-                ("layer", PointData::I32(&layer)),
-                ("flags", PointData::U8(&flags)),
-            ],
-        };
-        let text = render(&cloud);
-        let doc = roxmltree::Document::parse(&text).expect("well-formed XML");
-        let root = doc.root_element();
-        assert_eq!(root.tag_name().name(), "VTKFile");
-        assert_eq!(root.attribute("type"), Some("UnstructuredGrid"));
-        let piece = doc
-            .descendants()
-            .find(|n| n.has_tag_name("Piece"))
-            .expect("Piece");
-        assert_eq!(piece.attribute("NumberOfPoints"), Some("8"));
-        assert_eq!(piece.attribute("NumberOfCells"), Some("8"));
-
-        let arrays: Vec<_> = doc
-            .descendants()
-            .filter(|n| n.has_tag_name("DataArray"))
-            .collect();
-        assert_eq!(arrays.len(), 4 + 1 + 3);
-        for array in &arrays {
-            let components: usize = array
-                .attribute("NumberOfComponents")
-                .map_or(1, |c| c.parse().expect("components"));
-            let count = values::<String>(*array).len();
-            assert_eq!(count, 8 * components, "{:?}", array.attribute("Name"));
-            assert_eq!(array.attribute("format"), Some("ascii"));
+    fn document_structure_counts_and_values_in_both_encodings() {
+        // 9,000 points: the Vec3 arrays (216,000 bytes) span four 64 KiB zlib blocks, the last partial.
+        for n in [8, 9000] {
+            let points = sample_points(n);
+            let damage: Vec<f64> = (0..n).map(|i| TRICKY[(i * 3) % 8]).collect();
+            let velocity: Vec<[f64; 3]> = points.iter().map(|p| [p[2], p[0], -1.5]).collect();
+            let layer: Vec<i32> = (0..n)
+                .map(|i| [i32::MIN, -1, 0, 1, 2, 3, 4, i32::MAX][i % 8])
+                .collect();
+            let flags: Vec<u8> = (0..n)
+                .map(|i| [0, 1, 2, 3, 127, 128, 254, 255][i % 8])
+                .collect();
+            let cloud = PointCloud {
+                points: &points,
+                scalars: vec![
+                    ("damage", PointData::F64(&damage)),
+                    ("velocity", PointData::Vec3(&velocity)),
+                    ("layer", PointData::I32(&layer)),
+                    ("flags", PointData::U8(&flags)),
+                ],
+            };
+            for format in FORMATS {
+                let vtu = Vtu::parse(&render(&cloud, format));
+                assert_eq!((vtu.points, vtu.cells), (n, n));
+                assert_eq!(vtu.arrays.len(), 4 + 1 + 3);
+                assert_eq!(
+                    vtu.point_data_names(),
+                    ["damage", "velocity", "layer", "flags"]
+                );
+                for a in &vtu.arrays {
+                    assert_eq!(a.values.len(), n * a.components, "{}", a.name);
+                    let expected = match format {
+                        VtuFormat::Ascii => "ascii",
+                        VtuFormat::Binary => "appended",
+                    };
+                    assert_eq!(a.format, expected);
+                }
+                assert_eq!(bits(vtu.values("damage")), bits(&damage));
+                assert_eq!(bits(vtu.values("Points")), bits(points.as_flattened()));
+                assert_eq!(bits(vtu.values("velocity")), bits(velocity.as_flattened()));
+                let as_f64 = |v: &[i32]| v.iter().map(|&x| x as f64).collect::<Vec<_>>();
+                assert_eq!(vtu.values("layer"), as_f64(&layer));
+                let flags_f64: Vec<f64> = flags.iter().map(|&x| x as f64).collect();
+                assert_eq!(vtu.values("flags"), flags_f64);
+                assert_eq!(vtu.array("layer").vtk_type, "Int32");
+                assert_eq!(vtu.array("flags").vtk_type, "UInt8");
+                let count: Vec<f64> = (0..n).map(|i| i as f64).collect();
+                assert_eq!(vtu.values("connectivity"), count);
+                let offsets: Vec<f64> = (1..=n).map(|i| i as f64).collect();
+                assert_eq!(vtu.values("offsets"), offsets);
+                assert_eq!(vtu.values("types"), vec![VTK_VERTEX as f64; n]);
+            }
         }
-
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        let read_damage: Vec<f64> = values(data_array(&doc, "damage"));
-        assert_eq!(bits(&read_damage), bits(&damage));
-        let read_points: Vec<f64> = values(data_array(&doc, "Points"));
-        assert_eq!(bits(&read_points), bits(points.as_flattened()));
-        let read_velocity: Vec<f64> = values(data_array(&doc, "velocity"));
-        assert_eq!(bits(&read_velocity), bits(velocity.as_flattened()));
-        assert_eq!(values::<i32>(data_array(&doc, "layer")), layer);
-        assert_eq!(values::<u8>(data_array(&doc, "flags")), flags);
-        assert_eq!(data_array(&doc, "layer").attribute("type"), Some("Int32"));
-        assert_eq!(data_array(&doc, "flags").attribute("type"), Some("UInt8"));
-
-        let connectivity: Vec<i64> = values(data_array(&doc, "connectivity"));
-        assert_eq!(connectivity, (0..8).collect::<Vec<_>>());
-        let offsets: Vec<i64> = values(data_array(&doc, "offsets"));
-        assert_eq!(offsets, (1..=8).collect::<Vec<_>>());
-        assert_eq!(values::<u8>(data_array(&doc, "types")), vec![VTK_VERTEX; 8]);
     }
 
     #[test]
@@ -378,23 +525,20 @@ mod tests {
             points: &points,
             scalars: vec![("v", PointData::F64(&v))],
         };
-        let text = render(&cloud);
-        let doc = roxmltree::Document::parse(&text).expect("well-formed XML");
-        let read: Vec<f64> = values(data_array(&doc, "v"));
-        assert!(read[0].is_nan());
-        assert_eq!(read[1..], v[1..]);
+        for format in FORMATS {
+            let read = Vtu::parse(&render(&cloud, format)).values("v").to_vec();
+            assert!(read[0].is_nan());
+            assert_eq!(read[1..], v[1..]);
+        }
     }
 
     #[test]
     fn empty_cloud_is_valid() {
-        let text = render(&PointCloud::default());
-        let doc = roxmltree::Document::parse(&text).expect("well-formed XML");
-        let piece = doc
-            .descendants()
-            .find(|n| n.has_tag_name("Piece"))
-            .expect("Piece");
-        assert_eq!(piece.attribute("NumberOfPoints"), Some("0"));
-        assert!(values::<f64>(data_array(&doc, "Points")).is_empty());
+        for format in FORMATS {
+            let vtu = Vtu::parse(&render(&PointCloud::default(), format));
+            assert_eq!(vtu.points, 0);
+            assert!(vtu.values("Points").is_empty());
+        }
     }
 
     #[test]
@@ -405,9 +549,9 @@ mod tests {
             points: &points,
             scalars: vec![(name, PointData::U8(&[7]))],
         };
-        let text = render(&cloud);
-        let doc = roxmltree::Document::parse(&text).expect("well-formed XML");
-        assert_eq!(values::<u8>(data_array(&doc, name)), [7]);
+        for format in FORMATS {
+            assert_eq!(Vtu::parse(&render(&cloud, format)).values(name), [7.0]);
+        }
     }
 
     #[test]
@@ -419,8 +563,6 @@ mod tests {
             points: &points,
             scalars: vec![("d", PointData::F64(&[1.0]))],
         };
-        let err = write_vtu(&path, &short).expect_err("length mismatch");
-        assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
         let twice = PointCloud {
             points: &points,
             scalars: vec![
@@ -428,8 +570,12 @@ mod tests {
                 ("d", PointData::U8(&[1, 2])),
             ],
         };
-        let err = write_vtu(&path, &twice).expect_err("duplicate name");
-        assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
+        for format in FORMATS {
+            let err = write_vtu(&path, &short, format).expect_err("length mismatch");
+            assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
+            let err = write_vtu(&path, &twice, format).expect_err("duplicate name");
+            assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
+        }
         assert!(!path.exists());
         assert!(std::fs::read_dir(dir.path()).expect("dir").next().is_none());
     }
@@ -438,14 +584,18 @@ mod tests {
     fn write_vtu_writes_the_same_document_to_disk() {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("frame_0000.vtu");
-        let points = sample_points();
+        let points = sample_points(8);
         let cloud = PointCloud {
             points: &points,
             scalars: vec![("damage", PointData::F64(&TRICKY))],
         };
-        write_vtu(&path, &cloud).expect("write vtu");
-        let on_disk = std::fs::read_to_string(&path).expect("read back");
-        assert_eq!(on_disk, render(&cloud));
+        for format in FORMATS {
+            write_vtu(&path, &cloud, format).expect("write vtu");
+            assert_eq!(
+                std::fs::read(&path).expect("read back"),
+                render(&cloud, format)
+            );
+        }
     }
 
     #[test]
@@ -454,7 +604,7 @@ mod tests {
         let path = dir.path().join("run.pvd");
         let entries = [
             (0.0, "frame_0000.vtu"),
-            (1e-5 / 3.0, "frame_0001.vtu"),
+            (2.5e-6, "frame_0001.vtu"),
             (2.5e-4, "a&b.vtu"),
         ];
         write_pvd(&path, &entries).expect("write pvd");
@@ -473,6 +623,19 @@ mod tests {
     }
 
     #[test]
+    fn times_are_written_without_binary_noise() {
+        // 100 steps of 5e-8 s: the product is 4.9999999999999996e-6 in binary.
+        let t = 100.0 * 5e-8;
+        assert_eq!(format!("{t:?}"), "4.9999999999999996e-6");
+        assert_eq!(time_text(t), "5e-6");
+        assert_eq!(time_text(0.0), "0.0");
+        assert_eq!(time_text(3.0 * 2e-7), "6e-7");
+        // Values that need their digits keep them (12 significant digits survive).
+        assert_eq!(time_text(1.23456789012e-4), "0.000123456789012");
+        assert_eq!(time_text(1e-5 / 3.0), "3.33333333333e-6");
+    }
+
+    #[test]
     fn pvd_rejects_non_finite_times() {
         let mut out = Vec::new();
         let err = write_pvd_to(&mut out, &[(f64::NAN, "x.vtu")]).expect_err("NaN time");
@@ -480,10 +643,11 @@ mod tests {
         assert!(out.is_empty());
     }
 
-    /// Set `PDIMPACT_SAMPLE_VTU=/path/out.vtu` to keep a sample for checking with meshio or ParaView.
+    /// Set `PDIMPACT_SAMPLE_VTU=/path/out` to keep `out-binary.vtu`, `out-ascii.vtu` and a `.pvd` of
+    /// each for checking with meshio or ParaView.
     #[test]
     fn sample_vtu() {
-        let points = sample_points();
+        let points = sample_points(8);
         let velocity: Vec<[f64; 3]> = points.iter().map(|p| [p[2], 0.0, -1.5]).collect();
         let layer: Vec<i32> = (0..8).collect();
         let cloud = PointCloud {
@@ -495,15 +659,19 @@ mod tests {
                 ("flags", PointData::U8(&[0, 1, 0, 1, 0, 1, 0, 1])),
             ],
         };
-        assert!(!render(&cloud).is_empty());
-        if let Some(path) = std::env::var_os("PDIMPACT_SAMPLE_VTU") {
-            let path = std::path::PathBuf::from(path);
-            write_vtu(&path, &cloud).expect("write sample vtu");
-            let name = path
+        let Some(stem) = std::env::var_os("PDIMPACT_SAMPLE_VTU") else {
+            return;
+        };
+        for (format, tag) in [(VtuFormat::Binary, "binary"), (VtuFormat::Ascii, "ascii")] {
+            let mut name = stem.clone();
+            name.push(format!("-{tag}.vtu"));
+            let path = std::path::PathBuf::from(name);
+            write_vtu(&path, &cloud, format).expect("write sample vtu");
+            let file = path
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            write_pvd(&path.with_extension("pvd"), &[(1e-6, name.as_str())]).expect("pvd");
+            write_pvd(&path.with_extension("pvd"), &[(1e-6, file.as_str())]).expect("pvd");
         }
     }
 }

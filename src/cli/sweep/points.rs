@@ -312,6 +312,7 @@ fn run_one(
     let outputs = Outputs {
         dir: Some(&point.dir),
         vtu: opts.vtu,
+        vtu_format: crate::export::VtuFormat::Binary,
         export_every_us: None,
     };
     let result = execute(
