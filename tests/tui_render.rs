@@ -15,7 +15,7 @@ use pdimpact::snapshot::Snapshot;
 use pdimpact::tui::app::{App, Target, View};
 use pdimpact::tui::form::TextInput;
 use pdimpact::tui::keymap::Action;
-use pdimpact::tui::theme::{ColorDepth, Theme};
+use pdimpact::tui::theme::{ColorDepth, Glyphs, Theme};
 use pdimpact::tui::ui;
 
 /// `small-plate` after 40 steps (8 µs): contact, some damage, a short history. Built once.
@@ -57,8 +57,12 @@ fn update(app: &App, target: Target, snapshot: &Snapshot, step: u64, state: RunS
 
 /// The app showing the case, running at a measured 20 steps/s.
 fn running_app(depth: ColorDepth) -> App {
+    running_app_with(Theme::new(depth))
+}
+
+fn running_app_with(theme: Theme) -> App {
     let (scenario, snapshot) = case();
-    let mut app = App::new(Theme::new(depth), "small-plate", &[], scenario.clone());
+    let mut app = App::new(theme, "small-plate", &[], scenario.clone());
     let t0 = Instant::now();
     let first = update(
         &app,
@@ -164,6 +168,59 @@ fn compare_mode_120x40() {
     let screen = text(&draw(&mut app, 120, 40));
     assert!(screen.contains("rate − PMB"), "{screen}");
     insta::assert_snapshot!(screen);
+}
+
+/// Characters a Linux console font lacks: block elements (half blocks, shades, eighths) and braille.
+fn unicode_graphics(screen: &str) -> Vec<char> {
+    screen
+        .chars()
+        .filter(|c| matches!(*c as u32, 0x2580..=0x259F | 0x2800..=0x28FF) || *c == '━')
+        .collect()
+}
+
+#[test]
+fn main_screen_80x24_no_colour_ascii_glyphs() {
+    let theme = Theme::new(ColorDepth::NoColor).with_glyphs(Glyphs::Ascii);
+    let mut app = running_app_with(theme);
+    let screen = text(&draw(&mut app, 80, 24));
+    assert_eq!(unicode_graphics(&screen), Vec::<char>::new(), "{screen}");
+    // The history legend names each series with its own marker.
+    for key in ["*v", "+F", "otop", "xbottom", "#edge"] {
+        assert!(screen.contains(key), "{key} missing:\n{screen}");
+    }
+    // The unicode default does use them (the test above can fail).
+    let unicode = text(&draw(&mut running_app(ColorDepth::NoColor), 80, 24));
+    assert!(!unicode_graphics(&unicode).is_empty());
+    insta::assert_snapshot!(screen);
+}
+
+#[test]
+fn compare_mode_100x32_keeps_faces_in_titles() {
+    for glyphs in [Glyphs::Unicode, Glyphs::Ascii] {
+        let mut app = running_app_with(Theme::new(ColorDepth::NoColor).with_glyphs(glyphs));
+        app.apply(Action::ToggleCompare);
+        let (_, snapshot) = case();
+        for target in [Target::Pmb, Target::Rate] {
+            let u = update(&app, target, snapshot, snapshot.step, RunState::Paused);
+            app.on_update(target, u, Instant::now());
+        }
+        app.notice = None;
+        let screen = text(&draw(&mut app, 100, 32));
+        for title in [
+            "PMB top",
+            "rate top",
+            "PMB bottom",
+            "rate bottom",
+            "rate − PMB top",
+            "rate − PMB bottom",
+        ] {
+            assert!(screen.contains(title), "{title:?} missing:\n{screen}");
+        }
+        if glyphs == Glyphs::Ascii {
+            assert_eq!(unicode_graphics(&screen), Vec::<char>::new(), "{screen}");
+            insta::assert_snapshot!(screen);
+        }
+    }
 }
 
 #[test]

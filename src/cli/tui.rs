@@ -4,7 +4,7 @@ use std::io::IsTerminal;
 
 use super::CliError;
 use crate::config;
-use crate::tui::theme::ColorChoice;
+use crate::tui::theme::{unusable_terminal, ColorChoice, GlyphChoice};
 use crate::tui::{self, DEFAULT_PRESET};
 
 /// Arguments of `pdimpact tui`.
@@ -20,9 +20,13 @@ pub struct TuiArgs {
     /// Worker threads per simulation (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Colour depth: auto detects from NO_COLOR, COLORTERM and TERM.
+    /// Colour depth: auto detects from NO_COLOR, COLORTERM and the terminfo entry of TERM.
     #[arg(long, value_enum, default_value_t = ColorChoice::Auto)]
     pub color: ColorChoice,
+    /// Characters for maps, bars and charts: auto is ascii on the Linux console (TERM=linux) and VT
+    /// terminals, unicode elsewhere.
+    #[arg(long, value_enum, default_value_t = GlyphChoice::Auto)]
+    pub glyphs: GlyphChoice,
     /// Most frames per second (the screen is redrawn only when something changed).
     #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..=120))]
     pub fps: u32,
@@ -35,6 +39,7 @@ impl Default for TuiArgs {
             overrides: Vec::new(),
             threads: None,
             color: ColorChoice::Auto,
+            glyphs: GlyphChoice::Auto,
             fps: 15,
         }
     }
@@ -48,6 +53,10 @@ pub fn tui(args: &TuiArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| DEFAULT_PRESET.to_string());
     let scenario = config::load(&preset, &args.overrides)?;
+    let env = |key: &str| std::env::var(key).ok();
+    if let Some(why) = unusable_terminal(&env) {
+        return Err(CliError::Input(why));
+    }
     if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
         return Err(CliError::Input(
             "the explorer needs an interactive terminal (stdin and stdout are not both a TTY); \
@@ -62,7 +71,8 @@ pub fn tui(args: &TuiArgs) -> Result<(), CliError> {
         preset,
         overrides: args.overrides.clone(),
         threads: args.threads,
-        depth: args.color.resolve(&|key| std::env::var(key).ok()),
+        depth: args.color.resolve(&env),
+        glyphs: args.glyphs.resolve(&env),
         fps: args.fps,
     };
     tui::run(options, scenario).map_err(CliError::Runtime)

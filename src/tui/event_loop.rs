@@ -30,6 +30,8 @@ pub struct Options {
     pub threads: Option<usize>,
     /// Colour depth to draw with.
     pub depth: ColorDepth,
+    /// Characters to draw maps, bars and charts with.
+    pub glyphs: super::theme::Glyphs,
     /// Most frames per second.
     pub fps: u32,
 }
@@ -204,7 +206,7 @@ pub fn run(options: Options, scenario: Scenario) -> anyhow::Result<()> {
     };
     let (export_tx, export_rx): (_, Receiver<Result<std::path::PathBuf, String>>) = unbounded();
     let mut app = App::new(
-        Theme::new(options.depth),
+        Theme::new(options.depth).with_glyphs(options.glyphs),
         &options.preset,
         &options.overrides,
         scenario,

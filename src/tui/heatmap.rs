@@ -17,7 +17,7 @@ use ratatui::layout::{Direction, Position, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::widgets::Widget;
 
-use super::theme::{color_for, quantize, ColorDepth, ColorMap};
+use super::theme::{color_for, quantize, ColorDepth, ColorMap, Glyphs};
 use crate::snapshot::Grid;
 
 /// Glyph for a pixel pair whose upper half is drawn in the foreground colour.
@@ -35,6 +35,39 @@ pub fn shade(t: f32) -> &'static str {
     }
     let level = (t.clamp(0.0, 1.0) * 4.0).ceil() as usize;
     SHADES[level.min(4)]
+}
+
+/// [`SHADES`] in characters every terminal has.
+const ASCII_SHADES: [&str; 5] = [" ", ".", ":", "*", "#"];
+/// Without colour, a diverging map's sign is in the glyph: (up to half the range, beyond) for
+/// negative and for positive values.
+const NEGATIVE: [&str; 2] = ["-", "="];
+const POSITIVE: [&str; 2] = ["+", "#"];
+
+/// The glyph for a normalised value without colour: a shade for sequential maps ([`shade`], or
+/// `' '`, `.`, `:`, `*`, `#` in ASCII), a signed glyph for diverging ones: `' '` at zero, `-` / `=`
+/// below it, `+` / `#` above it (the second when the value is beyond half the range), in both glyph
+/// sets, so −0.5 and +0.5 differ.
+pub fn mono_glyph(map: ColorMap, glyphs: Glyphs, t: f32) -> &'static str {
+    if t.is_nan() {
+        return " ";
+    }
+    if map.is_diverging() {
+        let d = 2.0 * t.clamp(0.0, 1.0) - 1.0;
+        let level = (d.abs() * 2.0).ceil() as usize;
+        return match level {
+            0 => " ",
+            l if d < 0.0 => NEGATIVE[l.min(2) - 1],
+            l => POSITIVE[l.min(2) - 1],
+        };
+    }
+    match glyphs {
+        Glyphs::Unicode => shade(t),
+        Glyphs::Ascii => {
+            let level = (t.clamp(0.0, 1.0) * 4.0).ceil() as usize;
+            ASCII_SHADES[level.min(4)]
+        }
+    }
 }
 
 /// How dark a shade a normalised value gets without colour: the value itself for sequential maps,
@@ -57,6 +90,7 @@ pub struct Heatmap<'a> {
     range: (f32, f32),
     map: ColorMap,
     depth: ColorDepth,
+    glyphs: Glyphs,
     highlight: Option<(usize, usize)>,
     highlight_color: Option<Color>,
     y_stretch: u16,
@@ -71,6 +105,7 @@ impl<'a> Heatmap<'a> {
             range: (0.0, 1.0),
             map: ColorMap::default(),
             depth: ColorDepth::TrueColor,
+            glyphs: Glyphs::Unicode,
             highlight: None,
             highlight_color: None,
             y_stretch: 1,
@@ -93,6 +128,13 @@ impl<'a> Heatmap<'a> {
     /// The colour depth to quantise to; [`ColorDepth::NoColor`] draws shade glyphs.
     pub fn depth(mut self, depth: ColorDepth) -> Self {
         self.depth = depth;
+        self
+    }
+
+    /// The characters to draw with: with [`Glyphs::Ascii`] a cell is a space in the colour of its
+    /// more salient pixel (no half blocks), without colour an ASCII shade or sign ([`mono_glyph`]).
+    pub fn glyphs(mut self, glyphs: Glyphs) -> Self {
+        self.glyphs = glyphs;
         self
     }
 
@@ -197,8 +239,31 @@ impl<'a> Heatmap<'a> {
         }
     }
 
-    /// Draws one terminal cell from its two pixels with half blocks.
+    /// Of a cell's two pixels, the one that stands out more (the highlight first, then by salience).
+    fn salient(&self, upper: Pixel, lower: Pixel) -> Pixel {
+        let score = |p: Pixel| {
+            if p.highlighted {
+                f32::INFINITY
+            } else {
+                p.value.map_or(f32::NEG_INFINITY, |v| self.salience(v))
+            }
+        };
+        if score(lower) > score(upper) {
+            lower
+        } else {
+            upper
+        }
+    }
+
+    /// Draws one terminal cell from its two pixels with half blocks, or as a coloured space of the
+    /// more salient pixel with ASCII glyphs.
     fn draw_color_cell(&self, cell: &mut Cell, upper: Pixel, lower: Pixel) {
+        if self.glyphs == Glyphs::Ascii {
+            if let Some(bg) = self.pixel_color(self.salient(upper, lower)) {
+                cell.set_symbol(" ").set_bg(bg);
+            }
+            return;
+        }
         match (self.pixel_color(upper), self.pixel_color(lower)) {
             (Some(fg), Some(bg)) => {
                 cell.set_symbol(UPPER_HALF).set_fg(fg).set_bg(bg);
@@ -213,18 +278,21 @@ impl<'a> Heatmap<'a> {
         }
     }
 
-    /// Draws one terminal cell as a shade glyph of the more salient of its two pixels.
+    /// Draws one terminal cell as the glyph ([`mono_glyph`]) of the more salient of its two pixels.
     fn draw_shade_cell(&self, cell: &mut Cell, upper: Pixel, lower: Pixel) {
         let strength = |p: Pixel| p.value.map(|v| shade_strength(self.map, self.normalise(v)));
         let t = match (strength(upper), strength(lower)) {
-            (Some(a), Some(b)) => Some(a.max(b)),
-            (a, b) => a.or(b),
-        };
+            (Some(a), Some(b)) if b > a => lower.value,
+            (Some(_), _) => upper.value,
+            (None, _) => lower.value,
+        }
+        .map(|v| self.normalise(v));
         let highlighted = upper.highlighted || lower.highlighted;
         if t.is_none() && !highlighted {
             return;
         }
-        cell.set_symbol(shade(t.unwrap_or(0.0)));
+        let zero = if self.map.is_diverging() { 0.5 } else { 0.0 };
+        cell.set_symbol(mono_glyph(self.map, self.glyphs, t.unwrap_or(zero)));
         if highlighted {
             cell.modifier.insert(Modifier::REVERSED);
         }
@@ -414,6 +482,7 @@ pub fn y_stretch_for(grid: &Grid, area: Rect, px_per_row: u32) -> u16 {
 pub struct ColorBar {
     map: ColorMap,
     depth: ColorDepth,
+    glyphs: Glyphs,
     range: (f32, f32),
     direction: Direction,
     precision: usize,
@@ -431,6 +500,7 @@ impl ColorBar {
         ColorBar {
             map,
             depth,
+            glyphs: Glyphs::Unicode,
             range: map.default_range(),
             direction: Direction::Vertical,
             precision: 1,
@@ -441,6 +511,12 @@ impl ColorBar {
     /// The values at the two ends (use the heat map's range).
     pub fn range(mut self, min: f32, max: f32) -> Self {
         self.range = (min, max);
+        self
+    }
+
+    /// The characters to draw with (see [`Heatmap::glyphs`]).
+    pub fn glyphs(mut self, glyphs: Glyphs) -> Self {
+        self.glyphs = glyphs;
         self
     }
 
@@ -489,7 +565,11 @@ impl ColorBar {
     fn paint(&self, cell: &mut Cell, t_upper: f32, t_lower: f32) {
         if self.depth == ColorDepth::NoColor {
             let t = 0.5 * (t_upper + t_lower);
-            cell.set_symbol(shade(shade_strength(self.map, t)));
+            cell.set_symbol(mono_glyph(self.map, self.glyphs, t));
+        } else if self.glyphs == Glyphs::Ascii {
+            let t = 0.5 * (t_upper + t_lower);
+            cell.set_symbol(" ")
+                .set_bg(color_for(self.depth, t, self.map));
         } else {
             cell.set_symbol(UPPER_HALF)
                 .set_fg(color_for(self.depth, t_upper, self.map))
@@ -732,6 +812,57 @@ mod tests {
             .content()
             .iter()
             .all(|c| c.fg == Color::Reset && c.bg == Color::Reset));
+    }
+
+    #[test]
+    fn no_color_difference_keeps_its_sign() {
+        let mut grid = Grid::empty(5, 1, 1.0, 1.0);
+        grid.values = vec![-1.0, -0.5, 0.0, 0.5, 1.0];
+        for glyphs in [Glyphs::Unicode, Glyphs::Ascii] {
+            let heatmap = Heatmap::new(&grid)
+                .range(-1.0, 1.0)
+                .color_map(ColorMap::IceFire)
+                .depth(ColorDepth::NoColor)
+                .glyphs(glyphs);
+            let buf = render(heatmap, 5, 1);
+            let symbols: Vec<&str> = (0..5).map(|x| buf[(x, 0)].symbol()).collect();
+            assert_eq!(symbols, ["=", "-", " ", "+", "#"], "{glyphs:?}");
+        }
+    }
+
+    #[test]
+    fn ascii_glyphs_draw_coloured_spaces_and_ascii_shades() {
+        let mut grid = Grid::empty(3, 2, 1.0, 1.0);
+        grid.values = vec![0.0, 0.3, 1.0, 0.6, f32::NAN, f32::NAN];
+        let colour = render(Heatmap::new(&grid).glyphs(Glyphs::Ascii), 3, 1);
+        for x in 0..3 {
+            assert_eq!(colour[(x, 0)].symbol(), " ");
+        }
+        // The more salient pixel: 0.6 below 0.0, 0.3 alone, 1.0 alone.
+        let c = |t| color_for(ColorDepth::TrueColor, t, ColorMap::Inferno);
+        assert_eq!(colour[(0, 0)].bg, c(0.6));
+        assert_eq!(colour[(2, 0)].bg, c(1.0));
+        let mono = render(
+            Heatmap::new(&grid)
+                .glyphs(Glyphs::Ascii)
+                .depth(ColorDepth::NoColor),
+            3,
+            1,
+        );
+        let symbols: Vec<&str> = (0..3).map(|x| mono[(x, 0)].symbol()).collect();
+        assert_eq!(symbols, ["*", ":", "#"]);
+        let bar = render(
+            ColorBar::new(ColorMap::Inferno, ColorDepth::NoColor)
+                .glyphs(Glyphs::Ascii)
+                .direction(Direction::Horizontal),
+            5,
+            1,
+        );
+        let row: String = (0..5).map(|x| bar[(x, 0)].symbol()).collect();
+        assert_eq!(row, " .:*#");
+        for cell in bar.content().iter().chain(mono.content()) {
+            assert!(cell.symbol().is_ascii(), "{:?}", cell.symbol());
+        }
     }
 
     #[test]

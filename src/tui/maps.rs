@@ -130,6 +130,7 @@ fn map_panel_scaled(
         .range(scale.range.0, scale.range.1)
         .color_map(scale.map)
         .depth(theme.depth)
+        .glyphs(theme.glyphs)
         .y_stretch(stretch)
         .highlight(hovered);
     frame.render_widget(heatmap, inner);
@@ -189,6 +190,27 @@ fn titled<'a>(app: &App, name: &str, area_mm2: Option<f64>) -> Line<'a> {
     Line::from(spans)
 }
 
+/// The first of `options` (name, accent text) whose title fits on the top border of a panel `width`
+/// columns wide (corners excluded), else the last: the title says as much as the panel has room for.
+fn fitted<'a>(app: &App, width: u16, options: &[(&str, Option<String>)]) -> Line<'a> {
+    let room = usize::from(width.saturating_sub(2));
+    let length = |(name, extra): &(&str, Option<String>)| {
+        name.chars().count() + 2 + extra.as_ref().map_or(0, |e| e.chars().count() + 1)
+    };
+    let Some(choice) = options
+        .iter()
+        .find(|o| length(o) <= room)
+        .or(options.last())
+    else {
+        return Line::default();
+    };
+    let mut spans = vec![Span::styled(format!(" {} ", choice.0), app.theme.title)];
+    if let Some(e) = &choice.1 {
+        spans.push(Span::styled(format!("{e} "), app.theme.accent));
+    }
+    Line::from(spans)
+}
+
 /// A vertical colour bar with a heading, in `area` (top row = heading).
 fn colour_bar(frame: &mut Frame, area: Rect, app: &App, scale: Scale, heading: &str) {
     if area.height < 3 || area.width < 3 {
@@ -200,6 +222,7 @@ fn colour_bar(frame: &mut Frame, area: Rect, app: &App, scale: Scale, heading: &
         head,
     );
     let bar_widget = ColorBar::new(scale.map, app.theme.depth)
+        .glyphs(app.theme.glyphs)
         .range(scale.range.0, scale.range.1)
         .label_style(app.theme.dim);
     frame.render_widget(bar_widget, bar);
@@ -375,6 +398,7 @@ pub fn render_cross_section(frame: &mut Frame, area: Rect, app: &App, hits: &mut
     frame.render_widget(
         heatmap
             .depth(theme.depth)
+            .glyphs(theme.glyphs)
             .range(DAMAGE.range.0, DAMAGE.range.1)
             .color_map(DAMAGE.map)
             .highlight(hovered),
@@ -598,18 +622,26 @@ pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hit
             (b, Source::Rate, "rate", rate),
         ] {
             let grid = snap.and_then(|s| super::app::layer_grid(s, layer));
-            let name = if panel.width >= 26 {
-                format!("{label} {face}")
-            } else {
-                label.to_string()
-            };
+            let both = format!("{label} {face}");
+            let area = area_of(snap);
+            let title = fitted(
+                app,
+                panel.width,
+                &[
+                    (&both, area.map(|a| format!("{a:.1} mm²"))),
+                    (&both, area.map(|a| format!("{a:.1}"))),
+                    (&both, None),
+                    (label, area.map(|a| format!("{a:.1}"))),
+                    (label, None),
+                ],
+            );
             map_panel(
                 frame,
                 panel,
                 app,
                 MapId { source, layer },
                 grid,
-                titled(app, &name, area_of(snap)),
+                title,
                 Some(1),
                 hits,
             );
@@ -623,17 +655,21 @@ pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hit
             (Some(p), Some(r)) => Some(r - p),
             _ => None,
         };
-        let mut title = Line::from(Span::styled(
-            if d.width >= 26 {
-                " rate − PMB "
-            } else {
-                " Δ "
-            },
-            theme.title,
-        ));
-        if let Some(delta) = delta {
-            title.push_span(Span::styled(format!("{delta:+.1} mm² "), theme.accent));
-        }
+        let name = format!("rate − PMB {face}");
+        let title = fitted(
+            app,
+            d.width,
+            &[
+                (&name, delta.map(|x| format!("{x:+.1} mm²"))),
+                (&name, delta.map(|x| format!("{x:+.1}"))),
+                // The face before the number: the side table has the numbers too.
+                (&name, None),
+                ("rate − PMB", delta.map(|x| format!("{x:+.1}"))),
+                ("rate − PMB", None),
+                ("Δ", delta.map(|x| format!("{x:+.1}"))),
+                ("Δ", None),
+            ],
+        );
         map_panel_scaled(frame, d, app, id, diff, title, Some(1), diff_scale, hits);
     }
     // Horizontal colour bars: damage under the two runs, difference under the third column.
@@ -641,12 +677,14 @@ pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hit
     let damage_bar = Rect::new(a.x, a.y, b.right().saturating_sub(a.x), a.height);
     frame.render_widget(
         ColorBar::new(DAMAGE.map, theme.depth)
+            .glyphs(theme.glyphs)
             .direction(Direction::Horizontal)
             .label_style(theme.dim),
         damage_bar,
     );
     frame.render_widget(
         ColorBar::new(DIFFERENCE.map, theme.depth)
+            .glyphs(theme.glyphs)
             .range(diff_scale.range.0, diff_scale.range.1)
             .precision(if r < 0.5 { 2 } else { 1 })
             .direction(Direction::Horizontal)

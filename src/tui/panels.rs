@@ -170,21 +170,31 @@ pub fn render_params(frame: &mut Frame, area: Rect, app: &App, hits: &mut Hitbox
 }
 
 /// One energy term: label, value (J), colour.
-/// One line dataset per series, and a coloured `━name` legend entry per series appended to `title`.
+/// Chart markers per series where colour cannot tell the series apart (no colour) or braille is not
+/// available (ASCII glyphs): the n-th series uses the n-th.
+pub const SERIES_MARKERS: [char; 6] = ['*', '+', 'o', 'x', '#', '%'];
+
+/// One line dataset per series, and a legend entry per series appended to `title`: a coloured
+/// `━name` over braille lines, or `*name`, `+name`, … with each series' own marker
+/// ([`SERIES_MARKERS`]) without colour or with ASCII glyphs.
 fn line_series<'a>(
     theme: &Theme,
     title: &mut Vec<Span<'a>>,
     series: impl Iterator<Item = (&'a str, &'a [(f64, f64)], super::theme::Rgb)>,
 ) -> Vec<Dataset<'a>> {
-    let marker = if theme.depth == super::theme::ColorDepth::NoColor {
-        Marker::Dot
-    } else {
-        Marker::Braille
-    };
+    let own_markers = theme.depth == super::theme::ColorDepth::NoColor
+        || theme.glyphs == super::theme::Glyphs::Ascii;
     series
-        .map(|(name, data, rgb)| {
+        .enumerate()
+        .map(|(i, (name, data, rgb))| {
+            let (marker, key) = if own_markers {
+                let m = SERIES_MARKERS[i % SERIES_MARKERS.len()];
+                (Marker::Custom(m), m)
+            } else {
+                (Marker::Braille, '━')
+            };
             title.push(Span::styled(
-                format!("━{name} "),
+                format!("{key}{name} "),
                 fg(theme, rgb, Modifier::BOLD),
             ));
             Dataset::default()
@@ -208,8 +218,13 @@ fn energy_rows(s: &Sample) -> [(&'static str, f64, super::theme::Rgb); 6] {
     ]
 }
 
-/// A horizontal bar of `fraction` (0..1) of `width` cells with eighth-block precision.
-fn bar(fraction: f64, width: usize) -> String {
+/// A horizontal bar of `fraction` (0..1) of `width` cells with eighth-block precision, or of whole
+/// `#` cells with ASCII glyphs.
+fn bar(fraction: f64, width: usize, glyphs: super::theme::Glyphs) -> String {
+    if glyphs == super::theme::Glyphs::Ascii {
+        let n = ((fraction.clamp(0.0, 1.0) * width as f64).round() as usize).min(width);
+        return format!("{}{}", "#".repeat(n), " ".repeat(width - n));
+    }
     const EIGHTHS: [&str; 8] = ["", "▏", "▎", "▍", "▌", "▋", "▊", "▉"];
     let eighths = (fraction.clamp(0.0, 1.0) * width as f64 * 8.0).round() as usize;
     let mut s = "█".repeat(eighths / 8);
@@ -247,7 +262,7 @@ fn render_energy_of(frame: &mut Frame, area: Rect, theme: &Theme, s: &Snapshot) 
             let fraction = if e0 > 0.0 { value / e0 } else { 0.0 };
             Line::from(vec![
                 Span::styled(format!("{label:<label_w$}"), theme.dim),
-                Span::styled(bar(fraction, bar_w), style),
+                Span::styled(bar(fraction, bar_w, theme.glyphs), style),
                 Span::raw(format!(" {value:>6.3}")),
             ])
         })

@@ -23,34 +23,62 @@ pub enum ColorDepth {
     NoColor,
 }
 
-/// Decides the colour depth from environment variables, looked up through `env` so that the decision is
-/// pure and testable (pass `&|k| std::env::var(k).ok()` for the real environment, or use
-/// [`detect_from_env`]).
+/// Decides the colour depth from environment variables, looked up through `env`, and the terminfo
+/// database (see [`terminfo_colors`]).
 ///
 /// In order of precedence:
 /// 1. `NO_COLOR` set to any non-empty value (<https://no-color.org>) → [`ColorDepth::NoColor`];
 /// 2. `TERM=dumb` → [`ColorDepth::NoColor`] (it wins over an inherited `COLORTERM`);
-/// 3. `COLORTERM` = `truecolor` or `24bit`, or a `TERM` ending in `-direct` → [`ColorDepth::TrueColor`];
-/// 4. a `TERM` ending in `256color` → [`ColorDepth::Ansi256`];
-/// 5. anything else → [`ColorDepth::Ansi16`].
+/// 3. `COLORTERM` = `truecolor` or `24bit` → [`ColorDepth::TrueColor`];
+/// 4. the terminfo entry of `TERM`, by its `colors` capability: ≥ 2²⁴ true colour, ≥ 256 the
+///    256-colour palette, ≥ 8 the 16 ANSI colours, fewer or none (`vt100`) no colour;
+/// 5. without a terminfo entry, the name: ending in `-direct` true colour, in `256color` 256 colours,
+///    anything else 16 colours.
 pub fn detect(env: &impl Fn(&str) -> Option<String>) -> ColorDepth {
+    detect_with(env, &terminfo_colors)
+}
+
+/// [`detect`] with the terminfo lookup injected: `colors(TERM)` is `None` when there is no entry,
+/// else the entry's `colors` capability (0 when it has none).
+pub fn detect_with(
+    env: &impl Fn(&str) -> Option<String>,
+    colors: &impl Fn(&str) -> Option<i32>,
+) -> ColorDepth {
     let non_empty = |key: &str| env(key).filter(|v| !v.is_empty());
     if non_empty("NO_COLOR").is_some() {
         return ColorDepth::NoColor;
     }
-    let term = non_empty("TERM").unwrap_or_default().to_ascii_lowercase();
+    let term = non_empty("TERM").unwrap_or_default();
+    let lower = term.to_ascii_lowercase();
     let colorterm = non_empty("COLORTERM")
         .unwrap_or_default()
         .to_ascii_lowercase();
-    if term == "dumb" {
-        ColorDepth::NoColor
-    } else if colorterm == "truecolor" || colorterm == "24bit" || term.ends_with("-direct") {
-        ColorDepth::TrueColor
-    } else if term.ends_with("256color") {
-        ColorDepth::Ansi256
-    } else {
-        ColorDepth::Ansi16
+    if lower == "dumb" {
+        return ColorDepth::NoColor;
     }
+    if colorterm == "truecolor" || colorterm == "24bit" {
+        return ColorDepth::TrueColor;
+    }
+    match (!term.is_empty()).then(|| colors(&term)).flatten() {
+        Some(n) if n >= 1 << 24 => ColorDepth::TrueColor,
+        Some(n) if n >= 256 => ColorDepth::Ansi256,
+        Some(n) if n >= 8 => ColorDepth::Ansi16,
+        Some(_) => ColorDepth::NoColor,
+        None if lower.ends_with("-direct") => ColorDepth::TrueColor,
+        None if lower.ends_with("256color") => ColorDepth::Ansi256,
+        None => ColorDepth::Ansi16,
+    }
+}
+
+/// The `colors` capability of terminal `term` in the terminfo database (`TERMINFO`, `~/.terminfo`,
+/// `TERMINFO_DIRS`, `/etc/terminfo`, `/lib/terminfo`, `/usr/share/terminfo`): `None` without an entry,
+/// 0 for an entry without colours.
+pub fn terminfo_colors(term: &str) -> Option<i32> {
+    let db = terminfo::Database::from_name(term).ok()?;
+    Some(
+        db.get::<terminfo::capability::MaxColors>()
+            .map_or(0, |c| c.0),
+    )
 }
 
 /// [`detect`] applied to the process environment.
@@ -58,10 +86,64 @@ pub fn detect_from_env() -> ColorDepth {
     detect(&|key| std::env::var(key).ok())
 }
 
+/// Which characters the explorer draws maps, bars and charts with.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum Glyphs {
+    /// Half blocks, shades, eighth blocks and braille.
+    #[default]
+    Unicode,
+    /// Characters every terminal has: coloured spaces for map pixels, `#` bars, one ASCII marker per
+    /// chart series.
+    Ascii,
+}
+
+/// The user's choice for `--glyphs`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
+pub enum GlyphChoice {
+    /// ASCII on the Linux console and VT terminals (`TERM=linux`, `vt100`, …), whose fonts lack
+    /// half blocks, braille and eighth blocks; Unicode elsewhere.
+    #[default]
+    Auto,
+    /// Half blocks, shades, eighth blocks and braille.
+    Unicode,
+    /// Only ASCII characters in maps, bars and charts.
+    Ascii,
+}
+
+impl GlyphChoice {
+    /// The glyphs to draw with: the forced ones, or from `TERM` for [`GlyphChoice::Auto`].
+    pub fn resolve(self, env: &impl Fn(&str) -> Option<String>) -> Glyphs {
+        match self {
+            GlyphChoice::Unicode => Glyphs::Unicode,
+            GlyphChoice::Ascii => Glyphs::Ascii,
+            GlyphChoice::Auto => {
+                let term = env("TERM").unwrap_or_default().to_ascii_lowercase();
+                let console =
+                    term == "linux" || term.starts_with("linux-") || term.starts_with("vt");
+                if console {
+                    Glyphs::Ascii
+                } else {
+                    Glyphs::Unicode
+                }
+            }
+        }
+    }
+}
+
+/// Why the explorer cannot draw on this terminal, if it cannot: `TERM=dumb` has no cursor movement.
+pub fn unusable_terminal(env: &impl Fn(&str) -> Option<String>) -> Option<String> {
+    (env("TERM").as_deref() == Some("dumb")).then(|| {
+        "TERM=dumb: this terminal cannot move the cursor, so the explorer cannot draw on it; run it \
+         in a terminal emulator (TERM=xterm-256color, linux, …), or use `pdimpact run --preset NAME` \
+         for a headless run"
+            .to_string()
+    })
+}
+
 /// The user's choice for a `--color` flag: detect automatically, force a depth, or turn colour off.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum ColorChoice {
-    /// Detect from the environment (see [`detect`]).
+    /// Detect from NO_COLOR, COLORTERM and the terminfo entry of TERM.
     #[default]
     Auto,
     /// Force 24-bit colour.
@@ -340,6 +422,8 @@ pub fn color_to_rgb(color: Color) -> Option<Rgb> {
 pub struct Theme {
     /// The depth the styles were made for; also what heat maps should be drawn with.
     pub depth: ColorDepth,
+    /// The characters maps, bars and charts are drawn with.
+    pub glyphs: Glyphs,
     /// Block borders.
     pub border: Style,
     /// Block titles and headings.
@@ -361,6 +445,7 @@ impl Theme {
                 let fg = |rgb| Style::new().fg(quantize(depth, rgb));
                 Theme {
                     depth,
+                    glyphs: Glyphs::Unicode,
                     border: fg((98, 104, 128)),
                     title: fg((215, 222, 245)).add_modifier(Modifier::BOLD),
                     accent: fg((110, 190, 255)),
@@ -370,6 +455,7 @@ impl Theme {
             }
             ColorDepth::Ansi16 => Theme {
                 depth,
+                glyphs: Glyphs::Unicode,
                 border: Style::new().fg(Color::DarkGray),
                 title: Style::new().fg(Color::White).add_modifier(Modifier::BOLD),
                 accent: Style::new().fg(Color::LightCyan),
@@ -380,6 +466,7 @@ impl Theme {
             },
             ColorDepth::NoColor => Theme {
                 depth,
+                glyphs: Glyphs::Unicode,
                 border: Style::new(),
                 title: Style::new().add_modifier(Modifier::BOLD),
                 accent: Style::new().add_modifier(Modifier::REVERSED),
@@ -387,6 +474,13 @@ impl Theme {
                 dim: Style::new().add_modifier(Modifier::DIM),
             },
         }
+    }
+}
+
+impl Theme {
+    /// The same styles drawn with `glyphs`.
+    pub fn with_glyphs(self, glyphs: Glyphs) -> Self {
+        Theme { glyphs, ..self }
     }
 }
 
@@ -432,9 +526,64 @@ mod tests {
             (&[("NO_COLOR", "1"), ("COLORTERM", "truecolor")], NoColor),
             (&[("NO_COLOR", ""), ("TERM", "xterm-256color")], Ansi256),
         ];
+        // Without terminfo entries the name decides.
         for (vars, expected) in cases {
-            assert_eq!(detect(&env(vars)), *expected, "{vars:?}");
+            assert_eq!(detect_with(&env(vars), &|_| None), *expected, "{vars:?}");
         }
+    }
+
+    #[test]
+    fn terminfo_colours_decide_after_no_color_and_colorterm() {
+        use ColorDepth::*;
+        // The `colors` capabilities of ncurses' entries.
+        let db = |term: &str| match term {
+            "xterm" | "linux" => Some(8),
+            "vt100" => Some(0),
+            "xterm-256color" => Some(256),
+            "xterm-direct" => Some(1 << 24),
+            "ansi-16" => Some(16),
+            _ => None,
+        };
+        for (vars, expected) in [
+            (&[("TERM", "vt100")][..], NoColor),
+            (&[("TERM", "xterm")], Ansi16),
+            (&[("TERM", "linux")], Ansi16),
+            (&[("TERM", "ansi-16")], Ansi16),
+            (&[("TERM", "xterm-256color")], Ansi256),
+            (&[("TERM", "xterm-direct")], TrueColor),
+            (&[("TERM", "vt100"), ("COLORTERM", "truecolor")], TrueColor),
+            (&[("TERM", "xterm-256color"), ("NO_COLOR", "1")], NoColor),
+            (&[("TERM", "foot-256color")], Ansi256),
+        ] {
+            assert_eq!(detect_with(&env(vars), &db), expected, "{vars:?}");
+        }
+        // The real database, where this machine has it (Debian's ncurses-base: vt100 has no colours).
+        if let Some(n) = terminfo_colors("vt100") {
+            assert_eq!(n, 0);
+            assert_eq!(detect(&env(&[("TERM", "vt100")])), NoColor);
+        }
+        assert_eq!(terminfo_colors("no-such-terminal-xyz"), None);
+    }
+
+    #[test]
+    fn glyphs_are_ascii_on_the_console_and_dumb_is_refused() {
+        for (term, glyphs) in [
+            ("linux", Glyphs::Ascii),
+            ("vt100", Glyphs::Ascii),
+            ("xterm-256color", Glyphs::Unicode),
+            ("", Glyphs::Unicode),
+        ] {
+            let vars = [("TERM", term)];
+            assert_eq!(GlyphChoice::Auto.resolve(&env(&vars)), glyphs, "{term}");
+            assert_eq!(GlyphChoice::Unicode.resolve(&env(&vars)), Glyphs::Unicode);
+            assert_eq!(GlyphChoice::Ascii.resolve(&env(&vars)), Glyphs::Ascii);
+        }
+        let dumb = unusable_terminal(&env(&[("TERM", "dumb")])).expect("refused");
+        assert!(
+            dumb.contains("TERM=dumb") && dumb.contains("pdimpact run"),
+            "{dumb}"
+        );
+        assert_eq!(unusable_terminal(&env(&[("TERM", "linux")])), None);
     }
 
     #[test]

@@ -8,12 +8,14 @@ use crate::config::Scenario;
 use crate::model::Body;
 
 /// Directed bond updates per second and thread of a whole run (observers, contact and file output
-/// included). Measured: `pdimpact run --preset iso-60 --threads 1 --out DIR` on a shared 2-core
-/// x86-64 machine, 2,886,248 directed bonds × 1500 steps in 37.7 s (summary.json
-/// `bond_updates_per_s` = 1.15e8); rounded down.
-pub const RATE_PER_THREAD: f64 = 1.0e8;
-/// Wall time requested = estimate × this (slower or busier cluster cores, imperfect thread scaling).
-pub const TIME_MARGIN: f64 = 3.0;
+/// included), from the slowest whole run measured: `pdimpact run --preset iso-200 --threads 1 --out
+/// DIR --no-vtu` (perforated at 200 m/s, fragments make the short-range contact expensive) on a
+/// 2-core x86-64 machine shared with other jobs: 2,886,248 directed bonds × 1500 steps in 399 s =
+/// 1.085e7 per second; rounded down. Gentler cases run faster on the same machine: iso-60 at 60 m/s
+/// 1.15e8 (37.7 s), lam45-100 for 1000 steps 4.3e7 (47.6 s, machine fully loaded).
+pub const RATE_PER_THREAD: f64 = 1.0e7;
+/// Wall time requested = estimate × this (slower cluster cores, imperfect thread scaling).
+pub const TIME_MARGIN: f64 = 2.0;
 /// Smallest wall time requested (s): start-up, file system and queue jitter.
 pub const MIN_TIME_S: f64 = 600.0;
 
@@ -97,25 +99,26 @@ mod tests {
     #[test]
     fn requests_have_margin_floor_and_slurm_syntax() {
         assert_eq!(slurm_time(0.0), "0-00:10:00");
-        // 1 h expected → 3 h requested.
-        assert_eq!(slurm_time(3600.0), "0-03:00:00");
-        // 10 h → 30 h = 1 day 6 h; a part minute rounds up.
-        assert_eq!(slurm_time(36_000.0), "1-06:00:00");
-        assert_eq!(slurm_time(1000.5), "0-00:51:00");
+        // 1 h expected → 2 h requested.
+        assert_eq!(slurm_time(3600.0), "0-02:00:00");
+        // 15 h → 30 h = 1 day 6 h; a part minute rounds up.
+        assert_eq!(slurm_time(54_000.0), "1-06:00:00");
+        assert_eq!(slurm_time(1000.5), "0-00:34:00");
         assert_eq!(slurm_mem(0.0), "256M");
         assert_eq!(slurm_mem(1024.0 * 1024.0 * 1024.0), "2048M");
     }
 
     #[test]
     fn the_paper_plate_fits_its_measured_figures() {
-        let s = crate::config::load("iso-60", &[]).expect("preset");
+        let s = crate::config::load("iso-200", &[]).expect("preset");
         let c = Cost::of(&s, 1500).expect("body");
         // Counts from README (30,150 nodes, 1,443,124 bonds).
         assert_eq!((c.nodes, c.directed_bonds), (30_150, 2 * 1_443_124));
-        // The model must not promise less than the measured 37.7 s and 43.1 MiB …
-        assert!(c.seconds(1) >= 37.7, "{}", c.seconds(1));
+        // The model must not promise less than the measured 399 s (iso-200) and 43.1 MiB (iso-60,
+        // same plate and steps) …
+        assert!(c.seconds(1) >= 399.0, "{}", c.seconds(1));
         assert!(c.bytes() >= 43.1 * 1024.0 * 1024.0, "{}", c.bytes());
         // … nor ask for absurdly more (within a factor 1.5 before the margin).
-        assert!(c.seconds(1) < 1.5 * 37.7 && c.bytes() < 1.5 * 43.1 * 1024.0 * 1024.0);
+        assert!(c.seconds(1) < 1.5 * 399.0 && c.bytes() < 1.5 * 43.1 * 1024.0 * 1024.0);
     }
 }
