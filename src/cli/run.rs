@@ -14,7 +14,7 @@ use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::batch::{self, BatchResult};
 use crate::config::Scenario;
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
-use crate::export::{self, OutDir, VtuSeries};
+use crate::export::{self, OutDir, VtuFormat, VtuSeries};
 use crate::report::{self, Summary};
 use crate::sim::{observe, SimError, Simulation};
 
@@ -52,6 +52,9 @@ pub struct RunArgs {
     /// Do not write final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
+    /// Encoding of final.vtu and the frames: zlib-compressed binary, or ASCII text.
+    #[arg(long, value_enum, default_value_t = VtuFormat::Binary)]
+    pub vtu_format: VtuFormat,
     /// No progress bar.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -72,6 +75,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let outputs = Outputs {
         dir: args.out.as_deref(),
         vtu: !args.no_vtu,
+        vtu_format: args.vtu_format,
         export_every_us: args.export_every_us,
     };
     let stop = interrupt_flag();
@@ -150,6 +154,8 @@ pub(super) struct Outputs<'a> {
     pub dir: Option<&'a Path>,
     /// Write `final.vtu`.
     pub vtu: bool,
+    /// Encoding of the `.vtu` files.
+    pub vtu_format: VtuFormat,
     /// Write a VTU frame every this many µs of simulated time.
     pub export_every_us: Option<f64>,
 }
@@ -218,13 +224,15 @@ fn execute_case(
         .map_err(|e| CliError::Input(format!("--out {e}")))?;
     let mut series = None;
     if let (Some(folder), Some(every)) = (&folder, every_steps) {
-        series = Some(VtuSeries::new(folder.path(), every).with_context(|| {
-            format!(
-                "cannot create {}/{}",
-                folder.path().display(),
-                export::series::FRAMES_DIR
-            )
-        })?);
+        series = Some(
+            VtuSeries::new(folder.path(), every, out.vtu_format).with_context(|| {
+                format!(
+                    "cannot create {}/{}",
+                    folder.path().display(),
+                    export::series::FRAMES_DIR
+                )
+            })?,
+        );
     }
     let mut export_error = None;
     let result = batch::run_to_end_with(&mut sim, stop, progress, &mut |s| match series
@@ -255,7 +263,7 @@ fn execute_case(
             &sim,
             &result,
             &summary,
-            out.vtu,
+            out.vtu.then_some(out.vtu_format),
             started,
             started_unix_s,
         )
@@ -297,7 +305,7 @@ fn write_results(
     sim: &Simulation,
     result: &BatchResult,
     summary: &Summary,
-    vtu: bool,
+    vtu: Option<VtuFormat>,
     started: Instant,
     started_unix_s: u64,
 ) -> anyhow::Result<Vec<String>> {
@@ -328,8 +336,9 @@ fn write_results(
                 .unwrap_or_default(),
         );
     }
-    if vtu {
-        export::write_vtu_for(&dir.join("final.vtu"), sim).context("cannot write final.vtu")?;
+    if let Some(format) = vtu {
+        export::write_vtu_for(&dir.join("final.vtu"), sim, format)
+            .context("cannot write final.vtu")?;
         done("final.vtu");
     }
     done(manifest::MANIFEST);

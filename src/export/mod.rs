@@ -50,4 +50,6 @@ pub use self::outdir::{OutDir, OutDirError};
 pub use self::panel::{Axes, MapPanel, MapPlacement};
 pub use self::png::{encode_png, encode_png_to, write_png, RgbImage};
 pub use self::series::VtuSeries;
-pub use self::vtu::{write_pvd, write_pvd_to, write_vtu, write_vtu_to, PointCloud, PointData};
+pub use self::vtu::{
+    write_pvd, write_pvd_to, write_vtu, write_vtu_to, PointCloud, PointData, VtuFormat,
+};
