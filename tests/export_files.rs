@@ -571,3 +571,67 @@ fn bad_input_exits_2_and_writes_nothing() {
     ]);
     assert!(String::from_utf8_lossy(&r.stderr).contains("--export-every-us 0.01"));
 }
+
+/// Decodes a PNG and returns its size, checking it is 8-bit RGB.
+fn png_size(path: &Path) -> (u32, u32) {
+    let (w, h, _) = decode(path);
+    (w, h)
+}
+
+#[test]
+fn explorer_export_of_a_laminate_writes_every_map_through_the_svg_pipeline() {
+    use pdimpact::runner::{Command as RunnerCommand, Runner};
+    use pdimpact::tui::app::ExportJob;
+    use pdimpact::tui::export::write_export;
+    use std::time::{Duration, Instant, UNIX_EPOCH};
+
+    // The (±45/0)s laminate cut down to a 4 mm radius: six plies, so five interfaces.
+    let overrides: Vec<String> = [
+        "geometry.radius_m=0.004",
+        "projectile.radius_m=0.002",
+        "run.end_time_s=1e-2",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let scenario = pdimpact::config::load("lam45-100", &overrides).expect("preset");
+    let runner = Runner::start(scenario, 1, Some(1)).expect("spawn");
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while Instant::now() < deadline {
+        let step = runner
+            .updates()
+            .recv_timeout(Duration::from_millis(50))
+            .ok()
+            .and_then(|u| u.snapshot.map(|s| s.step));
+        if step.is_some_and(|s| s > 2) {
+            break;
+        }
+    }
+    runner.send(RunnerCommand::Pause);
+    runner.send(RunnerCommand::Report);
+    let report = runner
+        .reports()
+        .recv_timeout(Duration::from_secs(20))
+        .expect("an answer")
+        .expect("a report");
+    assert_eq!(report.snapshot.delamination.len(), 5);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let job = ExportJob {
+        name: "lam".to_owned(),
+        parts: vec![(String::new(), report)],
+    };
+    let folder = write_export(dir.path(), &job, UNIX_EPOCH).expect("export");
+    for file in [
+        "faces.png",
+        "edge.png",
+        "cross-section.png",
+        "delamination.png",
+    ] {
+        let (w, h) = png_size(&folder.join(file));
+        assert!(w > 100 && h > 50, "{file}: {w} × {h}");
+    }
+    // Five interfaces in rows of three: one row of five panels would be over three times as wide as
+    // it is tall.
+    let (w, h) = png_size(&folder.join("delamination.png"));
+    assert!(w < 3 * h, "wrapped into two rows: {w} × {h}");
+}
