@@ -39,9 +39,10 @@ pub fn line_height(px: f32) -> u32 {
     (px * 1.25).ceil() as u32
 }
 
-/// Distance from the top of a line of text to its baseline.
+/// Distance from the top of a line of text to its baseline: the font's ascent (0.93 em) plus a little
+/// of the line's leading, one em in whole pixels.
 pub fn baseline(px: f32) -> f32 {
-    (px * 1.0).round()
+    px.round()
 }
 
 /// One axis of a map: the value at the low edge of cell 0 and the change per cell, in the unit of the
