@@ -38,7 +38,7 @@ pub fn cell_scale(width_cells: usize) -> u32 {
 }
 
 /// How many times taller than wide the rows of a thin grid are drawn so that it is at least
-/// [`MIN_THIN_MAP_PX`] high at `scale` pixels per cell.
+/// 60 px high at `scale` pixels per cell (at most 8 times).
 pub fn thin_stretch(rows: usize, scale: u32) -> u32 {
     let h = (rows as u32).max(1) * scale.max(1);
     MIN_THIN_MAP_PX.div_ceil(h).clamp(1, MAX_STRETCH)
