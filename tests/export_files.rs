@@ -396,6 +396,7 @@ fn laminate_snapshots_also_get_delamination_png_with_interfaces_named_by_ply_ang
     }
     let damage = damage_figure(&s, "lam", &plies).svg;
     assert!(damage.contains("0° fibre direction (+x)"));
+    assert!(damage.contains("plies bottom (1) to top (3): +45/−45/0"));
 }
 
 #[test]

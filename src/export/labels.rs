@@ -27,6 +27,15 @@ pub fn angle(ply: FibreDirection) -> String {
     ply.to_string().replace('-', "−")
 }
 
+/// The ply stack as printed on a picture, bottom first: `+45/−45/0/0/−45/+45`.
+pub fn stack(plies: &[FibreDirection]) -> String {
+    plies
+        .iter()
+        .map(|&p| angle(p))
+        .collect::<Vec<_>>()
+        .join("/")
+}
+
 /// The ply numbers of interface `k` (0 = the lowest): `2|3` for k = 1.
 pub fn interface_plies(k: usize) -> String {
     format!("{}|{}", k + 1, k + 2)
@@ -58,6 +67,7 @@ mod tests {
         assert_eq!(interface_label(&plies, 4), "−45|+45 (plies 5|6)");
         assert_eq!(interface_label(&plies, 5), "plies 6|7", "no ply above");
         assert_eq!(interface_label(&[], 0), "plies 1|2");
+        assert_eq!(stack(&plies), "+45/−45/0/0/−45/+45");
     }
 
     #[test]

@@ -9,7 +9,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use super::figure::{Figure, FigureSvg};
-use super::labels::{interface_label, INTERFACE_ORDER};
+use super::labels::{interface_label, stack, INTERFACE_ORDER};
 use super::panel::{Axes, MapPanel};
 use super::ColorMap;
 use crate::config::layup::FibreDirection;
@@ -67,14 +67,21 @@ pub fn damage_figure(snapshot: &Snapshot, case_label: &str, plies: &[FibreDirect
         .caption(format!(
             "damaged area (φ ≥ {}): top {:.2} mm², bottom {:.2} mm², edge ring {:.2} mm²",
             d.threshold, d.top_area_mm2, d.bottom_area_mm2, d.edge_area_mm2
-        ))
-        .row(
-            vec![
-                MapPanel::damage(TOP_TITLE, &snapshot.top).fibre_arrow(laminate),
-                MapPanel::damage(BOTTOM_TITLE, &snapshot.bottom).fibre_arrow(laminate),
-            ],
-            scale,
-        );
+        ));
+    if laminate {
+        figure = figure.caption(format!(
+            "plies bottom (1) to top ({}): {}; fibre angles from +x towards +y",
+            plies.len(),
+            stack(plies)
+        ));
+    }
+    figure = figure.row(
+        vec![
+            MapPanel::damage(TOP_TITLE, &snapshot.top).fibre_arrow(laminate),
+            MapPanel::damage(BOTTOM_TITLE, &snapshot.bottom).fibre_arrow(laminate),
+        ],
+        scale,
+    );
     if snapshot.edge.width > 0 {
         let edge = &snapshot.edge;
         figure = figure.row(
