@@ -27,7 +27,6 @@ fn family_bonds(body: &Body, kind: FamilyKind) -> usize {
         .filter(|r| body.bonds.families[r.family as usize].kind == kind)
         .map(|r| r.len as usize)
         .sum::<usize>()
-        / 2
 }
 
 #[test]
@@ -65,19 +64,19 @@ fn both_halves_of_a_bond_break_together() {
     sim.advance(150).unwrap();
     assert!(sim.broken_bonds() > 100, "the impact must break bonds");
     let b = &sim.body.bonds;
-    // Map each directed bond (i, j) to its state; every (j, i) must agree.
-    let mut state = std::collections::HashMap::new();
+    // Each bond is stored once (one intact byte for both halves): the damage counts of both ends
+    // must agree with the intact bytes, i.e. a broken bond lowers both ends' counts.
+    let mut count = b.initial_count.clone();
     for r in &b.runs {
         for t in 0..r.len {
-            state.insert(
-                (r.node + t, r.nbr + t),
-                sim.state.intact[(r.bond + t) as usize],
-            );
+            assert!(r.node + t < r.nbr + t || r.wrap != [0; 3]);
+            if sim.state.intact[(r.bond + t) as usize] == 0 {
+                count[(r.node + t) as usize] -= 1;
+                count[(r.nbr + t) as usize] -= 1;
+            }
         }
     }
-    for (&(i, j), &s) in &state {
-        assert_eq!(state[&(j, i)], s, "bond {i}–{j}");
-    }
+    assert_eq!(count, sim.state.intact_count);
 }
 
 #[test]
@@ -111,31 +110,34 @@ fn damage_is_symmetric_under_the_lattice_symmetries() {
 }
 
 #[test]
-fn bit_identical_for_one_and_two_threads() {
+fn bit_identical_for_one_two_and_three_threads() {
     let run = |threads| {
         let mut sim = Simulation::new(&scenario(SMALL, &[]), Some(threads)).unwrap();
         sim.advance(120).unwrap();
         sim
     };
-    let (a, b) = (run(1), run(2));
+    let a = run(1);
     assert!(a.broken_bonds() > 0);
-    for c in 0..3 {
-        assert!(a.state.pos[c]
-            .iter()
-            .zip(&b.state.pos[c])
-            .all(|(x, y)| x.to_bits() == y.to_bits()));
-        assert!(a.state.vel[c]
-            .iter()
-            .zip(&b.state.vel[c])
-            .all(|(x, y)| x.to_bits() == y.to_bits()));
+    // Three threads: the two colours of slabs split unevenly, yet the sums keep their order.
+    for b in [run(2), run(3)] {
+        for c in 0..3 {
+            assert!(a.state.pos[c]
+                .iter()
+                .zip(&b.state.pos[c])
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(a.state.vel[c]
+                .iter()
+                .zip(&b.state.vel[c])
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
+        }
+        assert_eq!(a.state.intact, b.state.intact);
+        assert_eq!(
+            a.damping_energy_j().to_bits(),
+            b.damping_energy_j().to_bits()
+        );
+        let (sa, sb) = (a.sphere.as_ref().unwrap(), b.sphere.as_ref().unwrap());
+        assert_eq!(sa.center[2].to_bits(), sb.center[2].to_bits());
     }
-    assert_eq!(a.state.intact, b.state.intact);
-    assert_eq!(
-        a.damping_energy_j().to_bits(),
-        b.damping_energy_j().to_bits()
-    );
-    let (sa, sb) = (a.sphere.unwrap(), b.sphere.unwrap());
-    assert_eq!(sa.center[2].to_bits(), sb.center[2].to_bits());
 }
 
 #[test]

@@ -206,8 +206,8 @@ fn stretch_until_break(alpha: f64) -> (f64, f64) {
         sim.state_mut().pos[0][1] = x1 + stretch * A;
         sim.evaluate_forces();
         if sim.state.intact[0] == 0 {
-            // Both halves break in the same evaluation.
-            assert_eq!(sim.state.intact[1], 0);
+            // The bond is stored once: both nodes lose it in the same evaluation.
+            assert_eq!(sim.state.intact_count, [0, 0]);
             return (stretch, ds);
         }
         n += 1;

@@ -197,7 +197,7 @@ pub fn derived_text(scenario: &Scenario) -> Result<String, CliError> {
         }
     }
     for (name, n) in per_family {
-        s += &format!("  {name:<36} {} bonds\n", n / 2);
+        s += &format!("  {name:<36} {n} bonds\n");
     }
     Ok(s)
 }

@@ -1,13 +1,25 @@
-//! Bonds within the horizon, stored as *runs* (MODEL.md §1–§2).
+//! Bonds within the horizon, stored as *runs* of pairs (MODEL.md §1–§2).
 //!
 //! On a lattice stored row by row, consecutive nodes i, i+1, … of a row have their neighbour at the same
 //! offset d in consecutive nodes j, j+1, … of another row. So instead of one (neighbour, length) entry per
-//! bond (the CSR layout ARCHITECTURE.md sketches), a bond set is a list of [`Run`]s: `len` directed bonds
-//! from nodes `node..node+len` to `nbr..nbr+len`, all with the same lattice offset ([`Stencil`]) and the
-//! same [`BondFamily`]. Per bond only the intact flag remains (one byte, in `State`). The kernel then
-//! streams contiguous memory for both ends of every bond, which is what makes it fast; the reference
-//! length, direction and partial volume come from the stencil table. Every bond is stored from both ends.
-//! Runs are ordered by row and, within a row, by stencil, so each node sums its bonds in a fixed order.
+//! bond (the CSR layout ARCHITECTURE.md sketches), a bond set is a list of [`Run`]s: `len` bonds between
+//! nodes `node..node+len` and `nbr..nbr+len`, all with the same lattice offset ([`Stencil`]) and the same
+//! [`BondFamily`]. Per bond only the intact flag remains (one byte, in `State`). The kernel streams
+//! contiguous memory for both ends of every bond; the reference length, direction and partial volume come
+//! from the stencil table.
+//!
+//! **Each bond is stored once**, from the end with the smaller index: only *forward* offsets, those after
+//! 0 in (dj, dk, di) order, make runs. Since the lattice is stored y-slowest, then z, then x, the
+//! neighbour of a forward bond always has the larger index (periodic images aside). The kernel evaluates
+//! the pair once and applies +f to the node and −f to the neighbour.
+//!
+//! **Slabs and colours.** Rows are grouped into [`Group`]s, slabs of whole j-values at least the horizon
+//! thick in y (all layers), each one contiguous range of nodes, runs and bonds. A slab writes the nodes of
+//! its own rows and of the rows its forward bonds reach, one contiguous range (`Group::writes`). Slabs get
+//! a colour greedily in order, the first colour none of whose earlier slabs' write ranges overlap; on a
+//! plate this gives two colours (even and odd slabs). The kernel runs colour after colour, slabs of one
+//! colour in parallel: no node is written by two tasks at once, and every node receives its terms in
+//! one order (colour, then slab, then run), whatever the thread count.
 
 use super::lattice::Lattice;
 use super::material::BondFamily;
@@ -31,16 +43,25 @@ pub struct Stencil {
     pub nu: f64,
 }
 
-/// `len` directed bonds from consecutive nodes to consecutive neighbours with one stencil and family.
+impl Stencil {
+    /// True for offsets after 0 in (dj, dk, di) order: the ones bonds are stored along.
+    pub fn is_forward(&self) -> bool {
+        let [di, dj, dk] = self.d;
+        (dj, dk, di) > (0, 0, 0)
+    }
+}
+
+/// `len` bonds between consecutive nodes and consecutive neighbours with one stencil and family.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Run {
-    /// First node of the run (owner of the bonds).
+    /// First node of the run (the end the bond is stored from).
     pub node: u32,
     /// Neighbour of `node`; node `node + t` is bonded to `nbr + t`.
     pub nbr: u32,
     pub len: u32,
     /// Index of the first bond in the per-bond arrays.
     pub bond: u32,
+    /// Index into `BondSet::stencils` (always a forward offset).
     pub stencil: u16,
     pub family: u8,
     /// Periodic image of the neighbour, in box lengths per axis: y = x_nbr − x_node + wrap·L_box
@@ -48,24 +69,44 @@ pub struct Run {
     pub wrap: [i8; 3],
 }
 
-/// A contiguous slice of rows processed as one parallel task: its nodes, runs and bonds are contiguous.
+impl Run {
+    /// True when the node range and the neighbour range overlap (bonds along x within one row
+    /// longer than their offset): the kernel then cannot update both ends in one pass.
+    pub fn overlaps(&self) -> bool {
+        let (a0, a1) = (self.node, self.node + self.len);
+        let (b0, b1) = (self.nbr, self.nbr + self.len);
+        a0 < b1 && b0 < a1
+    }
+}
+
+/// A slab of rows processed as one parallel task: its nodes, runs and bonds are contiguous, and every
+/// node its bonds touch lies in `writes`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Group {
     pub nodes: (u32, u32),
     pub runs: (u32, u32),
     pub bonds: (u32, u32),
+    /// Nodes written by the slab's bonds (its own and the neighbours'), `writes.0 ≤ nodes.0`.
+    pub writes: (u32, u32),
+    /// Colour: slabs of one colour have disjoint `writes`.
+    pub colour: u8,
 }
 
 /// All bonds of a body.
 #[derive(Debug, Clone)]
 pub struct BondSet {
+    /// Every offset inside the horizon (both directions); runs use the forward ones.
     pub stencils: Vec<Stencil>,
     pub families: Vec<BondFamily>,
     pub runs: Vec<Run>,
     pub groups: Vec<Group>,
-    /// Directed bonds per node at t = 0 (denominator of the damage, Eq. 8).
+    /// Group indices of each colour, in group order.
+    pub colours: Vec<Vec<u32>>,
+    /// Bonds per node at t = 0 (denominator of the damage, Eq. 8).
     pub initial_count: Vec<u32>,
-    /// Total directed bonds (twice the number of bonds).
+    /// Bonds, each counted once (the length of the per-bond arrays).
+    pub pairs: usize,
+    /// Directed bonds (twice `pairs`): the unit of the performance figures.
     pub directed: usize,
 }
 
@@ -74,15 +115,15 @@ pub struct BondSet {
 pub enum BondError {
     #[error("more than 255 distinct bond families")]
     TooManyFamilies,
+    #[error("bond families are not symmetric: offset {d:?} from layer {layer}")]
+    Asymmetric { layer: usize, d: [i32; 3] },
 }
-
-/// Target number of nodes per parallel group (rows are never split).
-const GROUP_NODES: usize = 384;
 
 impl BondSet {
     /// Build all bonds of `lattice` within `horizon_m`. `classify(layer, d)` gives the family of a bond
     /// from a node of `layer` along offset `d`, or `None` where the material has no bond (e.g. between
-    /// plies two layers apart).
+    /// plies two layers apart). It must be symmetric: the bond seen from its other end, along −d,
+    /// has the same family (checked).
     pub fn build(
         lattice: &Lattice,
         horizon_m: f64,
@@ -90,21 +131,36 @@ impl BondSet {
         mut classify: impl FnMut(usize, [i32; 3]) -> Option<BondFamily>,
     ) -> Result<BondSet, BondError> {
         let stencils = stencils(lattice.spacing_m, horizon_m, partial_volume);
+        let reach = stencils.iter().map(|s| s.d[1]).max().unwrap_or(0).max(1);
         let mut families: Vec<BondFamily> = Vec::new();
         let mut runs = Vec::new();
-        let mut groups = Vec::new();
         let mut initial_count = vec![0u32; lattice.len()];
         let mut bond = 0u32;
-        let mut group_start = (0u32, 0u32, 0u32);
-        for row in &lattice.rows {
+        // Slab boundaries: (first row, first run, first bond) of each slab.
+        let mut slabs: Vec<(usize, u32, u32)> = Vec::new();
+        let mut slab_j = i32::MIN;
+        for (r, row) in lattice.rows.iter().enumerate() {
+            if slabs.is_empty() || (row.j - slab_j >= reach && lattice.rows[r - 1].j != row.j) {
+                slabs.push((r, runs.len() as u32, bond));
+                slab_j = row.j;
+            }
             for (m, st) in stencils.iter().enumerate() {
-                let [di, dj, dk] = st.d;
-                if lattice.row_at(row.j + dj, row.k + dk).is_none() {
+                if !st.is_forward() {
                     continue;
                 }
+                let [di, dj, dk] = st.d;
+                let Some(other) = lattice.row_at(row.j + dj, row.k + dk) else {
+                    continue;
+                };
                 let Some(family) = classify(row.k as usize, st.d) else {
                     continue;
                 };
+                if classify(other.k as usize, [-di, -dj, -dk]) != Some(family) {
+                    return Err(BondError::Asymmetric {
+                        layer: row.k as usize,
+                        d: st.d,
+                    });
+                }
                 let family = match families.iter().position(|f| *f == family) {
                     Some(f) => f,
                     None => {
@@ -123,6 +179,7 @@ impl BondSet {
                     let nbr = nbr as u32;
                     let wrap = lattice.wrap_counts([i + di, row.j + dj, row.k + dk]);
                     initial_count[node as usize] += 1;
+                    initial_count[nbr as usize] += 1;
                     match open.as_mut() {
                         Some(r)
                             if r.node + r.len == node && r.nbr + r.len == nbr && r.wrap == wrap =>
@@ -146,32 +203,76 @@ impl BondSet {
                 }
                 runs.extend(open.take());
             }
-            let end_node = row.first + row.len() as u32;
-            if (end_node - group_start.0) as usize >= GROUP_NODES
-                || end_node as usize == lattice.len()
-            {
-                groups.push(Group {
-                    nodes: (group_start.0, end_node),
-                    runs: (group_start.1, runs.len() as u32),
-                    bonds: (group_start.2, bond),
-                });
-                group_start = (end_node, runs.len() as u32, bond);
-            }
         }
+        let groups = slab_groups(lattice, &slabs, &runs, bond);
+        let n_colours = groups
+            .iter()
+            .map(|g| g.colour as usize + 1)
+            .max()
+            .unwrap_or(0);
+        let colours = (0..n_colours)
+            .map(|c| {
+                (0..groups.len() as u32)
+                    .filter(|&g| groups[g as usize].colour as usize == c)
+                    .collect()
+            })
+            .collect();
         Ok(BondSet {
             stencils,
             families,
             runs,
             groups,
+            colours,
             initial_count,
-            directed: bond as usize,
+            pairs: bond as usize,
+            directed: 2 * bond as usize,
         })
     }
 
     /// Number of bonds counted once (half the directed bonds).
     pub fn undirected(&self) -> usize {
-        self.directed / 2
+        self.pairs
     }
+
+    /// Bytes held per bond by the bond set and the per-bond state (runs and the intact byte).
+    pub fn bytes_per_bond(&self) -> f64 {
+        let runs = self.runs.len() * std::mem::size_of::<Run>();
+        (runs + self.pairs) as f64 / self.pairs.max(1) as f64
+    }
+}
+
+/// Close the slabs: node, run and bond ranges, write ranges and the greedy colouring.
+fn slab_groups(
+    lattice: &Lattice,
+    slabs: &[(usize, u32, u32)],
+    runs: &[Run],
+    bonds: u32,
+) -> Vec<Group> {
+    let mut groups: Vec<Group> = Vec::with_capacity(slabs.len());
+    for (s, &(row, run0, bond0)) in slabs.iter().enumerate() {
+        let (run1, bond1, node1) = match slabs.get(s + 1) {
+            Some(&(next_row, r, b)) => (r, b, lattice.rows[next_row].first),
+            None => (runs.len() as u32, bonds, lattice.len() as u32),
+        };
+        let node0 = lattice.rows[row].first;
+        let mut writes = (node0, node1);
+        for r in &runs[run0 as usize..run1 as usize] {
+            writes.0 = writes.0.min(r.nbr);
+            writes.1 = writes.1.max(r.nbr + r.len);
+        }
+        let overlaps = |g: &Group| g.writes.0 < writes.1 && writes.0 < g.writes.1;
+        let colour = (0u8..)
+            .find(|&c| !groups.iter().any(|g| g.colour == c && overlaps(g)))
+            .expect("fewer than 256 colours");
+        groups.push(Group {
+            nodes: (node0, node1),
+            runs: (run0, run1),
+            bonds: (bond0, bond1),
+            writes,
+            colour,
+        });
+    }
+    groups
 }
 
 /// Every lattice offset with ‖ξ‖ ≤ δ(1 + 1e-9), ordered by (dk, dj, di), with ν from [D8].
@@ -262,17 +363,64 @@ mod tests {
                 }
             }
         }
-        let mut from_runs: Vec<(u32, u32)> = b
+        // Every bond once, from its smaller end; both directions together are the brute-force set.
+        let pairs: Vec<(u32, u32)> = b
             .runs
             .iter()
             .flat_map(|r| (0..r.len).map(move |t| (r.node + t, r.nbr + t)))
             .collect();
+        assert!(pairs.iter().all(|(i, j)| i < j));
+        let mut from_runs: Vec<(u32, u32)> =
+            pairs.iter().flat_map(|&(i, j)| [(i, j), (j, i)]).collect();
         from_runs.sort_unstable();
         brute.sort_unstable();
         assert_eq!(from_runs, brute);
         assert_eq!(b.directed, brute.len());
+        assert_eq!(b.pairs, pairs.len());
         let last = b.groups.last().unwrap();
         assert_eq!(last.nodes.1 as usize, lat.len());
-        assert_eq!(last.bonds.1 as usize, b.directed);
+        assert_eq!(last.bonds.1 as usize, b.pairs);
+    }
+
+    #[test]
+    fn slabs_of_one_colour_write_disjoint_nodes() {
+        // The paper plate (81 rows in y, reach 3 spacings): slabs of 3 j-values, two colours.
+        let lat = Lattice::build(&GeometrySpec::default());
+        let b = BondSet::build(&lat, 0.0015, PartialVolume::None, |_, _| Some(iso())).unwrap();
+        assert_eq!(b.groups.len(), 27);
+        assert_eq!(b.colours.len(), 2);
+        for g in &b.groups {
+            for r in &b.runs[g.runs.0 as usize..g.runs.1 as usize] {
+                assert!(g.nodes.0 <= r.node && r.node + r.len <= g.nodes.1);
+                assert!(g.writes.0 <= r.nbr && r.nbr + r.len <= g.writes.1);
+            }
+        }
+        for colour in &b.colours {
+            for (x, &p) in colour.iter().enumerate() {
+                for &q in &colour[x + 1..] {
+                    let (p, q) = (b.groups[p as usize].writes, b.groups[q as usize].writes);
+                    assert!(p.1 <= q.0 || q.1 <= p.0, "{p:?} and {q:?} overlap");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn periodic_blocks_colour_the_wrapping_slabs_apart() {
+        let g = GeometrySpec {
+            kind: crate::config::GeometryKind::Block,
+            lx_m: 0.004,
+            ly_m: 0.006,
+            lz_m: 0.002,
+            periodic: [true, true, false],
+            ..GeometrySpec::default()
+        };
+        let lat = Lattice::build(&g);
+        let b = BondSet::build(&lat, 0.0015, PartialVolume::None, |_, _| Some(iso())).unwrap();
+        // The last slab's bonds wrap to j = 0: it cannot share a colour with the first.
+        let (first, last) = (b.groups[0], *b.groups.last().unwrap());
+        assert!(first.colour != last.colour);
+        let total: u32 = b.initial_count.iter().sum();
+        assert_eq!(total as usize, b.directed);
     }
 }

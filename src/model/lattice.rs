@@ -1,8 +1,9 @@
 //! The simple cubic lattice of nodes: plate or block, rows, layers and the clamp (MODEL.md §1).
 //!
-//! Nodes are stored in lattice order — x fastest, then y, then z — grouped in *rows* of constant (j, k).
+//! Nodes are stored in lattice order — x fastest, then z, then y — grouped in *rows* of constant (j, k).
 //! A row is a contiguous index range, which is what lets the bond builder describe bonds as runs of
-//! consecutive node pairs (see `bonds`).
+//! consecutive node pairs (see `bonds`). y is the slowest axis so that a slab of rows with j in a range
+//! (all layers) is one contiguous index range: the pair kernel gives out such slabs to parallel tasks.
 
 use crate::config::{GeometryKind, GeometrySpec};
 
@@ -76,11 +77,11 @@ impl Lattice {
                 let r_free = (g.radius_m - clamp_width_m) / a;
                 let m = (r_lat + RADIUS_TOL).floor() as i32;
                 let mut rows_ijk = Vec::new();
-                for k in 0..n_layers as i32 {
-                    for j in -m..=m {
-                        // i² + j² ≤ (R/a)², compared in lattice units with a tolerance.
-                        let half = ((r_lat + RADIUS_TOL).powi(2) - f64::from(j * j)).sqrt();
-                        let i_max = half.floor() as i32;
+                for j in -m..=m {
+                    // i² + j² ≤ (R/a)², compared in lattice units with a tolerance.
+                    let half = ((r_lat + RADIUS_TOL).powi(2) - f64::from(j * j)).sqrt();
+                    let i_max = half.floor() as i32;
+                    for k in 0..n_layers as i32 {
                         rows_ijk.push((j, k, -i_max, i_max));
                     }
                 }
@@ -108,8 +109,8 @@ impl Lattice {
                     (g.lz_m / a).round() as usize,
                 ];
                 let mut rows_ijk = Vec::new();
-                for k in 0..n[2] as i32 {
-                    for j in 0..n[1] as i32 {
+                for j in 0..n[1] as i32 {
+                    for k in 0..n[2] as i32 {
                         rows_ijk.push((j, k, 0, n[0] as i32 - 1));
                     }
                 }

@@ -1,11 +1,14 @@
 //! The bond force kernel: PMB and rate-dependent (Kelvin–Voigt) bonds, the break test and the
 //! time-dependent critical stretch (MODEL.md §2–§3, Eqs. 2–4, 6, 9–11).
 //!
-//! One call handles one group of rows. For each run of bonds it streams both ends from contiguous memory
-//! and accumulates into the group's own nodes only, in run order, so every node sums its bonds in the
-//! same fixed order whatever the thread count: results are bit-identical for 1 or N threads. The loop
-//! body is branch-free so that the compiler vectorises it (AVX2/AVX-512 where the CPU has them, chosen at
-//! run time; only IEEE add/mul/div/sqrt/min are used, so every code path gives the same bits).
+//! One call handles one slab (`model::bonds::Group`). Each bond is stored once; its pair force f is
+//! computed once and applied as +f to the node and −f to the neighbour, both streamed from contiguous
+//! memory. The slab writes only inside its `writes` range, and slabs of one colour have disjoint ranges,
+//! so the caller runs the colours in order with the slabs of one colour in parallel: every node sums its
+//! terms in one fixed order whatever the thread count, and results are bit-identical for 1 or N threads.
+//! The loop body is branch-free so that the compiler vectorises it (AVX2/AVX-512 where the CPU has
+//! them, chosen at run time; only IEEE add/mul/div/sqrt/min are used, so every code path gives the same
+//! bits).
 
 use crate::model::bonds::{BondSet, Group};
 
@@ -18,27 +21,30 @@ pub struct BondInputs<'a> {
     pub beta: &'a [f64],
     /// Viscous coefficient χ (s); 0 for PMB.
     pub chi: f64,
-    /// α of Eq. 6.
-    pub alpha: f64,
     /// Node volume V (m³).
     pub volume: f64,
     /// Current periodic box lengths (m), used with `Run::wrap`; 0 on non-periodic axes.
     pub box_m: [f64; 3],
 }
 
-/// The group's slices of the arrays the kernel writes (node arrays indexed from the group's first node,
-/// `intact` from its first bond).
+/// The slab's slices of the arrays the kernel writes: node arrays cover the slab's `writes` range and
+/// are indexed from `writes.0`, `intact` covers its bonds and is indexed from `bonds.0`. The node
+/// arrays must be zeroed (`min_stretch` set to +∞) before the first slab of an evaluation.
 pub struct BondOutputs<'a> {
     pub force: [&'a mut [f64]; 3],
-    pub beta_next: &'a mut [f64],
+    /// Minimum stretch over the bonds intact at the start of the evaluation (becomes β).
+    pub min_stretch: &'a mut [f64],
     pub intact: &'a mut [u8],
     pub intact_count: &'a mut [u32],
+    /// Damping power of each bond, booked to the bond's first node (W).
     pub damping_power: &'a mut [f64],
+    /// Elastic energy of each bond breaking now, booked to its first node (J).
     pub broken_energy: &'a mut [f64],
 }
 
-/// Evaluate all bonds of `group`: forces, breaks, new β, damping power and broken-bond energy.
-pub fn bond_forces(input: &BondInputs, group: &Group, out: BondOutputs) {
+/// Evaluate all bonds of `group`: forces, breaks, minimum stretches, damping power and broken-bond
+/// energy. Returns the number of bonds that broke (each counted once).
+pub fn bond_forces(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
@@ -46,128 +52,160 @@ pub fn bond_forces(input: &BondInputs, group: &Group, out: BondOutputs) {
             return unsafe { bond_forces_avx512(input, group, out) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: as above.
+            // SAFETY: the CPU supports the enabled features (checked just above).
             return unsafe { bond_forces_avx2(input, group, out) };
         }
     }
-    bond_forces_generic(input, group, out)
+    bond_forces_generic::<0>(input, group, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
-unsafe fn bond_forces_avx512(input: &BondInputs, group: &Group, out: BondOutputs) {
-    bond_forces_generic(input, group, out)
+unsafe fn bond_forces_avx512(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
+    bond_forces_generic::<2>(input, group, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn bond_forces_avx2(input: &BondInputs, group: &Group, out: BondOutputs) {
-    bond_forces_generic(input, group, out)
+unsafe fn bond_forces_avx2(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
+    bond_forces_generic::<1>(input, group, out)
 }
 
+/// `ISA`: 2 AVX-512, 1 AVX2, 0 portable (the instruction set the CPU was found to have).
 #[inline(always)]
-fn bond_forces_generic(input: &BondInputs, group: &Group, out: BondOutputs) {
+fn bond_forces_generic<const ISA: u8>(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
     if input.chi != 0.0 {
-        kernel::<true>(input, group, out)
+        kernel::<true, ISA>(input, group, out)
     } else {
-        kernel::<false>(input, group, out)
+        kernel::<false, ISA>(input, group, out)
     }
 }
 
+/// Pairs per block of an overlapping run (scratch arrays on the stack, in L1).
+const BLOCK: usize = 128;
+
 #[inline(always)]
-fn kernel<const RATE: bool>(input: &BondInputs, group: &Group, out: BondOutputs) {
+fn kernel<const RATE: bool, const ISA: u8>(
+    input: &BondInputs,
+    group: &Group,
+    out: BondOutputs,
+) -> u64 {
     let BondOutputs {
         force: [fx, fy, fz],
-        beta_next,
+        min_stretch,
         intact,
         intact_count,
         damping_power,
         broken_energy,
     } = out;
-    fx.fill(0.0);
-    fy.fill(0.0);
-    fz.fill(0.0);
-    damping_power.fill(0.0);
-    broken_energy.fill(0.0);
-    // beta_next first holds the minimum stretch over bonds intact at the start of this evaluation.
-    beta_next.fill(f64::INFINITY);
     let [px, py, pz] = input.pos;
     let [vx, vy, vz] = input.vel;
     let v = input.volume;
     let chi = input.chi;
-    let node0 = group.nodes.0 as usize;
+    let w0 = group.writes.0 as usize;
     let bond0 = group.bonds.0 as usize;
+    let mut broken = 0u64;
+    let mut scratch = Scratch {
+        g: [[0.0; BLOCK]; 6],
+        b: [0; BLOCK],
+        o: [0; BLOCK],
+    };
     let runs = &input.bonds.runs[group.runs.0 as usize..group.runs.1 as usize];
     for run in runs {
         let st = &input.bonds.stencils[run.stencil as usize];
         let fam = &input.bonds.families[run.family as usize];
         let n = run.len as usize;
         let (i0, j0) = (run.node as usize, run.nbr as usize);
-        let (l, inv_l) = (st.len, st.inv_len);
-        // Force density per unit (s + χṡ): c·ν·V_j (Eq. 2/9 with V_j = V).
-        let coef = fam.micromodulus * st.nu * v;
-        // Energies per directed bond: half of the bond's share (each bond is stored twice).
-        let damp_coef = 0.5 * fam.micromodulus * st.nu * chi * l * v * v;
-        let break_coef = 0.25 * fam.micromodulus * st.nu * l * v * v;
-        let s_crit = fam.critical_stretch;
-        let (xi, yi, zi) = (&px[i0..i0 + n], &py[i0..i0 + n], &pz[i0..i0 + n]);
-        let (xj, yj, zj) = (&px[j0..j0 + n], &py[j0..j0 + n], &pz[j0..j0 + n]);
-        let (bi, bj) = (&input.beta[i0..i0 + n], &input.beta[j0..j0 + n]);
-        let loc = i0 - node0;
-        let (ax, ay, az) = (
-            &mut fx[loc..loc + n],
-            &mut fy[loc..loc + n],
-            &mut fz[loc..loc + n],
-        );
-        let smin = &mut beta_next[loc..loc + n];
-        let cnt = &mut intact_count[loc..loc + n];
-        let pw = &mut damping_power[loc..loc + n];
-        let eb = &mut broken_energy[loc..loc + n];
-        let b = run.bond as usize - bond0;
-        let ok = &mut intact[b..b + n];
-        let (vxi, vyi, vzi, vxj, vyj, vzj) = if RATE {
-            (
-                &vx[i0..i0 + n],
-                &vy[i0..i0 + n],
-                &vz[i0..i0 + n],
-                &vx[j0..j0 + n],
-                &vy[j0..j0 + n],
-                &vz[j0..j0 + n],
-            )
-        } else {
-            (&vx[..0], &vy[..0], &vz[..0], &vx[..0], &vy[..0], &vz[..0])
-        };
         let coefs = RunCoefs {
             shift: std::array::from_fn(|c| f64::from(run.wrap[c]) * input.box_m[c]),
-            l,
-            inv_l,
-            coef,
-            damp_coef,
-            break_coef,
-            s_crit,
+            l: st.len,
+            inv_l: st.inv_len,
+            // Force density per unit (s + χṡ): c·ν·V_j (Eq. 2/9 with V_j = V).
+            coef: fam.micromodulus * st.nu * v,
+            // Energies per bond: ½cνχṡ²‖ξ‖V² damping power, ½cνs²‖ξ‖V² at the break (each pair once).
+            damp_coef: fam.micromodulus * st.nu * chi * st.len * v * v,
+            break_coef: 0.5 * fam.micromodulus * st.nu * st.len * v * v,
+            s_crit: fam.critical_stretch,
             chi,
         };
-        run_loop::<RATE>(
+        let ends = Ends {
+            x: [&px[i0..i0 + n], &py[i0..i0 + n], &pz[i0..i0 + n]],
+            y: [&px[j0..j0 + n], &py[j0..j0 + n], &pz[j0..j0 + n]],
+            vx: if RATE {
+                [&vx[i0..i0 + n], &vy[i0..i0 + n], &vz[i0..i0 + n]]
+            } else {
+                [&[], &[], &[]]
+            },
+            vy: if RATE {
+                [&vx[j0..j0 + n], &vy[j0..j0 + n], &vz[j0..j0 + n]]
+            } else {
+                [&[], &[], &[]]
+            },
+            beta: [&input.beta[i0..i0 + n], &input.beta[j0..j0 + n]],
+        };
+        let b = run.bond as usize - bond0;
+        let (li, lj) = (i0 - w0, j0 - w0);
+        if !run.overlaps() {
+            let [axi, axj] = split_ends(fx, li, lj, n);
+            let [ayi, ayj] = split_ends(fy, li, lj, n);
+            let [azi, azj] = split_ends(fz, li, lj, n);
+            let [smi, smj] = split_ends(min_stretch, li, lj, n);
+            let [ci, cj] = split_ends(intact_count, li, lj, n);
+            let args = (
+                &coefs,
+                (
+                    ends.x[0], ends.x[1], ends.x[2], ends.y[0], ends.y[1], ends.y[2],
+                ),
+                (
+                    ends.vx[0], ends.vx[1], ends.vx[2], ends.vy[0], ends.vy[1], ends.vy[2],
+                ),
+                (ends.beta[0], ends.beta[1]),
+            );
+            let (pw, eb) = (
+                &mut damping_power[li..li + n],
+                &mut broken_energy[li..li + n],
+            );
+            let ok = &mut intact[b..b + n];
+            broken += match ISA {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: ISA 2 is only chosen after detecting AVX-512 (`bond_forces`).
+                2 => unsafe {
+                    disjoint_avx512::<RATE>(
+                        args.0, args.1, args.2, args.3, axi, ayi, azi, axj, ayj, azj, smi, smj, ci,
+                        cj, pw, eb, ok,
+                    )
+                },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: ISA 1 is only chosen after detecting AVX2 (`bond_forces`).
+                1 => unsafe {
+                    disjoint_avx2::<RATE>(
+                        args.0, args.1, args.2, args.3, axi, ayi, azi, axj, ayj, azj, smi, smj, ci,
+                        cj, pw, eb, ok,
+                    )
+                },
+                _ => disjoint_plain::<RATE>(
+                    args.0, args.1, args.2, args.3, axi, ayi, azi, axj, ayj, azj, smi, smj, ci, cj,
+                    pw, eb, ok,
+                ),
+            };
+            continue;
+        }
+        broken += pair_run::<RATE>(
             &coefs,
-            [xi, yi, zi, xj, yj, zj],
-            [vxi, vyi, vzi, vxj, vyj, vzj],
-            [bi, bj],
-            [ax, ay, az],
-            smin,
-            cnt,
-            pw,
-            eb,
-            ok,
+            &ends,
+            [&mut *fx, &mut *fy, &mut *fz],
+            &mut *min_stretch,
+            &mut *intact_count,
+            (i0 - w0, j0 - w0),
+            [
+                &mut damping_power[i0 - w0..i0 - w0 + n],
+                &mut broken_energy[i0 - w0..i0 - w0 + n],
+            ],
+            &mut intact[b..b + n],
+            &mut scratch,
         );
     }
-    let alpha = input.alpha;
-    for b in beta_next.iter_mut() {
-        *b = if b.is_finite() {
-            -alpha * *b
-        } else {
-            f64::INFINITY
-        };
-    }
+    broken
 }
 
 /// Per-run constants of the inner loop.
@@ -183,62 +221,331 @@ struct RunCoefs {
     chi: f64,
 }
 
-/// The bonds of one run. Every slice is a separate reference parameter so that the compiler knows they
-/// do not alias (which lets it vectorise without run-time overlap checks).
+/// The two ends of a run's bonds: positions, velocities (empty for PMB) and β.
+#[derive(Clone, Copy)]
+struct Ends<'a> {
+    x: [&'a [f64]; 3],
+    y: [&'a [f64]; 3],
+    vx: [&'a [f64]; 3],
+    vy: [&'a [f64]; 3],
+    beta: [&'a [f64]; 2],
+}
+
+impl<'a> Ends<'a> {
+    /// Every slice cut to `n` (`vn` for the velocities), so that the loops index without bounds checks.
+    #[inline(always)]
+    fn cut(self, n: usize, vn: usize) -> Ends<'a> {
+        Ends {
+            x: self.x.map(|a| &a[..n]),
+            y: self.y.map(|a| &a[..n]),
+            vx: self.vx.map(|a| &a[..vn]),
+            vy: self.vy.map(|a| &a[..vn]),
+            beta: self.beta.map(|a| &a[..n]),
+        }
+    }
+}
+
+/// One bond's results: force density on the first node per unit of y (f·y is the force), its stretch
+/// if it was intact (+∞ otherwise), whether it broke now, its damping power and broken energy.
+struct PairOut {
+    f: f64,
+    d: [f64; 3],
+    stretch: f64,
+    brk: bool,
+    /// Intact flag after the evaluation.
+    ok: u8,
+    power: f64,
+    energy: f64,
+}
+
+/// The physics of one bond (t-th of the run) with intact flag `ok` at the start of the evaluation.
+#[inline(always)]
+fn pair<const RATE: bool>(k: &RunCoefs, e: &Ends, t: usize, ok: u8) -> PairOut {
+    let (bi, bj) = (e.beta[0][t], e.beta[1][t]);
+    let x = [
+        e.x[0][t], e.x[1][t], e.x[2][t], e.y[0][t], e.y[1][t], e.y[2][t],
+    ];
+    let v = if RATE {
+        [
+            e.vx[0][t], e.vx[1][t], e.vx[2][t], e.vy[0][t], e.vy[1][t], e.vy[2][t],
+        ]
+    } else {
+        [0.0; 6]
+    };
+    pair_of::<RATE>(k, x, v, [bi, bj], ok)
+}
+
+/// The physics of one bond from its ends' positions and velocities (x_i, y_i, z_i, x_j, y_j, z_j),
+/// β of both ends and its intact flag at the start of the evaluation.
+#[inline(always)]
+fn pair_of<const RATE: bool>(
+    k: &RunCoefs,
+    p: [f64; 6],
+    v: [f64; 6],
+    beta: [f64; 2],
+    ok: u8,
+) -> PairOut {
+    let dx = p[3] - p[0] + k.shift[0];
+    let dy = p[4] - p[1] + k.shift[1];
+    let dz = p[5] - p[2] + k.shift[2];
+    let r = (dx * dx + dy * dy + dz * dz).sqrt();
+    let inv_r = 1.0 / r;
+    // Stretch s = (‖y‖ − ‖ξ‖)/‖ξ‖ (Eq. 4).
+    let s = (r - k.l) * k.inv_l;
+    let was = ok != 0;
+    let wasf = if was { 1.0 } else { 0.0 };
+    // Break test (Eq. 6, LAMMPS semantics [D6]): strict, against the previous evaluation's β.
+    let thr = k.s_crit + beta[0].min(beta[1]);
+    let brk = was & (s > thr);
+    let brkf = if brk { 1.0 } else { 0.0 };
+    let mut total = s;
+    let mut power = 0.0;
+    if RATE {
+        // Stretch rate ṡ = (η̇·y)/(‖ξ‖‖y‖) with the half-step velocities [D7].
+        let dvx = v[3] - v[0];
+        let dvy = v[4] - v[1];
+        let dvz = v[5] - v[2];
+        let sdot = (dvx * dx + dvy * dy + dvz * dz) * k.inv_l * inv_r;
+        total += k.chi * sdot;
+        power = wasf * k.damp_coef * sdot * sdot;
+    }
+    PairOut {
+        // The bond's force still acts in the evaluation in which it breaks (Eq. 2/9).
+        f: k.coef * total * inv_r * wasf,
+        d: [dx, dy, dz],
+        stretch: if was { s } else { f64::INFINITY },
+        brk,
+        ok: (was & !brk) as u8,
+        power,
+        energy: brkf * k.break_coef * s * s,
+    }
+}
+
+/// A run whose node and neighbour ranges are disjoint: both ends updated in the same pass, without
+/// scratch. Every written slice is a separate `&mut` parameter of a function that is not inlined, so
+/// that the compiler knows they do not alias and vectorises without run-time overlap checks.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn run_loop<const RATE: bool>(
+fn pair_run_disjoint<const RATE: bool>(
     k: &RunCoefs,
-    [xi, yi, zi, xj, yj, zj]: [&[f64]; 6],
-    [vxi, vyi, vzi, vxj, vyj, vzj]: [&[f64]; 6],
-    [bi, bj]: [&[f64]; 2],
-    [ax, ay, az]: [&mut [f64]; 3],
-    smin: &mut [f64],
-    cnt: &mut [u32],
+    (xi, yi, zi, xj, yj, zj): Six,
+    (vxi, vyi, vzi, vxj, vyj, vzj): Six,
+    (bi, bj): (&[f64], &[f64]),
+    axi: &mut [f64],
+    ayi: &mut [f64],
+    azi: &mut [f64],
+    axj: &mut [f64],
+    ayj: &mut [f64],
+    azj: &mut [f64],
+    smi: &mut [f64],
+    smj: &mut [f64],
+    ci: &mut [u32],
+    cj: &mut [u32],
     pw: &mut [f64],
     eb: &mut [f64],
     ok: &mut [u8],
-) {
+) -> u64 {
     let n = ok.len();
     let (xi, yi, zi, xj, yj, zj) = (&xi[..n], &yi[..n], &zi[..n], &xj[..n], &yj[..n], &zj[..n]);
     let (bi, bj) = (&bi[..n], &bj[..n]);
-    let (ax, ay, az) = (&mut ax[..n], &mut ay[..n], &mut az[..n]);
-    let (smin, cnt, pw, eb) = (&mut smin[..n], &mut cnt[..n], &mut pw[..n], &mut eb[..n]);
+    let (axi, ayi, azi) = (&mut axi[..n], &mut ayi[..n], &mut azi[..n]);
+    let (axj, ayj, azj) = (&mut axj[..n], &mut ayj[..n], &mut azj[..n]);
+    let (smi, smj, ci, cj) = (&mut smi[..n], &mut smj[..n], &mut ci[..n], &mut cj[..n]);
+    let (pw, eb) = (&mut pw[..n], &mut eb[..n]);
     let vn = if RATE { n } else { 0 };
     let (vxi, vyi, vzi) = (&vxi[..vn], &vyi[..vn], &vzi[..vn]);
     let (vxj, vyj, vzj) = (&vxj[..vn], &vyj[..vn], &vzj[..vn]);
+    let mut broken = 0u32;
     for t in 0..n {
-        let dx = xj[t] - xi[t] + k.shift[0];
-        let dy = yj[t] - yi[t] + k.shift[1];
-        let dz = zj[t] - zi[t] + k.shift[2];
-        let r = (dx * dx + dy * dy + dz * dz).sqrt();
-        let inv_r = 1.0 / r;
-        // Stretch s = (‖y‖ − ‖ξ‖)/‖ξ‖ (Eq. 4).
-        let s = (r - k.l) * k.inv_l;
-        let was = ok[t] != 0;
-        let wasf = if was { 1.0 } else { 0.0 };
-        // Break test (Eq. 6, LAMMPS semantics [D6]): strict, against the previous evaluation's β.
-        let thr = k.s_crit + bi[t].min(bj[t]);
-        let brk = was & (s > thr);
-        let brkf = if brk { 1.0 } else { 0.0 };
-        smin[t] = if was { smin[t].min(s) } else { smin[t] };
-        ok[t] = (was & !brk) as u8;
-        cnt[t] -= brk as u32;
-        eb[t] += brkf * k.break_coef * s * s;
-        let mut total = s;
+        let v = if RATE {
+            [vxi[t], vyi[t], vzi[t], vxj[t], vyj[t], vzj[t]]
+        } else {
+            [0.0; 6]
+        };
+        let p = pair_of::<RATE>(
+            k,
+            [xi[t], yi[t], zi[t], xj[t], yj[t], zj[t]],
+            v,
+            [bi[t], bj[t]],
+            ok[t],
+        );
+        ok[t] = p.ok;
+        let (fx, fy, fz) = (p.f * p.d[0], p.f * p.d[1], p.f * p.d[2]);
+        axi[t] += fx;
+        ayi[t] += fy;
+        azi[t] += fz;
+        axj[t] -= fx;
+        ayj[t] -= fy;
+        azj[t] -= fz;
+        smi[t] = smi[t].min(p.stretch);
+        smj[t] = smj[t].min(p.stretch);
+        ci[t] -= p.brk as u32;
+        cj[t] -= p.brk as u32;
+        broken += p.brk as u32;
+        eb[t] += p.energy;
         if RATE {
-            // Stretch rate ṡ = (η̇·y)/(‖ξ‖‖y‖) with the half-step velocities [D7].
-            let dvx = vxj[t] - vxi[t];
-            let dvy = vyj[t] - vyi[t];
-            let dvz = vzj[t] - vzi[t];
-            let sdot = (dvx * dx + dvy * dy + dvz * dz) * k.inv_l * inv_r;
-            total += k.chi * sdot;
-            pw[t] += wasf * k.damp_coef * sdot * sdot;
+            pw[t] += p.power;
         }
-        // The bond's force still acts in the evaluation in which it breaks (Eq. 2/9).
-        let f = k.coef * total * inv_r * wasf;
-        ax[t] += f * dx;
-        ay[t] += f * dy;
-        az[t] += f * dz;
     }
+    u64::from(broken)
+}
+
+/// Six read-only slices: x, y, z of the first ends, then of the second ends.
+type Six<'a> = (
+    &'a [f64],
+    &'a [f64],
+    &'a [f64],
+    &'a [f64],
+    &'a [f64],
+    &'a [f64],
+);
+
+/// Out-of-line instances of `pair_run_disjoint` per instruction set (out of line keeps `noalias` on the
+/// slice parameters).
+macro_rules! disjoint_variant {
+    ($name:ident, $($feature:tt)*) => {
+        $($feature)*
+        #[inline(never)]
+        #[allow(clippy::too_many_arguments)]
+        unsafe fn $name<const RATE: bool>(
+            k: &RunCoefs,
+            x: Six,
+            v: Six,
+            b: (&[f64], &[f64]),
+            axi: &mut [f64],
+            ayi: &mut [f64],
+            azi: &mut [f64],
+            axj: &mut [f64],
+            ayj: &mut [f64],
+            azj: &mut [f64],
+            smi: &mut [f64],
+            smj: &mut [f64],
+            ci: &mut [u32],
+            cj: &mut [u32],
+            pw: &mut [f64],
+            eb: &mut [f64],
+            ok: &mut [u8],
+        ) -> u64 {
+            pair_run_disjoint::<RATE>(
+                k, x, v, b, axi, ayi, azi, axj, ayj, azj, smi, smj, ci, cj, pw, eb, ok,
+            )
+        }
+    };
+}
+#[cfg(target_arch = "x86_64")]
+disjoint_variant!(disjoint_avx512, #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]);
+#[cfg(target_arch = "x86_64")]
+disjoint_variant!(disjoint_avx2, #[target_feature(enable = "avx2")]);
+
+/// The portable instance of `pair_run_disjoint` (no unsafe: no target features).
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn disjoint_plain<const RATE: bool>(
+    k: &RunCoefs,
+    x: Six,
+    v: Six,
+    b: (&[f64], &[f64]),
+    axi: &mut [f64],
+    ayi: &mut [f64],
+    azi: &mut [f64],
+    axj: &mut [f64],
+    ayj: &mut [f64],
+    azj: &mut [f64],
+    smi: &mut [f64],
+    smj: &mut [f64],
+    ci: &mut [u32],
+    cj: &mut [u32],
+    pw: &mut [f64],
+    eb: &mut [f64],
+    ok: &mut [u8],
+) -> u64 {
+    pair_run_disjoint::<RATE>(
+        k, x, v, b, axi, ayi, azi, axj, ayj, azj, smi, smj, ci, cj, pw, eb, ok,
+    )
+}
+
+/// The disjoint sub-slices `li..li + n` and `lj..lj + n` of `a`, in that order.
+#[inline(always)]
+fn split_ends<T>(a: &mut [T], li: usize, lj: usize, n: usize) -> [&mut [T]; 2] {
+    let (lo, hi) = (li.min(lj), li.max(lj));
+    let (x, y) = a.split_at_mut(hi);
+    let (x, y) = (&mut x[lo..lo + n], &mut y[..n]);
+    if li < lj {
+        [x, y]
+    } else {
+        [y, x]
+    }
+}
+
+/// Per-block scratch of `pair_run`: forces, stretch, energy, power; break flags; new intact flags.
+struct Scratch {
+    g: [[f64; BLOCK]; 6],
+    b: [u32; BLOCK],
+    o: [u8; BLOCK],
+}
+
+/// The bonds of one run, in blocks: each block is first computed into scratch arrays on the stack
+/// (which alias nothing, so the loop vectorises without run-time overlap checks), then added to the
+/// first ends and subtracted from the second ends. The neighbour range may overlap the node range
+/// (bonds along x within a row); the order of the updates is fixed either way.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_run<const RATE: bool>(
+    k: &RunCoefs,
+    e: &Ends,
+    [ax, ay, az]: [&mut [f64]; 3],
+    sm: &mut [f64],
+    cnt: &mut [u32],
+    (li, lj): (usize, usize),
+    [pw, eb]: [&mut [f64]; 2],
+    ok: &mut [u8],
+    scratch: &mut Scratch,
+) -> u64 {
+    let n = ok.len();
+    let e = &e.cut(n, if RATE { n } else { 0 });
+    let (pw, eb) = (&mut pw[..n], &mut eb[..n]);
+    let Scratch { g, b, o } = scratch;
+    let mut broken = 0u64;
+    for start in (0..n).step_by(BLOCK) {
+        let m = BLOCK.min(n - start);
+        let was = &ok[start..start + m];
+        for u in 0..m {
+            let p = pair::<RATE>(k, e, start + u, was[u]);
+            g[0][u] = p.f * p.d[0];
+            g[1][u] = p.f * p.d[1];
+            g[2][u] = p.f * p.d[2];
+            g[3][u] = p.stretch;
+            g[4][u] = p.energy;
+            g[5][u] = p.power;
+            b[u] = p.brk as u32;
+            o[u] = p.ok;
+        }
+        ok[start..start + m].copy_from_slice(&o[..m]);
+        for (x, v) in eb[start..start + m].iter_mut().zip(&g[4][..m]) {
+            *x += v;
+        }
+        if RATE {
+            for (x, v) in pw[start..start + m].iter_mut().zip(&g[5][..m]) {
+                *x += v;
+            }
+        }
+        for (c, a) in [&mut *ax, &mut *ay, &mut *az].into_iter().enumerate() {
+            for (x, v) in a[li + start..li + start + m].iter_mut().zip(&g[c][..m]) {
+                *x += v;
+            }
+            for (x, v) in a[lj + start..lj + start + m].iter_mut().zip(&g[c][..m]) {
+                *x -= v;
+            }
+        }
+        for base in [li + start, lj + start] {
+            for (x, s) in sm[base..base + m].iter_mut().zip(&g[3][..m]) {
+                *x = x.min(*s);
+            }
+            for (x, bv) in cnt[base..base + m].iter_mut().zip(&b[..m]) {
+                *x -= bv;
+            }
+        }
+        broken += b[..m].iter().map(|&x| u64::from(x)).sum::<u64>();
+    }
+    broken
 }

@@ -447,16 +447,45 @@ impl Simulation {
     }
 
     /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force.
+    /// Three passes: zero the per-node outputs (each slab its own nodes), the bond kernel colour by
+    /// colour (slabs of one colour write disjoint nodes), then per slab β, the sums, short-range contact
+    /// and the penalty projectile on its own nodes.
     fn compute_forces(&mut self) {
         let body = &self.body;
+        let groups = &body.bonds.groups;
         let st = &mut self.state;
+        let alpha = body.constants.alpha();
+        {
+            let [f0, f1, f2] = &mut st.force;
+            let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
+            let beta_next = Disjoint::new(&mut st.beta_next);
+            let power = Disjoint::new(&mut st.damping_power);
+            let broken = Disjoint::new(&mut st.broken_energy);
+            groups.par_iter().for_each(|g| {
+                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
+                // SAFETY: the node ranges of distinct groups are disjoint (one range per array here).
+                let zero = unsafe {
+                    [
+                        f0.range(n0, n1),
+                        f1.range(n0, n1),
+                        f2.range(n0, n1),
+                        power.range(n0, n1),
+                        broken.range(n0, n1),
+                    ]
+                };
+                for a in zero {
+                    a.fill(0.0);
+                }
+                // SAFETY: as above, the group's own node range of `beta_next`.
+                unsafe { beta_next.range(n0, n1) }.fill(f64::INFINITY);
+            });
+        }
         let inputs = BondInputs {
             bonds: &body.bonds,
             pos: [&st.pos[0], &st.pos[1], &st.pos[2]],
             vel: [&st.vel[0], &st.vel[1], &st.vel[2]],
             beta: &st.beta,
             chi: self.chi,
-            alpha: body.constants.alpha(),
             volume: body.node_volume_m3,
             box_m: st.box_m,
         };
@@ -467,49 +496,65 @@ impl Simulation {
         let count = Disjoint::new(&mut st.intact_count);
         let power = Disjoint::new(&mut st.damping_power);
         let broken = Disjoint::new(&mut st.broken_energy);
+        let partials = Disjoint::new(&mut self.partials);
+        for colour in &body.bonds.colours {
+            colour.par_iter().for_each(|&gi| {
+                let g = &groups[gi as usize];
+                let (w0, w1) = (g.writes.0 as usize, g.writes.1 as usize);
+                let (b0, b1) = (g.bonds.0 as usize, g.bonds.1 as usize);
+                // SAFETY: groups of one colour have disjoint write ranges (`BondSet::build`), and
+                // colours run one after the other; one range per array per task.
+                let out = unsafe {
+                    BondOutputs {
+                        force: [f0.range(w0, w1), f1.range(w0, w1), f2.range(w0, w1)],
+                        min_stretch: beta_next.range(w0, w1),
+                        intact: intact.range(b0, b1),
+                        intact_count: count.range(w0, w1),
+                        damping_power: power.range(w0, w1),
+                        broken_energy: broken.range(w0, w1),
+                    }
+                };
+                let pairs_broken = force::bond_forces(&inputs, g, out);
+                // SAFETY: each group index appears once among all colours.
+                let part = unsafe { &mut partials.range(gi as usize, gi as usize + 1)[0] };
+                part.broken_bonds = 2 * pairs_broken;
+            });
+        }
         let contact = self.contact.as_ref();
         let penalty = self
             .sphere
             .as_ref()
             .filter(|s| s.contact == ContactLaw::Penalty);
         let volume = body.node_volume_m3;
-        body.bonds
-            .groups
+        groups
             .par_iter()
             .zip(self.partials.par_iter_mut())
             .for_each(|(g, part)| {
                 let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-                let (b0, b1) = (g.bonds.0 as usize, g.bonds.1 as usize);
-                // SAFETY: node and bond ranges of distinct groups are disjoint; each range is taken
-                // once per task and the borrows end before the next `range` call on the same array.
-                let cnt = unsafe { count.range(n0, n1) };
-                let before: u64 = cnt.iter().map(|&c| u64::from(c)).sum();
-                let pw = unsafe { power.range(n0, n1) };
-                let eb = unsafe { broken.range(n0, n1) };
-                let out = unsafe {
-                    BondOutputs {
-                        force: [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)],
-                        beta_next: beta_next.range(n0, n1),
-                        intact: intact.range(b0, b1),
-                        intact_count: &mut *cnt,
-                        damping_power: &mut *pw,
-                        broken_energy: &mut *eb,
-                    }
-                };
-                force::bond_forces(&inputs, g, out);
-                let after: u64 = cnt.iter().map(|&c| u64::from(c)).sum();
-                part.broken_bonds = before - after;
+                // SAFETY: the node ranges of distinct groups are disjoint; the bond pass has ended.
+                let b = unsafe { beta_next.range(n0, n1) };
+                for x in b.iter_mut() {
+                    // β = −α·min s over the bonds intact at the start (Eq. 6), +∞ without any.
+                    *x = if x.is_finite() {
+                        -alpha * *x
+                    } else {
+                        f64::INFINITY
+                    };
+                }
+                // SAFETY: as above.
+                let (pw, eb) = unsafe { (power.range(n0, n1), broken.range(n0, n1)) };
                 part.damping_power = pw.iter().sum::<f64>();
                 part.broken_energy = eb.iter().sum::<f64>();
+                // SAFETY: as above, one range per force component.
                 let f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
+                let [a, b, c] = f;
                 if let Some((params, list)) = contact {
-                    let [a, b, c] = f;
                     list.add_forces(params, inputs.pos, n0, [&mut *a, &mut *b, &mut *c]);
                 }
+                let f = [a, b, c];
                 part.sphere_force = [0.0; 3];
                 part.contact_nodes = 0;
                 if let Some(s) = penalty {
-                    let f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
                     for t in 0..n1 - n0 {
                         let i = n0 + t;
                         let p = [inputs.pos[0][i], inputs.pos[1][i], inputs.pos[2][i]];

@@ -26,9 +26,9 @@ pub fn damage(sim: &Simulation) -> Vec<f64> {
         .collect()
 }
 
-/// Elastic energy of the intact bonds, Σ_bonds ½ c ν s² ‖ξ‖ V² (J), each bond once (a quarter per
-/// directed bond). Accumulated per node and then summed in node order within each group, so the value
-/// does not depend on the thread count.
+/// Elastic energy of the intact bonds, Σ_bonds ½ c ν s² ‖ξ‖ V² (J), each bond once. Accumulated per
+/// first node of each bond and then summed in node order within each group, so the value does not
+/// depend on the thread count.
 pub fn strain_energy(sim: &Simulation) -> f64 {
     let b = &sim.body.bonds;
     let st = &sim.state;
@@ -46,7 +46,7 @@ pub fn strain_energy(sim: &Simulation) -> f64 {
                     let (i, j, n) = (run.node as usize, run.nbr as usize, run.len as usize);
                     let bond = run.bond as usize;
                     run_strain(
-                        0.25 * c * sten.len * v * v,
+                        0.5 * c * sten.len * v * v,
                         std::array::from_fn(|c| f64::from(run.wrap[c]) * st.box_m[c]),
                         (sten.len, sten.inv_len),
                         pos.map(|p| &p[i..i + n]),
@@ -344,12 +344,16 @@ pub fn interlayer_counts(sim: &Simulation) -> Vec<[u32; 4]> {
         if b.families[run.family as usize].kind != FamilyKind::Interlayer {
             continue;
         }
+        // The first node sees the bond below (dk < 0) or above; the neighbour sees it the other way.
         let dk = b.stencils[run.stencil as usize].d[2];
-        let slot = if dk < 0 { 0 } else { 2 };
+        let (slot_i, slot_j) = if dk < 0 { (0, 2) } else { (2, 0) };
         for t in 0..run.len as usize {
-            let node = run.node as usize + t;
-            out[node][slot] += 1;
-            out[node][slot + 1] += u32::from(sim.state.intact[run.bond as usize + t] == 0);
+            let broken = u32::from(sim.state.intact[run.bond as usize + t] == 0);
+            for (node, slot) in [(run.node, slot_i), (run.nbr, slot_j)] {
+                let node = node as usize + t;
+                out[node][slot] += 1;
+                out[node][slot + 1] += broken;
+            }
         }
     }
     out
@@ -413,7 +417,7 @@ pub fn delamination_maps(sim: &Simulation, phi_c: f64) -> (Vec<Grid>, Vec<f64>) 
     (grids, areas)
 }
 
-/// Directed broken bonds per family kind, over the kinds present in the body.
+/// Directed broken bonds per family kind (twice the broken bonds), over the kinds present in the body.
 pub fn broken_by_family(sim: &Simulation) -> Vec<(FamilyKind, u64)> {
     let b = &sim.body.bonds;
     let mut counts: Vec<(FamilyKind, u64)> = Vec::new();
@@ -422,7 +426,8 @@ pub fn broken_by_family(sim: &Simulation) -> Vec<(FamilyKind, u64)> {
         let broken = sim.state.intact[run.bond as usize..(run.bond + run.len) as usize]
             .iter()
             .filter(|&&x| x == 0)
-            .count() as u64;
+            .count() as u64
+            * 2;
         match counts.iter_mut().find(|(k, _)| *k == kind) {
             Some(e) => e.1 += broken,
             None => counts.push((kind, broken)),

@@ -46,6 +46,7 @@ fn eq14(body: &Body) -> f64 {
         let c = b.families[run.family as usize].micromodulus * st.nu;
         for t in 0..run.len as usize {
             sum[run.node as usize + t] += body.node_volume_m3 * c / st.len;
+            sum[run.nbr as usize + t] += body.node_volume_m3 * c / st.len;
         }
     }
     let rho = body.constants.density_kg_m3();
@@ -91,60 +92,54 @@ pub fn omega_max(body: &Body) -> f64 {
     lambda.max(0.0).sqrt()
 }
 
-/// y = M⁻¹K x over groups in parallel.
+/// y = M⁻¹K x: each bond once, colour by colour (slabs of one colour write disjoint nodes, see
+/// `model::bonds`), then the clamped rows removed.
 fn apply_stiffness(body: &Body, x: &[Vec<f64>; 3], y: &mut [Vec<f64>; 3]) {
     let b = &body.bonds;
     let rho = body.constants.density_kg_m3();
     let v = body.node_volume_m3;
-    let [y0, y1, y2] = y;
-    let (d0, d1, d2) = (Disjoint::new(y0), Disjoint::new(y1), Disjoint::new(y2));
-    b.groups.par_iter().for_each(|g| {
-        let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-        // SAFETY: group node ranges are disjoint.
-        let mut out = unsafe { [d0.range(n0, n1), d1.range(n0, n1), d2.range(n0, n1)] };
-        for o in out.iter_mut() {
-            o.fill(0.0);
-        }
-        let [o0, o1, o2] = &mut out;
-        for run in &b.runs[g.runs.0 as usize..g.runs.1 as usize] {
-            let st = &b.stencils[run.stencil as usize];
-            let k = b.families[run.family as usize].micromodulus * st.nu * v / st.len / rho;
-            let e = st.xi.map(|c| c * st.inv_len);
-            let (i, j, n) = (run.node as usize, run.nbr as usize, run.len as usize);
-            let l = i - n0;
-            stiffness_run(
-                k,
-                e,
-                [&x[0][i..i + n], &x[1][i..i + n], &x[2][i..i + n]],
-                [&x[0][j..j + n], &x[1][j..j + n], &x[2][j..j + n]],
-                [&mut o0[l..l + n], &mut o1[l..l + n], &mut o2[l..l + n]],
-            );
-        }
-        for (t, clamped) in body.lattice.clamped[n0..n1].iter().enumerate() {
-            if *clamped {
-                for o in out.iter_mut() {
-                    o[t] = 0.0;
+    for o in y.iter_mut() {
+        o.fill(0.0);
+    }
+    {
+        let [y0, y1, y2] = &mut *y;
+        let (d0, d1, d2) = (Disjoint::new(y0), Disjoint::new(y1), Disjoint::new(y2));
+        for colour in &b.colours {
+            colour.par_iter().for_each(|&gi| {
+                let g = &b.groups[gi as usize];
+                let (w0, w1) = (g.writes.0 as usize, g.writes.1 as usize);
+                // SAFETY: groups of one colour have disjoint write ranges; colours run in turn.
+                let [o0, o1, o2] =
+                    unsafe { [d0.range(w0, w1), d1.range(w0, w1), d2.range(w0, w1)] };
+                for run in &b.runs[g.runs.0 as usize..g.runs.1 as usize] {
+                    let st = &b.stencils[run.stencil as usize];
+                    let k = b.families[run.family as usize].micromodulus * st.nu * v / st.len / rho;
+                    let e = st.xi.map(|c| c * st.inv_len);
+                    let (i, j, n) = (run.node as usize, run.nbr as usize, run.len as usize);
+                    for t in 0..n {
+                        // f_i = k·e·(e·(x_i − x_j)), f_j = −f_i.
+                        let proj = e[0] * (x[0][i + t] - x[0][j + t])
+                            + e[1] * (x[1][i + t] - x[1][j + t])
+                            + e[2] * (x[2][i + t] - x[2][j + t]);
+                        let kp = k * proj;
+                        let (li, lj) = (i + t - w0, j + t - w0);
+                        o0[li] += kp * e[0];
+                        o1[li] += kp * e[1];
+                        o2[li] += kp * e[2];
+                        o0[lj] -= kp * e[0];
+                        o1[lj] -= kp * e[1];
+                        o2[lj] -= kp * e[2];
+                    }
                 }
+            });
+        }
+    }
+    for yc in y.iter_mut() {
+        for (o, clamped) in yc.iter_mut().zip(&body.lattice.clamped) {
+            if *clamped {
+                *o = 0.0;
             }
         }
-    });
-}
-
-/// One run of the linearised stiffness: out_i += k·e·(e·(x_i − x_j)). Separate slice parameters let
-/// the compiler vectorise.
-#[inline]
-fn stiffness_run(k: f64, e: [f64; 3], xi: [&[f64]; 3], xj: [&[f64]; 3], out: [&mut [f64]; 3]) {
-    let [o0, o1, o2] = out;
-    let n = o0.len();
-    let (xi0, xi1, xi2) = (&xi[0][..n], &xi[1][..n], &xi[2][..n]);
-    let (xj0, xj1, xj2) = (&xj[0][..n], &xj[1][..n], &xj[2][..n]);
-    let (o1, o2) = (&mut o1[..n], &mut o2[..n]);
-    for t in 0..n {
-        let proj = e[0] * (xi0[t] - xj0[t]) + e[1] * (xi1[t] - xj1[t]) + e[2] * (xi2[t] - xj2[t]);
-        let kp = k * proj;
-        o0[t] += kp * e[0];
-        o1[t] += kp * e[1];
-        o2[t] += kp * e[2];
     }
 }
 

@@ -76,25 +76,26 @@ pub fn node_energy_density(sim: &Simulation, node: usize) -> f64 {
     let st = &sim.state;
     let v = sim.body.node_volume_m3;
     let mut w = 0.0;
+    // Each bond is stored once, from its first node: the node may be either end.
     for run in &b.runs {
-        if !(run.node as usize..(run.node + run.len) as usize).contains(&node) {
-            continue;
+        let n = run.len as usize;
+        let (i0, j0) = (run.node as usize, run.nbr as usize);
+        for t in [node.wrapping_sub(i0), node.wrapping_sub(j0)] {
+            if t >= n || st.intact[run.bond as usize + t] == 0 {
+                continue;
+            }
+            let (i, j) = (i0 + t, j0 + t);
+            let sten = &b.stencils[run.stencil as usize];
+            let c = b.families[run.family as usize].micromodulus * sten.nu;
+            let r: f64 = (0..3)
+                .map(|k| {
+                    (st.pos[k][j] - st.pos[k][i] + f64::from(run.wrap[k]) * st.box_m[k]).powi(2)
+                })
+                .sum::<f64>()
+                .sqrt();
+            let s = (r - sten.len) / sten.len;
+            w += 0.25 * c * s * s * sten.len * v;
         }
-        let t = node - run.node as usize;
-        if st.intact[run.bond as usize + t] == 0 {
-            continue;
-        }
-        let j = run.nbr as usize + t;
-        let sten = &b.stencils[run.stencil as usize];
-        let c = b.families[run.family as usize].micromodulus * sten.nu;
-        let r: f64 = (0..3)
-            .map(|k| {
-                (st.pos[k][j] - st.pos[k][node] + f64::from(run.wrap[k]) * st.box_m[k]).powi(2)
-            })
-            .sum::<f64>()
-            .sqrt();
-        let s = (r - sten.len) / sten.len;
-        w += 0.25 * c * s * s * sten.len * v;
     }
     w
 }
