@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::config::Scenario;
 use crate::model::Constants;
-use crate::sim::Simulation;
+use crate::sim::{observe, PhaseTimes, Simulation};
 
 /// Arguments of `pdimpact bench`.
 #[derive(Debug, clap::Args)]
@@ -41,6 +41,38 @@ pub struct BenchReport {
     pub force_bond_updates_per_s_per_thread: f64,
     /// Rebuilds of the short-range contact list during the timed steps.
     pub neighbour_list_builds: u64,
+    /// CPU time of the process over the timed whole steps (s): with one thread, robust against other
+    /// jobs on a shared machine, unlike `wall_time_s`.
+    pub cpu_time_s: f64,
+    /// Directed bond evaluations per CPU second over the timed whole steps.
+    pub bond_updates_per_cpu_s: f64,
+    /// Wall time of each phase over the timed whole steps (s).
+    pub phases: PhaseTimes,
+    /// Wall time of one sample of the observers (energies, damaged areas; what `run` does every
+    /// `output.sample_every` steps), averaged (ms).
+    pub observers_ms: f64,
+    /// Wall time of one full snapshot (every map, as the explorer gets it), averaged (ms).
+    pub snapshot_ms: f64,
+}
+
+/// CPU time of this process (s).
+fn process_cpu_s() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_PROCESS_CPUTIME_ID is always available on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+fn minus(a: PhaseTimes, b: PhaseTimes) -> PhaseTimes {
+    PhaseTimes {
+        bonds_s: a.bonds_s - b.bonds_s,
+        contact_s: a.contact_s - b.contact_s,
+        projectile_s: a.projectile_s - b.projectile_s,
+        integration_s: a.integration_s - b.integration_s,
+    }
 }
 
 /// Run the benchmark and print it.
@@ -55,12 +87,28 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
     }
     let steps = args.steps.max(1);
     let builds_before = sim.contact().map_or(0, |(_, l)| l.builds);
+    let phases_before = sim.phase_times();
+    let cpu0 = process_cpu_s();
     let t = Instant::now();
     for _ in 0..steps {
         sim.step().map_err(|e| CliError::Runtime(e.into()))?;
     }
     let wall = t.elapsed().as_secs_f64();
+    let cpu = process_cpu_s() - cpu0;
+    let phases = minus(sim.phase_times(), phases_before);
     let builds_after = sim.contact().map_or(0, |(_, l)| l.builds);
+    let reps = 10;
+    let t = Instant::now();
+    let mut history = Vec::with_capacity(reps);
+    for _ in 0..reps {
+        history.push(observe::sample(&sim));
+    }
+    let observers_ms = t.elapsed().as_secs_f64() * 1e3 / reps as f64;
+    let t = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(observe::snapshot(&sim, 0, &history));
+    }
+    let snapshot_ms = t.elapsed().as_secs_f64() * 1e3 / reps as f64;
     let t = Instant::now();
     for _ in 0..steps {
         sim.evaluate_forces();
@@ -81,6 +129,11 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         force_bond_updates_per_s: force_per_s,
         force_bond_updates_per_s_per_thread: force_per_s / threads as f64,
         neighbour_list_builds: builds_after - builds_before,
+        cpu_time_s: cpu,
+        bond_updates_per_cpu_s: steps as f64 * directed as f64 / cpu,
+        phases,
+        observers_ms,
+        snapshot_ms,
     };
     if args.json {
         println!(
@@ -89,7 +142,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         );
     } else {
         println!(
-            "{}: {} nodes, {} directed bonds, {} threads, {} steps in {:.3} s\n  whole step: {:.3e} bond updates/s ({:.3e} per thread), {:.1} steps/s\n  force evaluation: {:.3e} bond updates/s ({:.3e} per thread)\n  contact list rebuilds: {}",
+            "{}: {} nodes, {} directed bonds, {} threads, {} steps in {:.3} s\n  whole step: {:.3e} bond updates/s ({:.3e} per thread), {:.1} steps/s\n  force evaluation: {:.3e} bond updates/s ({:.3e} per thread)\n  contact list rebuilds: {}\n  phases (s): bonds {:.3}, contact {:.3}, projectile {:.3}, integration {:.3}; observers {:.2} ms/sample, snapshot {:.2} ms",
             report.preset,
             report.nodes,
             directed,
@@ -101,7 +154,13 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
             steps as f64 / wall,
             force_per_s,
             report.force_bond_updates_per_s_per_thread,
-            report.neighbour_list_builds
+            report.neighbour_list_builds,
+            phases.bonds_s,
+            phases.contact_s,
+            phases.projectile_s,
+            phases.integration_s,
+            observers_ms,
+            snapshot_ms
         );
     }
     Ok(())

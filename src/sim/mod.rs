@@ -10,6 +10,7 @@ pub mod stability;
 pub mod state;
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use rayon::prelude::*;
 
@@ -62,6 +63,17 @@ struct GroupPartial {
     non_finite: bool,
 }
 
+/// Wall time spent in each phase of the time loop so far (s), for `pdimpact bench`: the bond kernel
+/// (with β and the energy sums), short-range contact (forces and list rebuilds), the projectile
+/// (penalty forces, or the kinematic projection inside the drift), and the velocity-Verlet updates.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct PhaseTimes {
+    pub bonds_s: f64,
+    pub contact_s: f64,
+    pub projectile_s: f64,
+    pub integration_s: f64,
+}
+
 /// A running simulation of one scenario.
 pub struct Simulation {
     pub body: Arc<Body>,
@@ -91,6 +103,7 @@ pub struct Simulation {
     partials: Vec<GroupPartial>,
     pool: Option<rayon::ThreadPool>,
     threads: usize,
+    phases: PhaseTimes,
 }
 
 /// Quiet time after which the optional early stop ends a run (MODEL.md §8).
@@ -188,6 +201,7 @@ impl Simulation {
             stopped_early: false,
             pool,
             threads,
+            phases: PhaseTimes::default(),
         })
     }
 
@@ -209,6 +223,11 @@ impl Simulation {
     /// Planned end time (s).
     pub fn end_time_s(&self) -> f64 {
         self.end_time
+    }
+
+    /// Wall time per phase of the time loop so far (`pdimpact bench`).
+    pub fn phase_times(&self) -> PhaseTimes {
+        self.phases
     }
 
     /// Worker threads used.
@@ -281,15 +300,22 @@ impl Simulation {
         if self.step == 0 {
             self.compute_forces();
         }
+        let t0 = Instant::now();
         self.kick_drift(dt);
         if self.partials.iter().any(|p| p.non_finite) {
             return Err(self.non_finite());
         }
+        let t1 = Instant::now();
         self.maybe_rebuild_neighbours();
+        let t2 = Instant::now();
         self.compute_forces();
         // Midpoint rule: the power was evaluated with the half-step velocities [D7].
         self.damping_j += self.damping_power_w * dt;
+        let t3 = Instant::now();
         self.kick(dt);
+        let t4 = Instant::now();
+        self.phases.integration_s += ((t1 - t0) + (t4 - t3)).as_secs_f64();
+        self.phases.contact_s += (t2 - t1).as_secs_f64();
         if self.partials.iter().any(|p| p.non_finite) {
             return Err(self.non_finite());
         }
@@ -451,6 +477,7 @@ impl Simulation {
     /// colour (slabs of one colour write disjoint nodes), then per slab β, the sums, short-range contact
     /// and the penalty projectile on its own nodes.
     fn compute_forces(&mut self) {
+        let t_bonds = Instant::now();
         let body = &self.body;
         let groups = &body.bonds.groups;
         let st = &mut self.state;
@@ -520,12 +547,6 @@ impl Simulation {
                 part.broken_bonds = 2 * pairs_broken;
             });
         }
-        let contact = self.contact.as_ref();
-        let penalty = self
-            .sphere
-            .as_ref()
-            .filter(|s| s.contact == ContactLaw::Penalty);
-        let volume = body.node_volume_m3;
         groups
             .par_iter()
             .zip(self.partials.par_iter_mut())
@@ -545,29 +566,50 @@ impl Simulation {
                 let (pw, eb) = unsafe { (power.range(n0, n1), broken.range(n0, n1)) };
                 part.damping_power = pw.iter().sum::<f64>();
                 part.broken_energy = eb.iter().sum::<f64>();
-                // SAFETY: as above, one range per force component.
-                let f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
-                let [a, b, c] = f;
-                if let Some((params, list)) = contact {
-                    list.add_forces(params, inputs.pos, n0, [&mut *a, &mut *b, &mut *c]);
-                }
-                let f = [a, b, c];
+            });
+        let t_contact = Instant::now();
+        if let Some((params, list)) = self.contact.as_ref() {
+            groups.par_iter().for_each(|g| {
+                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
+                // SAFETY: the node ranges of distinct groups are disjoint, one range per component.
+                let [a, b, c] = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
+                list.add_forces(params, inputs.pos, n0, [a, b, c]);
+            });
+        }
+        let t_projectile = Instant::now();
+        let penalty = self
+            .sphere
+            .as_ref()
+            .filter(|s| s.contact == ContactLaw::Penalty);
+        let volume = body.node_volume_m3;
+        groups
+            .par_iter()
+            .zip(self.partials.par_iter_mut())
+            .for_each(|(g, part)| {
+                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
                 part.sphere_force = [0.0; 3];
                 part.contact_nodes = 0;
-                if let Some(s) = penalty {
-                    for t in 0..n1 - n0 {
-                        let i = n0 + t;
-                        let p = [inputs.pos[0][i], inputs.pos[1][i], inputs.pos[2][i]];
-                        if let Some((fnode, _)) = s.penalty_force(p) {
-                            for c in 0..3 {
-                                f[c][t] += fnode[c] / volume;
-                                part.sphere_force[c] -= fnode[c];
-                            }
-                            part.contact_nodes += 1;
+                let Some(s) = penalty else {
+                    return;
+                };
+                // SAFETY: the node ranges of distinct groups are disjoint, one range per component.
+                let f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
+                for t in 0..n1 - n0 {
+                    let i = n0 + t;
+                    let p = [inputs.pos[0][i], inputs.pos[1][i], inputs.pos[2][i]];
+                    if let Some((fnode, _)) = s.penalty_force(p) {
+                        for c in 0..3 {
+                            f[c][t] += fnode[c] / volume;
+                            part.sphere_force[c] -= fnode[c];
                         }
+                        part.contact_nodes += 1;
                     }
                 }
             });
+        let t_end = Instant::now();
+        self.phases.bonds_s += (t_contact - t_bonds).as_secs_f64();
+        self.phases.contact_s += (t_projectile - t_contact).as_secs_f64();
+        self.phases.projectile_s += (t_end - t_projectile).as_secs_f64();
         std::mem::swap(&mut st.beta, &mut st.beta_next);
         let mut sphere_force = [0.0; 3];
         let mut contact_nodes = 0;
