@@ -19,6 +19,8 @@
 //! nothing. Requests that must not be dropped ([`Command::Report`]) are answered on a separate unbounded
 //! channel.
 
+use std::collections::VecDeque;
+use std::ops::ControlFlow;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 use std::thread::JoinHandle;
@@ -203,6 +205,7 @@ impl Runner {
                     run_id: 0,
                     state: RunState::Idle,
                     run: None,
+                    pending: VecDeque::new(),
                 }
                 .main_loop();
             })?;
@@ -308,6 +311,16 @@ pub fn step_sampled(
     Ok(())
 }
 
+/// Give the memory of dropped runs back to the system (glibc keeps freed heap pages otherwise, and a
+/// burst of restarts of a large plate would leave hundreds of MB resident).
+fn release_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free heap pages to the kernel; it has no other effect.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 /// The sending half of the latest-wins channel.
 struct Publisher {
     tx: Sender<Update>,
@@ -381,12 +394,16 @@ struct Worker {
     run_id: u64,
     state: RunState,
     run: Option<Run>,
+    /// Commands taken off the channel early (while coalescing restarts or building), in order.
+    pending: VecDeque<Command>,
 }
 
 impl Worker {
     fn main_loop(&mut self) {
         loop {
-            let command = if self.state == RunState::Running {
+            let command = if let Some(c) = self.pending.pop_front() {
+                Some(c)
+            } else if self.state == RunState::Running {
                 match self.commands.try_recv() {
                     Ok(c) => Some(c),
                     Err(TryRecvError::Empty) => None,
@@ -435,18 +452,55 @@ impl Worker {
         }
     }
 
+    /// Move every command waiting on the channel to `pending`; `true` if one of them ends the current
+    /// run (a newer restart, or stop).
+    fn drain_commands(&mut self) -> bool {
+        while let Ok(c) = self.commands.try_recv() {
+            self.pending.push_back(c);
+        }
+        self.pending
+            .iter()
+            .any(|c| matches!(c, Command::Restart(..) | Command::Stop))
+    }
+
     fn restart(&mut self, scenario: Scenario, run_id: u64) {
         // Free the old run's memory before building the new one.
         self.run = None;
+        release_memory();
         self.run_id = run_id;
+        // A burst of restarts builds only the last one: a newer restart (or a stop) already waiting
+        // makes this one moot.
+        if self.drain_commands() {
+            self.state = RunState::Idle;
+            return;
+        }
         self.state = RunState::Building;
         self.publish(false);
         let start = Instant::now();
+        let threads = self.threads;
+        let (commands, pending) = (&self.commands, &mut self.pending);
+        // A restart or stop arriving during the build cancels it (a large plate takes seconds);
+        // other commands wait in `pending` for the built run.
+        let mut setup = |_, _| {
+            while let Ok(c) = commands.try_recv() {
+                let ends = matches!(c, Command::Restart(..) | Command::Stop);
+                pending.push_back(c);
+                if ends {
+                    return ControlFlow::Break(());
+                }
+            }
+            ControlFlow::Continue(())
+        };
         let built = catch_unwind(AssertUnwindSafe(|| {
-            Simulation::new(&scenario, self.threads)
+            Simulation::new_with(&scenario, threads, &mut setup)
         }));
         let sim = match built {
             Ok(Ok(sim)) => sim,
+            Ok(Err(SimError::Cancelled)) => {
+                self.state = RunState::Idle;
+                release_memory();
+                return;
+            }
             Ok(Err(e)) => {
                 self.state = RunState::Failed(failure(&scenario, &e));
                 self.publish(false);

@@ -481,3 +481,127 @@ fn a_ball_at_rest_gets_no_relative_figures() {
     assert!(energy.contains("no relative figure"), "{energy}");
     assert!(energy.len() < 250, "{energy}");
 }
+
+/// Threads of this process (Linux), `None` elsewhere.
+fn threads_now() -> Option<usize> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("Threads:"))
+        .and_then(|n| n.trim().parse().ok())
+}
+
+/// Item 7: runners retired while they build (the explorer's compare mode toggled in a burst) end
+/// promptly instead of piling up, each still building a plate.
+#[test]
+fn retired_runners_do_not_pile_up() {
+    use pdimpact::runner::Runner;
+    let Some(base) = threads_now() else {
+        eprintln!("skipped: no /proc/self/status");
+        return;
+    };
+    let scenario = pdimpact::config::load("lam45-100", &[]).expect("preset");
+    for id in 0..20 {
+        let runner = Runner::start(scenario.clone(), id, Some(1)).expect("spawn");
+        drop(runner);
+    }
+    let t0 = std::time::Instant::now();
+    while threads_now().unwrap() > base + 1 {
+        assert!(
+            t0.elapsed() < Duration::from_secs(2),
+            "{} threads left from {base}",
+            threads_now().unwrap()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Item 7: a burst of restarts ends with the last one running.
+#[test]
+fn a_burst_of_restarts_runs_the_last_one() {
+    use pdimpact::runner::{Command as RunCommand, RunState, Runner};
+    let scenario = pdimpact::config::load("lam45-100", &[]).expect("preset");
+    let runner = Runner::spawn(Some(1)).expect("spawn");
+    for id in 1..=25 {
+        runner.send(RunCommand::Restart(Box::new(scenario.clone()), id));
+    }
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Ok(u) = runner.updates().recv_timeout(Duration::from_secs(60)) {
+            if u.run_id == 25 && u.state == RunState::Running {
+                break;
+            }
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "never ran the last"
+        );
+    }
+}
+
+/// Item 10: Ctrl-C during the setup of a large plate ends the run within a second, writing nothing.
+#[test]
+fn ctrl_c_during_setup_acts_within_a_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let child = bin()
+        .args([
+            "run",
+            "--preset",
+            "small-plate",
+            "--set",
+            "geometry.radius_m=0.15",
+            "--threads",
+            "1",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The setup of this 850,000-node plate takes well over 2 s (about 20 s on one core).
+    std::thread::sleep(Duration::from_millis(1500));
+    let t0 = std::time::Instant::now();
+    kill(child.id(), "INT");
+    let o = child.wait_with_output().unwrap();
+    let waited = t0.elapsed();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(waited < Duration::from_secs(1), "took {waited:?}");
+    assert!(!out.exists());
+    assert!(
+        !stdout(&o).contains("energy (J)"),
+        "stopped before any step"
+    );
+}
+
+/// Item 10: the setup reports its progress through the hook, stage by stage, and the hook can
+/// cancel it.
+#[test]
+fn setup_progress_is_reported_and_can_cancel() {
+    use pdimpact::sim::{SetupStage, SimError, Simulation};
+    use std::ops::ControlFlow;
+    let scenario = pdimpact::config::load("small-plate", &[]).expect("preset");
+    let mut seen = Vec::new();
+    let sim = Simulation::new_with(&scenario, Some(1), &mut |stage, done| {
+        seen.push((stage, done));
+        ControlFlow::Continue(())
+    })
+    .expect("builds");
+    assert!(seen.iter().any(|s| s.0 == SetupStage::Bonds));
+    assert!(seen
+        .iter()
+        .any(|s| s.0 == SetupStage::TimeStep && s.1 > 0.9));
+    drop(sim);
+    for cancel_at in [SetupStage::Bonds, SetupStage::TimeStep] {
+        let r = Simulation::new_with(&scenario, Some(1), &mut |stage, _| {
+            if stage == cancel_at {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        });
+        assert!(matches!(r, Err(SimError::Cancelled)), "{cancel_at:?}");
+    }
+}

@@ -125,6 +125,8 @@ pub fn sim_error(scenario: &Scenario, e: SimError) -> CliError {
             CliError::Input(scenario.source.error("run.dt_s", e.to_string()).to_string())
         }
         SimError::Model(m) => CliError::Input(format!("{}: {m}", scenario.source.label)),
+        // A stop request during the setup: nothing was computed, nothing is written.
+        SimError::Cancelled => CliError::Interrupted,
         other => CliError::Runtime(other.into()),
     }
 }

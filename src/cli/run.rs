@@ -16,7 +16,7 @@ use crate::config::Scenario;
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
 use crate::export::{self, OutDir, VtuSeries};
 use crate::report::{self, Summary};
-use crate::sim::{observe, SimError, Simulation};
+use crate::sim::{observe, SetupHook, SetupStage, SimError, Simulation};
 
 /// Arguments of `pdimpact run`.
 #[derive(Debug, clap::Args)]
@@ -76,19 +76,38 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     };
     let stop = interrupt_flag();
     let mut bar: Option<ProgressBar> = None;
+    let setup_bar = setup_bar(args.quiet);
     let outcome = execute_case(
         &scenario,
         args.threads,
         &outputs,
         args.force,
-        &|| stop.load(Ordering::SeqCst),
-        &mut |s| {
-            let b = bar.get_or_insert_with(|| progress_bar(s, args.quiet));
-            b.set_position(s.step_count());
-            b.set_message(format!("t = {:7.2} µs", s.time_s() * 1e6));
+        Hooks {
+            setup: &mut |stage, done| {
+                setup_bar.set_message(match stage {
+                    SetupStage::Bonds => "finding the bonds",
+                    SetupStage::TimeStep => "computing the stable time step (ω_max)",
+                });
+                setup_bar.set_position((done * 100.0) as u64);
+                setup_bar.tick();
+                if crate::stop::requested() {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+            stop: &|| stop.load(Ordering::SeqCst),
+            progress: &mut |s| {
+                setup_bar.finish_and_clear();
+                let b = bar.get_or_insert_with(|| progress_bar(s, args.quiet));
+                b.set_position(s.step_count());
+                b.set_message(format!("t = {:7.2} µs", s.time_s() * 1e6));
+            },
         },
         started,
-    )?;
+    );
+    setup_bar.finish_and_clear();
+    let outcome = outcome?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -154,6 +173,16 @@ pub(super) struct Outputs<'a> {
     pub export_every_us: Option<f64>,
 }
 
+/// What a case reports to and asks of its caller while it sets up and runs.
+struct Hooks<'h> {
+    /// Setup progress; `Break` cancels the setup.
+    setup: &'h mut SetupHook<'h>,
+    /// Polled every step: `true` stops the run.
+    stop: &'h dyn Fn() -> bool,
+    /// Called every few steps.
+    progress: &'h mut dyn FnMut(&Simulation),
+}
+
 /// What [`execute`] produced.
 #[derive(Debug)]
 pub(super) struct CaseOutcome {
@@ -182,7 +211,19 @@ pub(super) fn execute(
     progress: &mut dyn FnMut(&Simulation),
     started: Instant,
 ) -> Result<CaseOutcome, CliError> {
-    let mut outcome = execute_case(scenario, threads, out, false, stop, progress, started)?;
+    let mut setup = |_, _| {
+        if crate::stop::requested() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let hooks = Hooks {
+        setup: &mut setup,
+        stop,
+        progress,
+    };
+    let mut outcome = execute_case(scenario, threads, out, false, hooks, started)?;
     match outcome.write_error.take() {
         Some(e) => Err(CliError::Runtime(e)),
         None => Ok(outcome),
@@ -196,17 +237,22 @@ fn execute_case(
     threads: Option<usize>,
     out: &Outputs,
     force: bool,
-    stop: &dyn Fn() -> bool,
-    progress: &mut dyn FnMut(&Simulation),
+    hooks: Hooks,
     started: Instant,
 ) -> Result<CaseOutcome, CliError> {
+    let Hooks {
+        setup,
+        stop,
+        progress,
+    } = hooks;
     let started_unix_s = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
     if let Some(t) = threads {
         super::check_threads(t).map_err(|e| CliError::Input(format!("--threads {e}")))?;
     }
-    let mut sim = Simulation::new(scenario, threads).map_err(|e| sim_error(scenario, e))?;
+    let mut sim =
+        Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?;
     let every_steps = out
         .export_every_us
         .map(|t| frame_interval(t, sim.dt_s()))
@@ -367,6 +413,20 @@ fn write_results(
     report::write_summary(&dir.join("summary.json"), summary)
         .context("cannot write summary.json")?;
     Ok(files)
+}
+
+/// The setup bar: percent of the current setup stage, with a spinner that keeps turning.
+fn setup_bar(quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(100);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] setup: {msg} {pos:>3}%")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
 }
 
 fn progress_bar(sim: &Simulation, quiet: bool) -> ProgressBar {

@@ -9,6 +9,8 @@
 //! length, direction and partial volume come from the stencil table. Every bond is stored from both ends.
 //! Runs are ordered by row and, within a row, by stencil, so each node sums its bonds in a fixed order.
 
+use std::ops::ControlFlow;
+
 use super::lattice::Lattice;
 use super::material::BondFamily;
 use crate::config::PartialVolume;
@@ -74,6 +76,9 @@ pub struct BondSet {
 pub enum BondError {
     #[error("more than 255 distinct bond families")]
     TooManyFamilies,
+    /// The setup hook asked to stop ([`BondSet::build_with`]).
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// Target number of nodes per parallel group (rows are never split).
@@ -87,7 +92,21 @@ impl BondSet {
         lattice: &Lattice,
         horizon_m: f64,
         partial_volume: PartialVolume,
+        classify: impl FnMut(usize, [i32; 3]) -> Option<BondFamily>,
+    ) -> Result<BondSet, BondError> {
+        Self::build_with(lattice, horizon_m, partial_volume, classify, &mut |_| {
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// [`BondSet::build`], calling `progress(fraction of rows done)` every few hundred rows; a `Break`
+    /// stops the build with [`BondError::Cancelled`] (a large plate takes many seconds to build).
+    pub fn build_with(
+        lattice: &Lattice,
+        horizon_m: f64,
+        partial_volume: PartialVolume,
         mut classify: impl FnMut(usize, [i32; 3]) -> Option<BondFamily>,
+        progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<BondSet, BondError> {
         let stencils = stencils(lattice.spacing_m, horizon_m, partial_volume);
         let mut families: Vec<BondFamily> = Vec::new();
@@ -96,7 +115,10 @@ impl BondSet {
         let mut initial_count = vec![0u32; lattice.len()];
         let mut bond = 0u32;
         let mut group_start = (0u32, 0u32, 0u32);
-        for row in &lattice.rows {
+        for (r, row) in lattice.rows.iter().enumerate() {
+            if r % 256 == 0 && progress(r as f64 / lattice.rows.len() as f64).is_break() {
+                return Err(BondError::Cancelled);
+            }
             for (m, st) in stencils.iter().enumerate() {
                 let [di, dj, dk] = st.d;
                 if lattice.row_at(row.j + dj, row.k + dk).is_none() {

@@ -5,6 +5,8 @@ pub mod bonds;
 pub mod lattice;
 pub mod material;
 
+use std::ops::ControlFlow;
+
 use crate::config::{MaterialSpec, Scenario};
 use bonds::{BondError, BondSet};
 use lattice::Lattice;
@@ -53,6 +55,16 @@ pub enum ModelError {
     Invalid { field: String, message: String },
 }
 
+impl ModelError {
+    /// The setup hook stopped the build ([`Body::build_with`]).
+    pub fn is_cancelled(&self) -> bool {
+        matches!(self, ModelError::Bonds(BondError::Cancelled))
+    }
+}
+
+/// Setup progress: called with the fraction (0–1) of the bond build done; `Break` cancels it.
+pub type SetupHook<'a> = dyn FnMut(f64) -> ControlFlow<()> + 'a;
+
 /// Everything fixed during a run: nodes, bonds, constants.
 #[derive(Debug, Clone)]
 pub struct Body {
@@ -70,6 +82,11 @@ pub struct Body {
 impl Body {
     /// Build the body of a scenario.
     pub fn build(scenario: &Scenario) -> Result<Body, ModelError> {
+        Self::build_with(scenario, &mut |_| ControlFlow::Continue(()))
+    }
+
+    /// [`Body::build`] with a progress hook on the bond build, which can cancel it.
+    pub fn build_with(scenario: &Scenario, progress: &mut SetupHook) -> Result<Body, ModelError> {
         let spec = &scenario.spec;
         let g = &spec.geometry;
         let lattice = Lattice::build(g);
@@ -82,10 +99,13 @@ impl Body {
                     micromodulus: k.micromodulus,
                     critical_stretch: k.critical_stretch,
                 };
-                let bonds =
-                    BondSet::build(&lattice, g.horizon_m, spec.model.partial_volume, |_, _| {
-                        Some(family)
-                    })?;
+                let bonds = BondSet::build_with(
+                    &lattice,
+                    g.horizon_m,
+                    spec.model.partial_volume,
+                    |_, _| Some(family),
+                    progress,
+                )?;
                 Ok(Body {
                     lattice,
                     bonds,
@@ -95,7 +115,7 @@ impl Body {
                     horizon_m: g.horizon_m,
                 })
             }
-            MaterialSpec::Laminate(m) => laminate::build(lattice, m, spec, a),
+            MaterialSpec::Laminate(m) => laminate::build(lattice, m, spec, a, progress),
         }
     }
 
@@ -179,6 +199,7 @@ mod laminate {
         m: &LaminateSpec,
         spec: &PresetFile,
         a: f64,
+        progress: &mut SetupHook,
     ) -> Result<Body, ModelError> {
         let layup = Layup::parse(&m.layup).map_err(|e| ModelError::Invalid {
             field: "material.layup".into(),
@@ -193,9 +214,13 @@ mod laminate {
         let delta = spec.geometry.horizon_m;
         let k = LaminateConstants::derive(m, a, delta);
         let ply_steps: Vec<[i32; 2]> = layup.directions().into_iter().map(fibre_step).collect();
-        let bonds = BondSet::build(&lattice, delta, spec.model.partial_volume, |layer, d| {
-            classify(&k, m.in_ply_bonds, ply_steps[layer], d)
-        })?;
+        let bonds = BondSet::build_with(
+            &lattice,
+            delta,
+            spec.model.partial_volume,
+            |layer, d| classify(&k, m.in_ply_bonds, ply_steps[layer], d),
+            progress,
+        )?;
         Ok(Body {
             lattice,
             bonds,

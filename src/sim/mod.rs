@@ -9,6 +9,7 @@ pub mod projectile;
 pub mod stability;
 pub mod state;
 
+use std::ops::ControlFlow;
 use std::sync::Arc;
 
 use rayon::prelude::*;
@@ -46,7 +47,22 @@ pub enum SimError {
     NonFinite { step: u64, time_s: f64, node: usize },
     #[error("cannot build a thread pool: {0}")]
     Threads(String),
+    /// The setup hook of [`Simulation::new_with`] asked to stop.
+    #[error("setup cancelled")]
+    Cancelled,
 }
+
+/// The stages of a run's setup reported to [`Simulation::new_with`]'s hook.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetupStage {
+    /// Finding the bonds of every node.
+    Bonds,
+    /// The power iteration for ω_max and the stable time step (MODEL.md §6).
+    TimeStep,
+}
+
+/// Setup progress: the stage and the fraction (0–1) of it done; `Break` cancels the setup.
+pub type SetupHook<'a> = dyn FnMut(SetupStage, f64) -> ControlFlow<()> + Send + 'a;
 
 /// Per-group results of one force evaluation, reduced in group order (deterministic).
 #[derive(Debug, Clone, Copy, Default)]
@@ -100,8 +116,25 @@ impl Simulation {
     /// Build the body and the initial state; refuse an unstable time step. `threads = None` uses
     /// rayon's global pool.
     pub fn new(scenario: &Scenario, threads: Option<usize>) -> Result<Simulation, SimError> {
-        let body = Arc::new(Body::build(scenario)?);
-        Self::with_body(body, scenario, threads)
+        Self::new_with(scenario, threads, &mut |_, _| ControlFlow::Continue(()))
+    }
+
+    /// [`Simulation::new`] with a hook that sees the setup's progress (large plates take many seconds
+    /// to set up) and can cancel it ([`SimError::Cancelled`]).
+    pub fn new_with(
+        scenario: &Scenario,
+        threads: Option<usize>,
+        setup: &mut SetupHook,
+    ) -> Result<Simulation, SimError> {
+        let body =
+            Body::build_with(scenario, &mut |f| setup(SetupStage::Bonds, f)).map_err(|e| {
+                if e.is_cancelled() {
+                    SimError::Cancelled
+                } else {
+                    e.into()
+                }
+            })?;
+        Self::with_body_setup(Arc::new(body), scenario, threads, setup)
     }
 
     /// Start a run on an already built body (the TUI reuses bodies across restarts of the same case).
@@ -109,6 +142,17 @@ impl Simulation {
         body: Arc<Body>,
         scenario: &Scenario,
         threads: Option<usize>,
+    ) -> Result<Simulation, SimError> {
+        Self::with_body_setup(body, scenario, threads, &mut |_, _| {
+            ControlFlow::Continue(())
+        })
+    }
+
+    fn with_body_setup(
+        body: Arc<Body>,
+        scenario: &Scenario,
+        threads: Option<usize>,
+        setup: &mut SetupHook,
     ) -> Result<Simulation, SimError> {
         let spec = &scenario.spec;
         let chi = match spec.model.constitutive {
@@ -125,10 +169,12 @@ impl Simulation {
             None => None,
         };
         let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
+        let mut hook = |f| setup(SetupStage::TimeStep, f);
         let stability = match &pool {
-            Some(p) => p.install(|| Stability::of(&body, chi)),
-            None => Stability::of(&body, chi),
-        };
+            Some(p) => p.install(|| Stability::of_with(&body, chi, &mut hook)),
+            None => Stability::of_with(&body, chi, &mut hook),
+        }
+        .ok_or(SimError::Cancelled)?;
         let dt = spec.run.dt_s;
         if dt > 0.8 * stability.dt_crit_s && !spec.run.allow_unstable_dt {
             return Err(SimError::UnstableStep {

@@ -1,6 +1,8 @@
 //! Stable time step (MODEL.md §6): the Eq. 14 estimate and the damped limit from ω_max, found by power
 //! iteration on the linearised bond stiffness.
 
+use std::ops::ControlFlow;
+
 use rayon::prelude::*;
 
 use super::disjoint::Disjoint;
@@ -26,14 +28,25 @@ pub struct Stability {
 impl Stability {
     /// Compute the figures for `body` with damping χ (s).
     pub fn of(body: &Body, chi: f64) -> Stability {
-        let omega = omega_max(body);
+        Self::of_with(body, chi, &mut |_| ControlFlow::Continue(()))
+            .unwrap_or_else(|| unreachable!("a hook that never breaks"))
+    }
+
+    /// [`Stability::of`], calling `progress(fraction done)` every power iteration; `None` when it
+    /// returned `Break`.
+    pub fn of_with(
+        body: &Body,
+        chi: f64,
+        progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Option<Stability> {
+        let omega = omega_max_with(body, progress)?;
         let zeta = chi * omega / 2.0;
-        Stability {
+        Some(Stability {
             omega_max_rad_s: omega,
             zeta,
             dt_crit_s: 2.0 / omega * ((1.0 + zeta * zeta).sqrt() - zeta),
             dt_eq14_s: eq14(body),
-        }
+        })
     }
 }
 
@@ -58,6 +71,11 @@ fn eq14(body: &Body) -> f64 {
 /// ω_max = √λ_max of M⁻¹K, K the stiffness of the intact bonds linearised about the reference state,
 /// clamped nodes removed. Deterministic start vector, fixed iteration count.
 pub fn omega_max(body: &Body) -> f64 {
+    omega_max_with(body, &mut |_| ControlFlow::Continue(())).unwrap_or(0.0)
+}
+
+/// [`omega_max`] with a progress hook called every iteration; `None` when it returned `Break`.
+fn omega_max_with(body: &Body, progress: &mut dyn FnMut(f64) -> ControlFlow<()>) -> Option<f64> {
     let n = body.nodes();
     let clamped = &body.lattice.clamped;
     let mut x: [Vec<f64>; 3] = std::array::from_fn(|c| {
@@ -73,7 +91,10 @@ pub fn omega_max(body: &Body) -> f64 {
     });
     let mut y: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n]);
     let mut lambda = 0.0;
-    for _ in 0..POWER_ITERATIONS {
+    for it in 0..POWER_ITERATIONS {
+        if progress(it as f64 / POWER_ITERATIONS as f64).is_break() {
+            return None;
+        }
         apply_stiffness(body, &x, &mut y);
         let xy: f64 = (0..3).map(|c| dot(&x[c], &y[c])).sum();
         let xx: f64 = (0..3).map(|c| dot(&x[c], &x[c])).sum();
@@ -88,7 +109,7 @@ pub fn omega_max(body: &Body) -> f64 {
             }
         }
     }
-    lambda.max(0.0).sqrt()
+    Some(lambda.max(0.0).sqrt())
 }
 
 /// y = M⁻¹K x over groups in parallel.
