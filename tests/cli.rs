@@ -234,7 +234,7 @@ fn bad_input_is_rejected_with_location_field_and_range() {
         &[
             &format!("{f}:6:1"),
             "projectile.velocity_m_s",
-            "-5e0",
+            "-5 is out of range",
             "allowed",
         ],
     );
@@ -299,7 +299,7 @@ fn bad_input_is_rejected_with_location_field_and_range() {
             "output.damage_threshold=2",
         ],
         &out,
-        &["output.damage_threshold", "≤ 1e0"],
+        &["output.damage_threshold", "≤ 1 (0 < φ_c"],
     );
     // A ply stack with an angle that is not a lattice direction: the caret points at it.
     rejects(
@@ -350,8 +350,18 @@ fn ctrl_c_writes_what_was_computed_marked_interrupted() {
         ])
         .spawn()
         .unwrap();
-    // Let it build the plate and take some steps, then send SIGINT as Ctrl-C does.
-    std::thread::sleep(std::time::Duration::from_millis(2500));
+    // Let it build the plate (its build folder appears beside --out once the setup is done) and take
+    // some steps, then send SIGINT as Ctrl-C does.
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_dir(dir.path()).unwrap().flatten().any(|e| {
+        e.file_name()
+            .to_string_lossy()
+            .starts_with(".out.pdimpact-")
+    }) {
+        assert!(t0.elapsed().as_secs() < 60, "the run never started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -34,6 +34,25 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&text).expect("valid JSON")
 }
 
+/// Wait until the run into `parent/name` has finished its setup (its build folder exists).
+fn wait_started(parent: &Path, name: &str) {
+    let prefix = format!(".{name}.pdimpact-");
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_dir(parent)
+        .map(|d| {
+            d.flatten()
+                .any(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+        })
+        .unwrap_or(false)
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 /// A long `run` of small-plate (1 ms of simulated time: 5000 steps, tens of seconds).
 fn long_run(out: &Path) -> Child {
     bin()
@@ -63,7 +82,8 @@ fn sigterm_and_sighup_stop_a_run_like_ctrl_c() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
         let child = long_run(&out);
-        std::thread::sleep(Duration::from_millis(1500));
+        wait_started(dir.path(), "out");
+        std::thread::sleep(Duration::from_millis(300));
         kill(child.id(), signal);
         let o = child.wait_with_output().unwrap();
         assert_eq!(o.status.code(), Some(status), "SIG{signal}: {}", stderr(&o));
@@ -604,4 +624,120 @@ fn setup_progress_is_reported_and_can_cancel() {
         });
         assert!(matches!(r, Err(SimError::Cancelled)), "{cancel_at:?}");
     }
+}
+
+/// `pdimpact run ARGS --quiet`: must exit 2 with every needle in the message and none of `absent`.
+fn refused(args: &[&str], needles: &[&str], absent: &[&str]) {
+    let mut all = vec!["run"];
+    all.extend_from_slice(args);
+    all.push("--quiet");
+    let o = pdimpact(&all);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: expected {n:?} in {err}");
+    }
+    for n in absent {
+        assert!(!err.contains(n), "{args:?}: unexpected {n:?} in {err}");
+    }
+    assert!(err.len() < 600, "{args:?}: {} bytes of message", err.len());
+}
+
+/// Item 11: error messages point at the right thing, name the field, write numbers as a person
+/// does and do not echo huge values.
+#[test]
+fn error_messages_point_at_the_right_thing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    refused(&["--preset", d], &["is a folder"], &["no such preset"]);
+    refused(
+        &["--preset", "/dev/null"],
+        &["not a regular file"],
+        &["no such preset"],
+    );
+    let dup = dir.path().join("dup.toml");
+    std::fs::write(&dup, "[projectile]\nvelocity_m_s = 1\nvelocity_m_s = 2\n").unwrap();
+    refused(
+        &["--preset", dup.to_str().unwrap()],
+        &[":3:", "projectile.velocity_m_s", "duplicate key"],
+        &[],
+    );
+    let ty = dir.path().join("type.toml");
+    std::fs::write(&ty, "[projectile]\nvelocity_m_s = \"fast\"\n").unwrap();
+    refused(
+        &["--preset", ty.to_str().unwrap()],
+        &[":2:", "projectile.velocity_m_s: invalid type"],
+        &[],
+    );
+    refused(
+        &["--preset", "small-plate", "--set", "run.dt_s=1e-300"],
+        &["run.dt_s:", "about 2e295 steps", "dt_s = 1e-300 s"],
+        &["000000000"],
+    );
+    refused(
+        &["--preset", "small-plate", "--set", "geometry.radius_m=1"],
+        &["geometry.radius_m:", "nodes"],
+        &["spacing_m"],
+    );
+    refused(
+        &[
+            "--preset",
+            "small-plate",
+            "--set",
+            "projectile.velocity_m_s=99999999999999999999999",
+        ],
+        &["1e23 is out of range", "≤ 2000 m/s"],
+        &["invalid type"],
+    );
+    refused(
+        &[
+            "--preset",
+            "small-plate",
+            "--set",
+            "projectile.velocity_m_s=-0.02",
+        ],
+        &["-0.02 is out of range: allowed ≥ 0 and ≤ 2000 m/s"],
+        &["e0", "e-2"],
+    );
+    let long = format!("projectile.velocity_m_s=x{}", "9".repeat(100_000));
+    refused(
+        &["--preset", "small-plate", "--set", &long],
+        &["characters)"],
+        &[],
+    );
+    let file = dir.path().join("long.toml");
+    std::fs::write(
+        &file,
+        format!("[projectile]\nvelocity_m_s = \"{}\"\n", "9".repeat(300_000)),
+    )
+    .unwrap();
+    refused(&["--preset", file.to_str().unwrap()], &["characters)"], &[]);
+    // A sweep velocity too small to keep is named as given, not as "0 m/s appears twice".
+    let o = pdimpact(&[
+        "sweep",
+        "--preset",
+        "small-plate",
+        "--velocities",
+        "1e-300,2e-300",
+        "--out",
+        d,
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("velocity 1e-300 m/s is not > 0"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// Item 11: `--set description=…` overrides the top-level description, as the README says any
+/// preset value can be.
+#[test]
+fn the_description_can_be_overridden() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = run_into(&out, &["--set", "description=a variation"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let manifest = json(&out.join("manifest.json"));
+    assert_eq!(manifest["preset"]["description"], "a variation");
 }

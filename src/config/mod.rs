@@ -11,7 +11,7 @@ use std::fmt;
 use std::path::Path;
 
 pub use schema::*;
-pub use text::{clip, num};
+pub use text::{clip, clip_to, num};
 
 /// A validated simulation case, with every default resolved.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,6 +110,35 @@ fn locate_key(text: &str, field: &str) -> Option<(usize, usize)> {
     None
 }
 
+/// The dotted field (`section.key`) whose `key =` line is `line` (1-based), if that line has one.
+fn key_at(text: &str, line: usize) -> Option<String> {
+    let mut section = String::new();
+    for (n, l) in text.lines().enumerate() {
+        let trimmed = l.trim_start();
+        if let Some(rest) = trimmed.strip_prefix('[') {
+            section = rest
+                .trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string();
+        } else if n + 1 == line {
+            let (key, _) = trimmed.split_once('=')?;
+            let key = key.trim().trim_matches('"');
+            return Some(if section.is_empty() {
+                key.to_string()
+            } else {
+                format!("{section}.{key}")
+            });
+        }
+    }
+    None
+}
+
+/// Longest message text taken from a parser (it may quote a long value).
+const MESSAGE_CHARS: usize = 240;
+
 /// Convert a byte offset into a 1-based (line, column).
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
@@ -126,6 +155,18 @@ pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scenario, Config
             name_or_path.to_string(),
             text.to_string(),
         )
+    } else if Path::new(name_or_path).exists() && !Path::new(name_or_path).is_file() {
+        let what = if Path::new(name_or_path).is_dir() {
+            "is a folder"
+        } else {
+            "is not a regular file"
+        };
+        return Err(ConfigError {
+            origin: clip(name_or_path),
+            position: None,
+            field: String::new(),
+            message: format!("{what}: give an embedded preset name or a TOML preset file"),
+        });
     } else if Path::new(name_or_path).is_file() {
         let text = std::fs::read_to_string(name_or_path).map_err(|e| ConfigError {
             origin: name_or_path.to_string(),
@@ -136,7 +177,7 @@ pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scenario, Config
         (name_or_path.to_string(), name_or_path.to_string(), text)
     } else {
         return Err(ConfigError {
-            origin: name_or_path.to_string(),
+            origin: clip(name_or_path),
             position: None,
             field: String::new(),
             message: format!(
@@ -160,11 +201,16 @@ pub fn parse(
         text: text.to_string(),
         overrides: overrides.to_vec(),
     };
-    let mut spec: PresetFile = toml::from_str(text).map_err(|e| ConfigError {
-        origin: label.to_string(),
-        position: e.span().map(|s| line_col(text, s.start)),
-        field: String::new(),
-        message: e.message().trim().to_string(),
+    let mut spec: PresetFile = toml::from_str(text).map_err(|e| {
+        let position = e.span().map(|s| line_col(text, s.start));
+        ConfigError {
+            origin: label.to_string(),
+            position,
+            field: position
+                .and_then(|(line, _)| key_at(text, line))
+                .unwrap_or_default(),
+            message: clip_to(e.message().trim(), MESSAGE_CHARS),
+        }
     })?;
     for set in overrides {
         spec = apply_override(spec, set)?;
@@ -180,27 +226,33 @@ pub fn parse(
 /// Apply one `section.key=value` override; the value is read as TOML (a bare word becomes a string).
 fn apply_override(spec: PresetFile, set: &str) -> Result<PresetFile, ConfigError> {
     let err = |field: &str, message: String| ConfigError {
-        origin: format!("--set {set}"),
+        origin: format!("--set {}", clip(set)),
         position: None,
-        field: field.to_string(),
-        message,
+        field: clip(field),
+        message: clip_to(&message, MESSAGE_CHARS),
     };
     let Some((key, raw)) = set.split_once('=') else {
         return Err(err("", "expected SECTION.KEY=VALUE".to_string()));
     };
     let key = key.trim();
     let raw = raw.trim();
-    let Some((section, field)) = key.split_once('.') else {
-        return Err(err(
-            key,
-            "expected SECTION.KEY (e.g. projectile.velocity_m_s)".to_string(),
-        ));
-    };
+    // A number TOML cannot hold as an integer (99999999999999999999999) is still a number.
     let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
         .ok()
         .and_then(|mut t| t.remove("v"))
+        .or_else(|| raw.parse::<f64>().ok().map(toml::Value::Float))
         .unwrap_or_else(|| toml::Value::String(raw.to_string()));
     let mut root = toml::Table::try_from(&spec).map_err(|e| err(key, e.to_string()))?;
+    let Some((section, field)) = key.split_once('.') else {
+        // A top-level value such as `description`.
+        if key.is_empty() {
+            return Err(err(key, "expected SECTION.KEY=VALUE".to_string()));
+        }
+        root.insert(key.to_string(), value);
+        return toml::Value::Table(root)
+            .try_into::<PresetFile>()
+            .map_err(|e| err(key, e.message().trim().to_string()));
+    };
     let table = root
         .entry(section.to_string())
         .or_insert_with(|| toml::Value::Table(toml::Table::new()));

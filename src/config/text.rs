@@ -24,11 +24,16 @@ pub const CLIP_CHARS: usize = 60;
 
 /// `value`, or its first [`CLIP_CHARS`] characters followed by `… (N characters)` when longer.
 pub fn clip(value: &str) -> String {
-    let n = value.chars().count();
-    if n <= CLIP_CHARS {
-        return value.to_string();
+    clip_to(value, CLIP_CHARS)
+}
+
+/// `text`, or its first `max` characters followed by `… (N characters)` when longer.
+pub fn clip_to(text: &str, max: usize) -> String {
+    let n = text.chars().count();
+    if n <= max {
+        return text.to_string();
     }
-    let head: String = value.chars().take(CLIP_CHARS).collect();
+    let head: String = text.chars().take(max).collect();
     format!("{head}… ({n} characters)")
 }
 

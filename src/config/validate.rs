@@ -1,5 +1,6 @@
 //! Range checks and default resolution. Each check names the field, the value and the allowed range.
 
+use super::text::num;
 use super::{ConfigError, GeometryKind, MaterialSpec, PresetFile, Source};
 
 /// Tolerance for "this length is a whole number of lattice spacings".
@@ -33,12 +34,31 @@ impl Checker<'_> {
         let open = if lo_inclusive { "≥" } else { ">" };
         Err(self.source.error(
             field,
-            format!("{value:e} is out of range: allowed {open} {lo:e} and ≤ {hi:e} {unit}"),
+            format!(
+                "{} is out of range: allowed {open} {} and ≤ {} {unit}",
+                num(value),
+                num(lo),
+                num(hi)
+            ),
         ))
     }
 
     fn fail(&self, field: &str, message: String) -> ConfigError {
         self.source.error(field, message)
+    }
+
+    /// The field to blame for a limit that several fields together exceed: the last of `fields`
+    /// that a `--set` override changed (that is what the user just did), else `fields[0]`.
+    fn blame<'f>(&self, fields: &[&'f str]) -> &'f str {
+        self.source
+            .overrides
+            .iter()
+            .rev()
+            .find_map(|o| {
+                let key = o.split('=').next().map(str::trim)?;
+                fields.iter().copied().find(|f| *f == key)
+            })
+            .unwrap_or(fields[0])
     }
 
     /// `length` must be a positive whole number of spacings; returns that number.
@@ -49,7 +69,9 @@ impl Checker<'_> {
             return Err(self.fail(
                 field,
                 format!(
-                    "{length:e} m is not a whole number of lattice spacings ({spacing:e} m): allowed n·a, n ≥ 1"
+                    "{} m is not a whole number of lattice spacings ({} m): allowed n·a, n ≥ 1",
+                    num(length),
+                    num(spacing)
                 ),
             ));
         }
@@ -121,8 +143,16 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
         }
     };
     if nodes > MAX_NODES {
-        return Err(c.fail(
+        let field = c.blame(&[
             "geometry.spacing_m",
+            "geometry.radius_m",
+            "geometry.thickness_m",
+            "geometry.lx_m",
+            "geometry.ly_m",
+            "geometry.lz_m",
+        ]);
+        return Err(c.fail(
+            field,
             format!("the lattice would have about {nodes:.0} nodes: allowed ≤ {MAX_NODES:.0}"),
         ));
     }
@@ -308,12 +338,19 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
     let end = r.end_time_s.unwrap_or_else(|| default_end_time(&spec));
     c.range("run.end_time_s", end, 0.0, false, 1.0, "s")?;
     if end / r.dt_s > 1e8 {
+        let field = c.blame(&["run.dt_s", "run.end_time_s"]);
+        let steps = (end / r.dt_s).round();
         return Err(c.fail(
-            "run.end_time_s",
+            field,
             format!(
-                "{end:e} s needs {:.0} steps at dt_s = {:e}: allowed ≤ 1e8 steps",
-                end / r.dt_s,
-                r.dt_s
+                "end_time_s = {} s needs {} steps at dt_s = {} s: allowed ≤ 1e8 steps",
+                num(end),
+                if steps < 1e9 {
+                    num(steps)
+                } else {
+                    format!("about {steps:.0e}")
+                },
+                num(r.dt_s)
             ),
         ));
     }

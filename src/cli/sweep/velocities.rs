@@ -58,8 +58,11 @@ pub fn parse_velocities(text: &str) -> Result<Vec<f64>, String> {
         let mut v = Vec::new();
         for s in text.split(',') {
             let x = number(s, "velocity")?;
-            if x <= 0.0 {
-                return Err(fail(format!("velocity {x} m/s is not > 0")));
+            if x <= 0.0 || tidy(x) <= 0.0 {
+                return Err(fail(format!(
+                    "velocity {} m/s is not > 0 (velocities are kept to 1e-6 m/s)",
+                    crate::config::num(x)
+                )));
             }
             v.push(tidy(x));
         }
