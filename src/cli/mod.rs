@@ -99,7 +99,7 @@ pub enum CliError {
     Input(String),
     /// A signal (SIGINT, SIGTERM, SIGHUP) stopped the run after its results were written: exit status
     /// 128 + the signal number ([`crate::stop::exit_status`]).
-    #[error("interrupted: the results written so far are marked \"interrupted\": true")]
+    #[error("interrupted: what was computed is written, marked \"interrupted\": true (nothing, if the stop came during the setup)")]
     Interrupted,
     /// Anything else: exit status 1.
     #[error(transparent)]
