@@ -21,6 +21,8 @@
 //! colour in parallel: no node is written by two tasks at once, and every node receives its terms in
 //! one order (colour, then slab, then run), whatever the thread count.
 
+use std::ops::ControlFlow;
+
 use super::lattice::Lattice;
 use super::material::BondFamily;
 use crate::config::PartialVolume;
@@ -117,6 +119,9 @@ pub enum BondError {
     TooManyFamilies,
     #[error("bond families are not symmetric: offset {d:?} from layer {layer}")]
     Asymmetric { layer: usize, d: [i32; 3] },
+    /// The setup hook asked to stop ([`BondSet::build_with`]).
+    #[error("cancelled")]
+    Cancelled,
 }
 
 impl BondSet {
@@ -128,7 +133,21 @@ impl BondSet {
         lattice: &Lattice,
         horizon_m: f64,
         partial_volume: PartialVolume,
+        classify: impl FnMut(usize, [i32; 3]) -> Option<BondFamily>,
+    ) -> Result<BondSet, BondError> {
+        Self::build_with(lattice, horizon_m, partial_volume, classify, &mut |_| {
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// [`BondSet::build`], calling `progress(fraction of rows done)` every few hundred rows; a `Break`
+    /// stops the build with [`BondError::Cancelled`] (a large plate takes many seconds to build).
+    pub fn build_with(
+        lattice: &Lattice,
+        horizon_m: f64,
+        partial_volume: PartialVolume,
         mut classify: impl FnMut(usize, [i32; 3]) -> Option<BondFamily>,
+        progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<BondSet, BondError> {
         let stencils = stencils(lattice.spacing_m, horizon_m, partial_volume);
         let reach = stencils.iter().map(|s| s.d[1]).max().unwrap_or(0).max(1);
@@ -140,6 +159,9 @@ impl BondSet {
         let mut slabs: Vec<(usize, u32, u32)> = Vec::new();
         let mut slab_j = i32::MIN;
         for (r, row) in lattice.rows.iter().enumerate() {
+            if r % 256 == 0 && progress(r as f64 / lattice.rows.len() as f64).is_break() {
+                return Err(BondError::Cancelled);
+            }
             if slabs.is_empty() || (row.j - slab_j >= reach && lattice.rows[r - 1].j != row.j) {
                 slabs.push((r, runs.len() as u32, bond));
                 slab_j = row.j;

@@ -58,11 +58,11 @@ pub fn parse_numbers(spec: &ListSpec, text: &str) -> Result<Vec<f64>, String> {
         }
         Ok(v)
     };
-    let item = if spec.flag == "--velocities" {
-        "velocity"
-    } else {
-        "value"
-    };
+    let velocity = spec.flag == "--velocities";
+    let item = if velocity { "velocity" } else { "value" };
+    // Velocities become folder labels: kept to 1e-6 m/s. Any other key may be tiny (a damping time of
+    // 1e-8 s), so its values keep 12 significant digits.
+    let round = |x: f64| if velocity { tidy(x) } else { tidy_relative(x) };
     let mut values = if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
         let [start, stop, step] = parts[..] else {
@@ -92,16 +92,24 @@ pub fn parse_numbers(spec: &ListSpec, text: &str) -> Result<Vec<f64>, String> {
             return Err(fail(format!("that is {n} points: allowed ≤ {MAX_POINTS}")));
         }
         (0..n as usize)
-            .map(|i| tidy(start + i as f64 * step))
+            .map(|i| round(start + i as f64 * step))
             .collect()
     } else {
         let mut v = Vec::new();
         for s in text.split(',') {
             let x = number(s, item)?;
-            if spec.positive && x <= 0.0 {
-                return Err(fail(format!("{item} {x}{unit} is not > 0")));
+            if spec.positive && (x <= 0.0 || round(x) <= 0.0) {
+                return Err(fail(format!(
+                    "{item} {}{unit} is not > 0{}",
+                    crate::config::num(x),
+                    if velocity {
+                        " (velocities are kept to 1e-6 m/s)"
+                    } else {
+                        ""
+                    }
+                )));
             }
-            v.push(tidy(x));
+            v.push(round(x));
         }
         if v.len() > MAX_POINTS {
             return Err(fail(format!(
@@ -121,6 +129,11 @@ pub fn parse_numbers(spec: &ListSpec, text: &str) -> Result<Vec<f64>, String> {
 /// Rounds away the binary noise of `start + i·step` (to 1 µm/s), so 0.1 + 2 × 0.1 is 0.3.
 pub fn tidy(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
+}
+
+/// Rounds away the binary noise of `start + i·step` to 12 significant digits, for keys of any scale.
+pub fn tidy_relative(v: f64) -> f64 {
+    format!("{v:.11e}").parse().unwrap_or(v)
 }
 
 /// Folder label of a velocity: `v060` for 60 m/s, `v062p5` for 62.5 m/s, `v1000` for 1000 m/s.
