@@ -1,7 +1,33 @@
 //! pdimpact: bond-based peridynamic simulation of a rigid ball impacting a clamped circular plate.
 //!
-//! Data flows one way (see `docs/ARCHITECTURE.md`): `config` → `model` → `sim` → `snapshot` → `tui` /
-//! `export`. The physics (`model`, `sim`) does no I/O.
+//! # How the modules depend on each other
+//!
+//! Each module uses only the modules below it (`docs/ARCHITECTURE.md` has the details, the threads and
+//! the bond layout). Bottom first:
+//!
+//! | module | job | uses |
+//! |---|---|---|
+//! | [`config`] | preset files, `--set` overrides, validation → a [`config::Scenario`] | — |
+//! | [`snapshot`] | plain data that leaves the simulation: `Sample`, `Snapshot`, `Grid` | — |
+//! | [`model`] | `Scenario` → `Body`: lattice, bond families and constants, bond runs; pure | `config` |
+//! | [`sim`] | the time loop, force kernel, contact, projectile, observables; compute only | `config`, `model`, `snapshot` |
+//! | [`batch`] | run a `Simulation` to its end without a UI: sampling, progress, stop flag | `sim`, `snapshot` |
+//! | [`report`] | `summary.json`, `timeseries.csv`, `damage.csv` of a finished run | `batch`, `sim`, `snapshot` |
+//! | [`runner`] | a `Simulation` on its own thread: `Command`s in, `Update`s (with `Arc<Snapshot>`) out | `batch`, `report`, `sim`, `model`, `config` |
+//! | [`export`] | files: damage PNGs, VTU/PVD, manifest, sweep and compare tables and plots | `report`, `sim`, `model`, `config`, `snapshot` |
+//! | [`tui`] | the terminal explorer: pure app state, key map, render functions, event loop | `runner`, `export`, `report`, `stop`, `config`, `snapshot` |
+//! | [`cli`] | the clap commands (`run`, `sweep`, `compare`, `presets`, `bench`, `tui`, …) and exit codes | everything above |
+//!
+//! Two leaves sit beside the stack and use nothing of the crate: [`stop`], the process-wide stop
+//! request that SIGINT/SIGTERM/SIGHUP set and that `cli` and `tui` poll between steps, and [`study`],
+//! the pure rules and fits of the paper's reproduction study. `report` still writes through
+//! `export::atomic` (issue 11 item 1: the atomic writer becomes a leaf).
+//!
+//! A headless command flows `cli` → `config::load` (a `Scenario`) → `sim::Simulation::new` (builds the
+//! `model::Body`) → `batch::run_to_end` (steps, samples through `sim::observe`, honours the flag `stop` sets) →
+//! `report` and `export` write the files. The explorer flows `cli` → `tui::run` → one or three
+//! `runner::Runner` threads, each running the same sampling as `batch`, publishing `Snapshot`s that
+//! `tui::app` takes in and `tui::ui` draws. The physics (`model`, `sim`) does no I/O.
 //!
 //! Running a case from code:
 //!

@@ -12,43 +12,12 @@ use ratatui::layout::{Position, Rect};
 
 use super::form::{FieldId, Form, InputRequest, Problem};
 use super::heatmap::Heatmap;
+pub use super::keymap::View;
 use super::keymap::{self, Action, Context};
 use super::theme::Theme;
 use crate::config::{presets, Scenario};
 use crate::runner::{Command, NoReport, Report, RunFailure, RunInfo, RunState, RunStats, Update};
 use crate::snapshot::{Grid, Snapshot};
-
-/// The main area's content.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum View {
-    /// Top and bottom faces and the unrolled edge slice.
-    #[default]
-    Faces,
-    /// The diametral cross-section y = 0 (z stretched).
-    CrossSection,
-    /// Per-interface delamination maps (laminates).
-    Delamination,
-}
-
-impl View {
-    /// The view after this one (wrapping).
-    pub fn next(self) -> View {
-        match self {
-            View::Faces => View::CrossSection,
-            View::CrossSection => View::Delamination,
-            View::Delamination => View::Faces,
-        }
-    }
-
-    /// Name for the hint line.
-    pub fn name(self) -> &'static str {
-        match self {
-            View::Faces => "faces",
-            View::CrossSection => "cross-section",
-            View::Delamination => "delamination",
-        }
-    }
-}
 
 /// A window over the main screen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -3,7 +3,37 @@
 
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
-use super::app::View;
+/// The main area's content.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum View {
+    /// Top and bottom faces and the unrolled edge slice.
+    #[default]
+    Faces,
+    /// The diametral cross-section y = 0 (z stretched).
+    CrossSection,
+    /// Per-interface delamination maps (laminates).
+    Delamination,
+}
+
+impl View {
+    /// The view after this one (wrapping).
+    pub fn next(self) -> View {
+        match self {
+            View::Faces => View::CrossSection,
+            View::CrossSection => View::Delamination,
+            View::Delamination => View::Faces,
+        }
+    }
+
+    /// Name for the hint line.
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Faces => "faces",
+            View::CrossSection => "cross-section",
+            View::Delamination => "delamination",
+        }
+    }
+}
 
 /// Where a binding applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -9,8 +9,8 @@ use ratatui::Frame;
 
 use super::app::{App, Hitboxes, Layer, MapId, Source};
 use super::heatmap::{y_stretch_for, ColorBar, Heatmap};
+use super::style::{block, Tier};
 use super::theme::ColorMap;
-use super::ui::{block, Tier};
 use crate::config::layup::FibreDirection;
 use crate::export::labels;
 use crate::snapshot::{Grid, Snapshot};

@@ -8,10 +8,10 @@
 //!   (max-pooled so thin cracks survive downsampling, with hover hit-testing), and a
 //!   [`heatmap::ColorBar`].
 //! - [`app`]: the state and how keys, mouse and runner updates change it — pure, tested directly;
-//!   [`form`] is its parameter editor and [`keymap`] the one table of key bindings behind both
-//!   dispatch and the help.
+//!   [`form`] is its parameter editor and [`keymap`] the one table of key bindings (and the views they
+//!   switch between) behind both dispatch and the help.
 //! - [`ui`]: the layout per terminal size, with one render function per region in [`maps`],
-//!   [`panels`] and [`overlay`].
+//!   [`panels`] and [`overlay`]; [`style`] is what they share (size tier, palette, styled blocks).
 //! - [`event_loop`]: terminal, runners ([`crate::runner`]) and app wired together; [`term`] restores
 //!   the terminal on every way out; [`log`] keeps diagnostics off the screen.
 //! - [`export`]: the `e` key's export folder.
@@ -29,6 +29,7 @@ pub mod maps;
 pub mod overlay;
 pub mod panels;
 pub mod screenshot;
+pub mod style;
 pub mod term;
 pub mod theme;
 pub mod ui;

@@ -9,8 +9,8 @@ use ratatui::Frame;
 
 use super::app::{App, Hitboxes};
 use super::keymap;
+use super::style::block;
 use super::theme::Theme;
-use super::ui::block;
 use crate::config::presets;
 
 /// Lines about the mouse, after the key tables.

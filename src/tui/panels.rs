@@ -10,8 +10,8 @@ use ratatui::Frame;
 
 use super::app::{App, Hitboxes, RunView};
 use super::form::{format_number, FieldId, Problem};
+use super::style::{block, edited_style, fg, palette, Tier};
 use super::theme::Theme;
-use super::ui::{block, edited_style, fg, palette, Tier};
 use crate::snapshot::{Sample, Snapshot};
 
 /// Rows the parameters panel needs at `width` columns: one per field, the problem lines, the focused

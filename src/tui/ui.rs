@@ -7,14 +7,15 @@
 //! put the things the mouse can point at.
 
 use ratatui::layout::{Constraint, Layout, Rect};
-use ratatui::style::{Modifier, Style};
+use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, BorderType, Paragraph, Wrap};
+use ratatui::widgets::{Paragraph, Wrap};
 use ratatui::Frame;
 
 use super::app::{App, Hitboxes, Overlay, View};
 use super::keymap::{self, Context};
-use super::theme::{quantize, ColorDepth, Rgb, Theme};
+use super::style::{block, edited_style, fg, palette, Tier};
+use super::theme::Theme;
 use super::{maps, overlay, panels};
 use crate::runner::RunState;
 
@@ -22,76 +23,6 @@ use crate::runner::RunState;
 pub const MIN_WIDTH: u16 = 64;
 /// Shortest terminal the explorer draws in.
 pub const MIN_HEIGHT: u16 = 20;
-
-/// How much room there is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Tier {
-    /// Up to 119×35: everything essential, tightly.
-    Compact,
-    /// Roomier maps.
-    Medium,
-    /// 160×45 and up: cross-section strip and a tall chart as well.
-    Large,
-}
-
-impl Tier {
-    /// The tier of a terminal area.
-    pub fn of(area: Rect) -> Tier {
-        if area.width >= 160 && area.height >= 45 {
-            Tier::Large
-        } else if area.width >= 120 && area.height >= 36 {
-            Tier::Medium
-        } else {
-            Tier::Compact
-        }
-    }
-}
-
-/// Colours of the plotted quantities, shared by the chart, the energy bars and the legends.
-pub mod palette {
-    use super::Rgb;
-    /// Projectile velocity / kinetic energy.
-    pub const PROJECTILE: Rgb = (110, 190, 255);
-    /// Contact force.
-    pub const FORCE: Rgb = (250, 200, 90);
-    /// Plate kinetic energy.
-    pub const PLATE: Rgb = (120, 220, 160);
-    /// Strain energy.
-    pub const STRAIN: Rgb = (240, 160, 70);
-    /// Damping dissipation.
-    pub const DAMPING: Rgb = (190, 140, 255);
-    /// Energy of broken bonds, and damaged area of the top face.
-    pub const BROKEN: Rgb = (255, 105, 105);
-    /// Contact energy.
-    pub const CONTACT: Rgb = (170, 170, 185);
-    /// Damaged area of the bottom face.
-    pub const BOTTOM: Rgb = (255, 170, 210);
-    /// Damaged area of the edge slice.
-    pub const EDGE: Rgb = (140, 230, 230);
-    /// Edited-but-unapplied values.
-    pub const EDITED: Rgb = (255, 215, 90);
-}
-
-/// A foreground style for a palette colour at the theme's depth; without colour, `fallback` modifiers.
-pub fn fg(theme: &Theme, rgb: Rgb, fallback: Modifier) -> Style {
-    match theme.depth {
-        ColorDepth::NoColor => Style::new().add_modifier(fallback),
-        depth => Style::new().fg(quantize(depth, rgb)),
-    }
-}
-
-/// The style of edited-but-unapplied values.
-pub fn edited_style(theme: &Theme) -> Style {
-    fg(theme, palette::EDITED, Modifier::UNDERLINED).add_modifier(Modifier::BOLD)
-}
-
-/// A bordered block with the theme's border and title styles.
-pub fn block<'a>(theme: &Theme, title: impl Into<Line<'a>>) -> Block<'a> {
-    Block::bordered()
-        .border_type(BorderType::Rounded)
-        .border_style(theme.border)
-        .title(title.into().style(theme.title))
-}
 
 /// Draw the whole screen; returns the hit boxes for the mouse.
 pub fn draw(frame: &mut Frame, app: &App) -> Hitboxes {
