@@ -140,15 +140,20 @@ pub fn write_snapshot_pngs(
     Ok(written)
 }
 
-/// The cell-wise difference `b − a` of two grids of the same shape (`None` otherwise); a cell is `NaN`
-/// where either grid has no node.
+/// The cell-wise difference `b − a` of two grids of the same shape (`None` otherwise), on `a`'s cell
+/// geometry; a cell is `NaN` where either grid has no node (a non-finite value). The one difference of
+/// the crate: `compare`'s B − A panel and the explorer's rate − PMB maps and export use it.
 pub fn difference(a: &Grid, b: &Grid) -> Option<Grid> {
     if (a.width, a.height) != (b.width, b.height) {
         return None;
     }
     let mut d = a.clone();
     for (out, (&x, &y)) in d.values.iter_mut().zip(a.values.iter().zip(&b.values)) {
-        *out = y - x;
+        *out = if x.is_finite() && y.is_finite() {
+            y - x
+        } else {
+            f32::NAN
+        };
     }
     Some(d)
 }

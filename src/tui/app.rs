@@ -16,6 +16,7 @@ pub use super::keymap::View;
 use super::keymap::{self, Action, Context};
 use super::theme::Theme;
 use crate::config::{presets, Scenario};
+use crate::export::maps::difference;
 use crate::runner::{Command, NoReport, Report, RunFailure, RunInfo, RunState, RunStats, Update};
 use crate::snapshot::{Grid, Snapshot};
 
@@ -966,22 +967,6 @@ pub fn layer_grid(s: &Snapshot, layer: Layer) -> Option<&Grid> {
         Layer::Cross => Some(&s.cross_section),
         Layer::Delamination(k) => s.delamination.get(k),
     }
-}
-
-/// `b − a` cell by cell (NaN where either has no node); `None` when the grids differ in size.
-pub fn difference(a: &Grid, b: &Grid) -> Option<Grid> {
-    if a.width != b.width || a.height != b.height {
-        return None;
-    }
-    let mut out = b.clone();
-    for (o, x) in out.values.iter_mut().zip(&a.values) {
-        *o = if o.is_finite() && x.is_finite() {
-            *o - *x
-        } else {
-            f32::NAN
-        };
-    }
-    Some(out)
 }
 
 /// A folder-name-safe stem of a preset name or path.

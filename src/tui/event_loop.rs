@@ -142,7 +142,7 @@ fn log_speed(app: &App) {
             "{target:?} run {}: {:?} step {} t {:.2} µs; UI-measured {} steps/s; runner average \
              {average:.2} steps/s (stepping {:.2} s, sampling {:.2} s, snapshots {:.3} s = {:.2} %, {} published)",
             run.run_id,
-            state_name(&run.state),
+            ui::state_label(&run.state).word,
             s.step,
             s.time_s * 1e6,
             run.speed
@@ -154,17 +154,6 @@ fn log_speed(app: &App) {
             if wall > 0.0 { 100.0 * stats.publishing_s / wall } else { 0.0 },
             stats.published,
         ));
-    }
-}
-
-fn state_name(state: &RunState) -> &'static str {
-    match state {
-        RunState::Idle => "idle",
-        RunState::Building => "building",
-        RunState::Running => "running",
-        RunState::Paused => "paused",
-        RunState::Finished => "finished",
-        RunState::Failed(_) => "failed",
     }
 }
 

@@ -10,10 +10,10 @@ use std::io;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use super::app::{difference, ExportJob};
+use super::app::ExportJob;
 use crate::export::labels;
 use crate::export::maps::{
-    cell_scale, delamination_figure, thin_stretch, BOTTOM_TITLE, EDGE_TITLE, TOP_TITLE,
+    cell_scale, delamination_figure, difference, thin_stretch, BOTTOM_TITLE, EDGE_TITLE, TOP_TITLE,
 };
 use crate::export::{write_atomic, Axes, ColorMap, Figure, MapPanel};
 use crate::report;

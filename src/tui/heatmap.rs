@@ -17,7 +17,7 @@ use ratatui::layout::{Direction, Position, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::widgets::Widget;
 
-use super::theme::{color_for, quantize, ColorDepth, ColorMap, Glyphs};
+use super::theme::{color_for, highlight_rgb, quantize, ColorDepth, ColorMap, Glyphs};
 use crate::snapshot::Grid;
 
 /// Glyph for a pixel pair whose upper half is drawn in the foreground colour.
@@ -97,7 +97,7 @@ pub struct Heatmap<'a> {
 }
 
 impl<'a> Heatmap<'a> {
-    /// A heat map of `grid` with the defaults: range 0..1, [`ColorMap::Inferno`], true colour, no
+    /// A heat map of `grid` with the defaults: range 0..1, [`ColorMap::Damage`], true colour, no
     /// highlight, no vertical stretch.
     pub fn new(grid: &'a Grid) -> Self {
         Heatmap {
@@ -145,7 +145,7 @@ impl<'a> Heatmap<'a> {
         self
     }
 
-    /// Overrides the highlight colour (default: the colour map's [`ColorMap::highlight_rgb`]).
+    /// Overrides the highlight colour (default: the colour map's [`highlight_rgb`]).
     pub fn highlight_color(mut self, color: Color) -> Self {
         self.highlight_color = Some(color);
         self
@@ -225,7 +225,7 @@ impl<'a> Heatmap<'a> {
     /// The colour a highlighted pixel is drawn with.
     fn highlight_fill(&self) -> Color {
         self.highlight_color
-            .unwrap_or_else(|| quantize(self.depth, self.map.highlight_rgb()))
+            .unwrap_or_else(|| quantize(self.depth, highlight_rgb(self.map)))
     }
 
     /// The colour of one pixel, `None` to leave the background.
@@ -497,11 +497,12 @@ const LABEL_GAP: u16 = 1;
 impl ColorBar {
     /// A vertical bar for `map` at `depth`, over the map's default range, labels with one decimal.
     pub fn new(map: ColorMap, depth: ColorDepth) -> Self {
+        let (lo, hi) = map.default_range();
         ColorBar {
             map,
             depth,
             glyphs: Glyphs::Unicode,
-            range: map.default_range(),
+            range: (lo as f32, hi as f32),
             direction: Direction::Vertical,
             precision: 1,
             label_style: Style::new(),
@@ -746,11 +747,11 @@ mod tests {
         assert_eq!(cell.symbol(), UPPER_HALF);
         assert_eq!(
             cell.fg,
-            color_for(ColorDepth::TrueColor, 1.0, ColorMap::Inferno)
+            color_for(ColorDepth::TrueColor, 1.0, ColorMap::Damage)
         );
         assert_eq!(
             cell.bg,
-            color_for(ColorDepth::TrueColor, 0.0, ColorMap::Inferno)
+            color_for(ColorDepth::TrueColor, 0.0, ColorMap::Damage)
         );
     }
 
@@ -776,7 +777,7 @@ mod tests {
             grid.values[row * 100 + 37] = 1.0;
         }
         let buf = render(Heatmap::new(&grid), 20, 10);
-        let bright = color_for(ColorDepth::TrueColor, 1.0, ColorMap::Inferno);
+        let bright = color_for(ColorDepth::TrueColor, 1.0, ColorMap::Damage);
         for y in 0..10 {
             let hits = (0..20).filter(|&x| buf[(x, y)].fg == bright).count();
             assert_eq!(hits, 1, "row {y}");
@@ -789,10 +790,10 @@ mod tests {
         let mut grid = Grid::empty(2, 4, 1.0, 1.0);
         grid.values = vec![0.1, -0.9, 0.2, 0.0, 0.1, 0.3, 0.2, 0.0];
         let heatmap = Heatmap::new(&grid)
-            .color_map(ColorMap::RedBlue)
+            .color_map(ColorMap::Difference)
             .range(-1.0, 1.0);
         let buf = render(heatmap, 1, 1);
-        let color = |t| color_for(ColorDepth::TrueColor, t, ColorMap::RedBlue);
+        let color = |t| color_for(ColorDepth::TrueColor, t, ColorMap::Difference);
         assert_eq!(
             buf[(0, 0)].fg,
             color(0.65),
@@ -839,7 +840,7 @@ mod tests {
             assert_eq!(colour[(x, 0)].symbol(), " ");
         }
         // The more salient pixel: 0.6 below 0.0, 0.3 alone, 1.0 alone.
-        let c = |t| color_for(ColorDepth::TrueColor, t, ColorMap::Inferno);
+        let c = |t| color_for(ColorDepth::TrueColor, t, ColorMap::Damage);
         assert_eq!(colour[(0, 0)].bg, c(0.6));
         assert_eq!(colour[(2, 0)].bg, c(1.0));
         let mono = render(
@@ -852,7 +853,7 @@ mod tests {
         let symbols: Vec<&str> = (0..3).map(|x| mono[(x, 0)].symbol()).collect();
         assert_eq!(symbols, ["*", ":", "#"]);
         let bar = render(
-            ColorBar::new(ColorMap::Inferno, ColorDepth::NoColor)
+            ColorBar::new(ColorMap::Damage, ColorDepth::NoColor)
                 .glyphs(Glyphs::Ascii)
                 .direction(Direction::Horizontal),
             5,
@@ -985,16 +986,16 @@ mod tests {
 
     #[test]
     fn horizontal_diverging_color_bar_labels_ends_and_zero() {
-        let bar =
-            ColorBar::new(ColorMap::RedBlue, ColorDepth::Ansi256).direction(Direction::Horizontal);
+        let bar = ColorBar::new(ColorMap::Difference, ColorDepth::Ansi256)
+            .direction(Direction::Horizontal);
         let buf = render(bar, 15, 2);
         assert_eq!(
             buf[(0, 0)].bg,
-            color_for(ColorDepth::Ansi256, 0.0, ColorMap::RedBlue)
+            color_for(ColorDepth::Ansi256, 0.0, ColorMap::Difference)
         );
         assert_eq!(
             buf[(14, 0)].bg,
-            color_for(ColorDepth::Ansi256, 1.0, ColorMap::RedBlue)
+            color_for(ColorDepth::Ansi256, 1.0, ColorMap::Difference)
         );
         let labels: String = (0..15).map(|x| buf[(x, 1)].symbol()).collect();
         assert_eq!(labels, "-1.0  0.0   1.0");
@@ -1008,7 +1009,7 @@ mod tests {
 
     #[test]
     fn no_color_bar_uses_shades() {
-        let buf = render(ColorBar::new(ColorMap::Inferno, ColorDepth::NoColor), 2, 4);
+        let buf = render(ColorBar::new(ColorMap::Damage, ColorDepth::NoColor), 2, 4);
         let column: Vec<&str> = (0..4).map(|y| buf[(0, y)].symbol()).collect();
         assert_eq!(column, ["█", "▓", "▒", "░"]);
     }

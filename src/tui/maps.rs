@@ -24,7 +24,7 @@ struct Scale {
 
 /// Damage φ over 0..1.
 const DAMAGE: Scale = Scale {
-    map: ColorMap::Inferno,
+    map: ColorMap::Damage,
     range: (0.0, 1.0),
 };
 /// Signed difference of damage over −1..1.

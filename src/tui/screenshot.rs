@@ -592,7 +592,7 @@ mod tests {
         let top_block = block(" Top face damage ");
         let inner = top_block.inner(upper);
         top_block.render(upper, &mut buf);
-        let bar = ColorBar::new(ColorMap::Inferno, theme.depth).label_style(theme.dim);
+        let bar = ColorBar::new(ColorMap::Damage, theme.depth).label_style(theme.dim);
         let [map_area, bar_area] =
             Layout::horizontal([Constraint::Min(0), Constraint::Length(bar.width())]).areas(inner);
         let heatmap = Heatmap::new(&top).depth(theme.depth);

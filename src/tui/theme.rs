@@ -173,89 +173,37 @@ impl ColorChoice {
     }
 }
 
-/// A colour map for field values, evaluated on a normalised value `t` in 0..1.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
-pub enum ColorMap {
-    /// Perceptually uniform black-red-yellow (matplotlib's inferno), the default for damage. Its darkest
-    /// 12 % are skipped so that undamaged material stays distinguishable from a black background.
-    #[default]
-    Inferno,
-    /// Perceptually uniform purple-green-yellow (matplotlib's viridis), a colour-blind-safe alternative.
-    Viridis,
-    /// Diverging blue-white-red (ColorBrewer RdBu, reversed) for signed differences: `t = 0.5` is zero,
-    /// blue is negative, red positive. Use it with a symmetric range such as −1..1.
-    RedBlue,
-    /// Diverging blue–dark grey–orange for dark terminals: zero is a dark grey that sits quietly on a
-    /// dark background instead of glaring white, blue is negative, orange positive; both ends are bright.
-    /// Use it with a symmetric range such as −1..1.
-    IceFire,
-}
+/// The colour maps are export's (one set for the figures and the screen).
+pub use crate::export::ColorMap;
 
-/// Stops of [`ColorMap::IceFire`], evenly spaced over 0..1.
-const ICE_FIRE: [Rgb; 5] = [
-    (125, 205, 255),
-    (45, 115, 215),
-    (50, 50, 62),
-    (205, 75, 40),
-    (255, 195, 95),
-];
-
-/// Where [`ColorMap::Inferno`] starts: its first colours are indistinguishable from black.
+/// Where [`ColorMap::Damage`] starts on a terminal: its first colours are indistinguishable from black.
 const INFERNO_START: f64 = 0.12;
 
-impl ColorMap {
-    /// The map's colour at `t` (clamped to 0..1; NaN is treated as 0).
-    pub fn rgb(self, t: f32) -> Rgb {
-        let t = if t.is_nan() {
-            0.0
-        } else {
-            f64::from(t.clamp(0.0, 1.0))
-        };
-        let color = match self {
-            ColorMap::Inferno => {
-                colorous::INFERNO.eval_continuous(INFERNO_START + (1.0 - INFERNO_START) * t)
-            }
-            ColorMap::Viridis => colorous::VIRIDIS.eval_continuous(t),
-            ColorMap::RedBlue => colorous::RED_BLUE.eval_continuous(1.0 - t),
-            ColorMap::IceFire => return piecewise(&ICE_FIRE, t),
-        };
-        color.as_tuple()
-    }
-
-    /// Whether the map is diverging (centred on the middle of its range) rather than sequential.
-    pub fn is_diverging(self) -> bool {
-        matches!(self, ColorMap::RedBlue | ColorMap::IceFire)
-    }
-
-    /// The value range the map is meant for: 0..1 (damage) for sequential maps, −1..1 for diverging.
-    pub fn default_range(self) -> (f32, f32) {
-        if self.is_diverging() {
-            (-1.0, 1.0)
-        } else {
-            (0.0, 1.0)
-        }
-    }
-
-    /// A colour that stands out against every colour of the map, for marking a hovered cell.
-    pub fn highlight_rgb(self) -> Rgb {
-        match self {
-            ColorMap::Inferno => (0, 255, 255),
-            ColorMap::Viridis => (255, 0, 255),
-            ColorMap::RedBlue => (0, 200, 0),
-            ColorMap::IceFire => (60, 255, 120),
-        }
-    }
+/// The colour of a normalised value `t` (clamped to 0..1; NaN is treated as 0) in `map` as the explorer
+/// draws it: [`ColorMap::rgb`], except that the damage map skips its darkest 12 % so that undamaged
+/// material stays distinguishable from a black terminal background.
+pub fn screen_rgb(map: ColorMap, t: f32) -> Rgb {
+    let t = if t.is_nan() {
+        0.0
+    } else {
+        f64::from(t.clamp(0.0, 1.0))
+    };
+    let t = match map {
+        ColorMap::Damage => INFERNO_START + (1.0 - INFERNO_START) * t,
+        _ => t,
+    };
+    let [r, g, b] = map.rgb(t);
+    (r, g, b)
 }
 
-/// Linear interpolation between evenly spaced colour stops at `t` in 0..1.
-fn piecewise(stops: &[Rgb], t: f64) -> Rgb {
-    let n = stops.len().saturating_sub(1).max(1);
-    let x = t.clamp(0.0, 1.0) * n as f64;
-    let i = (x.floor() as usize).min(n - 1);
-    let f = x - i as f64;
-    let (a, b) = (stops[i], stops[(i + 1).min(stops.len() - 1)]);
-    let lerp = |p: u8, q: u8| (f64::from(p) + (f64::from(q) - f64::from(p)) * f).round() as u8;
-    (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+/// A colour that stands out against every colour of `map`, for marking a hovered cell.
+pub fn highlight_rgb(map: ColorMap) -> Rgb {
+    match map {
+        ColorMap::Damage => (0, 255, 255),
+        ColorMap::Viridis => (255, 0, 255),
+        ColorMap::Difference => (0, 200, 0),
+        ColorMap::IceFire => (60, 255, 120),
+    }
 }
 
 /// The colour of a normalised value in `map`, quantised to `depth`.
@@ -265,7 +213,7 @@ fn piecewise(stops: &[Rgb], t: f64) -> Rgb {
 /// without a node are drawn, so data must not use it). With [`ColorDepth::NoColor`] the result is
 /// [`Color::Reset`]: renderers draw shade glyphs instead.
 pub fn color_for(depth: ColorDepth, value_0_1: f32, map: ColorMap) -> Color {
-    let rgb = map.rgb(value_0_1);
+    let rgb = screen_rgb(map, value_0_1);
     match depth {
         ColorDepth::Ansi16 => nearest_ansi(&ANSI16[1..], rgb),
         _ => quantize(depth, rgb),
@@ -651,9 +599,9 @@ mod tests {
         for i in 0..=20 {
             let t = i as f32 / 20.0;
             for map in [
-                ColorMap::Inferno,
+                ColorMap::Damage,
                 ColorMap::Viridis,
-                ColorMap::RedBlue,
+                ColorMap::Difference,
                 ColorMap::IceFire,
             ] {
                 assert_ne!(color_for(ColorDepth::Ansi16, t, map), Color::Black);
@@ -666,43 +614,45 @@ mod tests {
     fn sequential_maps_run_dark_to_bright() {
         let luma =
             |(r, g, b): Rgb| 0.2126 * f32::from(r) + 0.7152 * f32::from(g) + 0.0722 * f32::from(b);
-        for map in [ColorMap::Inferno, ColorMap::Viridis] {
-            let lumas: Vec<f32> = (0..=10).map(|i| luma(map.rgb(i as f32 / 10.0))).collect();
+        for map in [ColorMap::Damage, ColorMap::Viridis] {
+            let lumas: Vec<f32> = (0..=10)
+                .map(|i| luma(screen_rgb(map, i as f32 / 10.0)))
+                .collect();
             assert!(lumas.windows(2).all(|w| w[0] < w[1]), "{map:?}: {lumas:?}");
         }
     }
 
     #[test]
     fn diverging_map_is_white_in_the_middle() {
-        let (r, g, b) = ColorMap::RedBlue.rgb(0.5);
+        let (r, g, b) = screen_rgb(ColorMap::Difference, 0.5);
         assert!(r > 230 && g > 230 && b > 230);
-        let (r, _, b) = ColorMap::RedBlue.rgb(0.0);
+        let (r, _, b) = screen_rgb(ColorMap::Difference, 0.0);
         assert!(b > r, "negative is blue");
-        let (r, _, b) = ColorMap::RedBlue.rgb(1.0);
+        let (r, _, b) = screen_rgb(ColorMap::Difference, 1.0);
         assert!(r > b, "positive is red");
-        assert_eq!(ColorMap::RedBlue.default_range(), (-1.0, 1.0));
     }
 
     #[test]
-    fn dark_diverging_map_is_dark_in_the_middle_and_bright_at_the_ends() {
-        let luma =
-            |(r, g, b): Rgb| 0.2126 * f32::from(r) + 0.7152 * f32::from(g) + 0.0722 * f32::from(b);
-        let map = ColorMap::IceFire;
-        assert!(map.is_diverging());
-        assert!(luma(map.rgb(0.5)) < 60.0);
-        assert!(luma(map.rgb(0.0)) > 150.0 && luma(map.rgb(1.0)) > 150.0);
-        let (r, _, b) = map.rgb(0.1);
-        assert!(b > r, "negative is blue");
-        let (r, _, b) = map.rgb(0.9);
-        assert!(r > b, "positive is orange");
-        assert_eq!(map.rgb(0.0), ICE_FIRE[0]);
-        assert_eq!(map.rgb(1.0), ICE_FIRE[4]);
+    fn damage_on_screen_skips_the_darkest_twelve_percent() {
+        // 0 on screen is inferno at 0.12, 1 is inferno's end; other maps are drawn as they are.
+        let [r, g, b] = ColorMap::Damage.rgb(INFERNO_START);
+        assert_eq!(screen_rgb(ColorMap::Damage, 0.0), (r, g, b));
+        let [r, g, b] = ColorMap::Damage.rgb(1.0);
+        assert_eq!(screen_rgb(ColorMap::Damage, 1.0), (r, g, b));
+        assert_eq!(
+            screen_rgb(ColorMap::Damage, f32::NAN),
+            screen_rgb(ColorMap::Damage, 0.0)
+        );
+        for map in [ColorMap::Viridis, ColorMap::Difference, ColorMap::IceFire] {
+            let [r, g, b] = map.rgb(0.3_f32.into());
+            assert_eq!(screen_rgb(map, 0.3), (r, g, b), "{map:?}");
+        }
     }
 
     #[test]
     fn color_for_honours_the_depth() {
         let map = ColorMap::Viridis;
-        let (r, g, b) = map.rgb(0.3);
+        let (r, g, b) = screen_rgb(map, 0.3);
         assert_eq!(
             color_for(ColorDepth::TrueColor, 0.3, map),
             Color::Rgb(r, g, b)

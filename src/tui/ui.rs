@@ -140,15 +140,31 @@ fn speed_text(run: &super::app::RunView) -> String {
     }
 }
 
-/// The badge for a run state: text and whether it is alarming.
-fn badge(state: &RunState) -> (&'static str, bool) {
-    match state {
-        RunState::Idle => (" IDLE ", false),
-        RunState::Building => (" BUILD ", false),
-        RunState::Running => (" ▶ RUN ", false),
-        RunState::Paused => (" ‖ PAUSED ", false),
-        RunState::Finished => (" ■ DONE ", false),
-        RunState::Failed(_) => (" ✗ FAILED ", true),
+/// The names of a run state, in one table: the status line's badge and the log's word.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateLabel {
+    /// The badge on the status line, e.g. ` ▶ RUN `.
+    pub badge: &'static str,
+    /// The word in the log, e.g. `running`.
+    pub word: &'static str,
+    /// Whether the state is alarming (its badge is drawn in the warning style).
+    pub alarming: bool,
+}
+
+/// The names of `state`.
+pub fn state_label(state: &RunState) -> StateLabel {
+    let (badge, word, alarming) = match state {
+        RunState::Idle => (" IDLE ", "idle", false),
+        RunState::Building => (" BUILD ", "building", false),
+        RunState::Running => (" ▶ RUN ", "running", false),
+        RunState::Paused => (" ‖ PAUSED ", "paused", false),
+        RunState::Finished => (" ■ DONE ", "finished", false),
+        RunState::Failed(_) => (" ✗ FAILED ", "failed", true),
+    };
+    StateLabel {
+        badge,
+        word,
+        alarming,
     }
 }
 
@@ -159,7 +175,9 @@ fn render_status(frame: &mut Frame, area: Rect, app: &App) {
     let sep = Span::styled(if wide { " │ " } else { " " }, theme.border);
     let mut spans: Vec<Span> = Vec::new();
     let badge_span = |state: &RunState| {
-        let (text, alarming) = badge(state);
+        let StateLabel {
+            badge, alarming, ..
+        } = state_label(state);
         let style = if alarming {
             theme.warn.add_modifier(Modifier::REVERSED)
         } else {
@@ -167,14 +185,14 @@ fn render_status(frame: &mut Frame, area: Rect, app: &App) {
                 .accent
                 .add_modifier(Modifier::REVERSED | Modifier::BOLD)
         };
-        Span::styled(text, style)
+        Span::styled(badge, style)
     };
     if let Some(compare) = &app.compare {
         for (label, run) in [("PMB", &compare.pmb), ("rate", &compare.rate)] {
             if !spans.is_empty() {
                 spans.push(Span::styled(" │ ", theme.border));
             }
-            let (text, _) = badge(&run.state);
+            let text = state_label(&run.state).badge;
             let held = run.held && run.state == RunState::Paused;
             spans.push(if held {
                 // Paused only to let the other run catch up.
