@@ -408,7 +408,8 @@ impl App {
         self.apply(action)
     }
 
-    /// Carry out an action (what a key is bound to).
+    /// Carry out an action (what a key is bound to): the run keys answer with effects, the keys that
+    /// only change what is shown or edited do not.
     pub fn apply(&mut self, action: Action) -> Vec<Effect> {
         match action {
             Action::Quit => {
@@ -416,77 +417,80 @@ impl App {
                 Vec::new()
             }
             Action::TogglePause => self.toggle_pause(),
-            Action::Step => self
-                .active_targets()
-                .into_iter()
-                .map(|t| {
-                    if let Some(run) = self.run_mut(t) {
-                        run.wants_running = false;
-                        run.held = false;
-                    }
-                    Effect::Send(t, Command::Step)
-                })
-                .collect(),
+            Action::Step => self.step(),
             Action::Restart => self.restart(),
             Action::ToggleCompare => self.toggle_compare(),
             Action::Export => self.export(),
+            Action::ToggleHelp
+            | Action::NextView
+            | Action::ShowView(_)
+            | Action::CloseOverlay
+            | Action::OpenPresets
+            | Action::PickerUp
+            | Action::PickerDown
+            | Action::PickerChoose => {
+                self.navigate(action);
+                Vec::new()
+            }
+            Action::FocusNext
+            | Action::FocusPrev
+            | Action::Increase
+            | Action::Decrease
+            | Action::Activate
+            | Action::Revert => {
+                self.edit_form(action);
+                Vec::new()
+            }
+            Action::EditCommit
+            | Action::EditCancel
+            | Action::EditLeft
+            | Action::EditRight
+            | Action::EditHome
+            | Action::EditEnd
+            | Action::EditBackspace
+            | Action::EditDelete
+            | Action::EditDeleteWord
+            | Action::EditClear => {
+                self.edit_value(action);
+                Vec::new()
+            }
+        }
+    }
+
+    /// One step of the main run or of both compare runs, which stop running.
+    fn step(&mut self) -> Vec<Effect> {
+        self.active_targets()
+            .into_iter()
+            .map(|t| {
+                if let Some(run) = self.run_mut(t) {
+                    run.wants_running = false;
+                    run.held = false;
+                }
+                Effect::Send(t, Command::Step)
+            })
+            .collect()
+    }
+
+    /// What is shown: the help, the view, the preset list and its selection.
+    fn navigate(&mut self, action: Action) {
+        match action {
             Action::ToggleHelp => {
                 self.overlay = if self.overlay == Overlay::Help {
                     Overlay::None
                 } else {
                     Overlay::Help
                 };
-                Vec::new()
             }
             Action::NextView => {
                 self.view = self.view.next();
                 self.hover = None;
-                Vec::new()
             }
             Action::ShowView(v) => {
                 self.view = v;
                 self.hover = None;
-                Vec::new()
             }
-            Action::FocusNext => {
-                self.form.move_focus(1);
-                Vec::new()
-            }
-            Action::FocusPrev => {
-                self.form.move_focus(-1);
-                Vec::new()
-            }
-            Action::Increase => {
-                self.form.nudge(true);
-                Vec::new()
-            }
-            Action::Decrease => {
-                self.form.nudge(false);
-                Vec::new()
-            }
-            Action::Activate => {
-                if self.form.focus == FieldId::Preset {
-                    self.open_presets();
-                } else if !self.form.activate() {
-                    self.say(
-                        "this plate is isotropic: it has no ply stack (choose a laminate preset)",
-                        true,
-                    );
-                }
-                Vec::new()
-            }
-            Action::OpenPresets => {
-                self.open_presets();
-                Vec::new()
-            }
-            Action::Revert => {
-                self.form.revert();
-                Vec::new()
-            }
-            Action::CloseOverlay => {
-                self.overlay = Overlay::None;
-                Vec::new()
-            }
+            Action::CloseOverlay => self.overlay = Overlay::None,
+            Action::OpenPresets => self.open_presets(),
             Action::PickerUp | Action::PickerDown => {
                 if let Overlay::Presets { selected } = &mut self.overlay {
                     let n = presets::PRESETS.len().max(1);
@@ -496,36 +500,51 @@ impl App {
                         (*selected + 1) % n
                     };
                 }
-                Vec::new()
             }
             Action::PickerChoose => {
                 if let Overlay::Presets { selected } = self.overlay {
                     self.choose_preset(selected);
                 }
-                Vec::new()
             }
-            Action::EditCommit => {
-                self.form.commit_edit();
-                Vec::new()
+            // Not a navigation key: `apply` routes it elsewhere.
+            _ => {}
+        }
+    }
+
+    /// The parameter form: focus, nudging a value, opening a field, reverting the edits.
+    fn edit_form(&mut self, action: Action) {
+        match action {
+            Action::FocusNext => self.form.move_focus(1),
+            Action::FocusPrev => self.form.move_focus(-1),
+            Action::Increase => self.form.nudge(true),
+            Action::Decrease => self.form.nudge(false),
+            Action::Activate => {
+                if self.form.focus == FieldId::Preset {
+                    self.open_presets();
+                } else if !self.form.activate() {
+                    self.say(
+                        "this plate is isotropic: it has no ply stack (choose a laminate preset)",
+                        true,
+                    );
+                }
             }
-            Action::EditCancel => {
-                self.form.cancel_edit();
-                Vec::new()
-            }
-            Action::EditLeft
-            | Action::EditRight
-            | Action::EditHome
-            | Action::EditEnd
-            | Action::EditBackspace
-            | Action::EditDelete
-            | Action::EditDeleteWord
-            | Action::EditClear => {
+            Action::Revert => self.form.revert(),
+            // Not a form key: `apply` routes it elsewhere.
+            _ => {}
+        }
+    }
+
+    /// Typing a value: commit, cancel, or a line-editor request.
+    fn edit_value(&mut self, action: Action) {
+        match action {
+            Action::EditCommit => self.form.commit_edit(),
+            Action::EditCancel => self.form.cancel_edit(),
+            _ => {
                 if let (Some(input), Some(request)) =
                     (self.form.editing.as_mut(), edit_request(action))
                 {
                     input.handle(request);
                 }
-                Vec::new()
             }
         }
     }

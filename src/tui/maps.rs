@@ -561,12 +561,9 @@ fn interface_name(plies: &[FibreDirection], k: usize, width: u16) -> String {
 
 /// Compare mode: rows top / bottom, columns PMB, rate, rate − PMB; colour bars underneath.
 pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hits: &mut Hitboxes) {
-    let theme = &app.theme;
-    let Some(compare) = &app.compare else {
+    if app.compare.is_none() {
         return;
-    };
-    let pmb = compare.pmb.snapshot.as_deref();
-    let rate = compare.rate.snapshot.as_deref();
+    }
     let [maps_area, bars] =
         Layout::vertical([Constraint::Fill(1), Constraint::Length(2)]).areas(area);
     let (w, h) = square_panel(maps_area.width, maps_area.height / 2, 3);
@@ -586,92 +583,136 @@ pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hit
             })
         })
         .collect();
+    // One symmetric range for both difference maps, rounded to a readable bound.
     let r = nice_range(max_abs(diffs.iter().flatten()));
     let diff_scale = Scale {
         map: DIFFERENCE.map,
         range: (-r, r),
     };
-    let columns = |row: Rect| -> [Rect; 7] {
-        Layout::horizontal([
-            Constraint::Fill(1),
-            Constraint::Length(w),
-            Constraint::Length(1),
-            Constraint::Length(w),
-            Constraint::Length(1),
-            Constraint::Length(w),
-            Constraint::Fill(1),
-        ])
-        .areas(row)
-    };
-    for (i, (row, layer)) in [(row_top, Layer::Top), (row_bottom, Layer::Bottom)]
-        .into_iter()
-        .enumerate()
-    {
-        let [_, a, _, b, _, d, _] = columns(row);
-        let face = if layer == Layer::Top { "top" } else { "bottom" };
-        let area_of = |s: Option<&Snapshot>| {
-            s.map(|s| match layer {
-                Layer::Top => s.current.damage.top_area_mm2,
-                _ => s.current.damage.bottom_area_mm2,
-            })
-        };
-        for (panel, source, label, snap) in [
-            (a, Source::Pmb, "PMB", pmb),
-            (b, Source::Rate, "rate", rate),
-        ] {
-            let grid = snap.and_then(|s| super::app::layer_grid(s, layer));
-            let both = format!("{label} {face}");
-            let area = area_of(snap);
-            let title = fitted(
-                app,
-                panel.width,
-                &[
-                    (&both, area.map(|a| format!("{a:.1} mm²"))),
-                    (&both, area.map(|a| format!("{a:.1}"))),
-                    (&both, None),
-                    (label, area.map(|a| format!("{a:.1}"))),
-                    (label, None),
-                ],
-            );
-            map_panel(
-                frame,
-                panel,
-                app,
-                MapId { source, layer },
-                grid,
-                title,
-                Some(1),
-                hits,
-            );
-        }
-        let id = MapId {
-            source: Source::Difference,
-            layer,
-        };
-        let diff = diffs[i].as_ref();
-        let delta = match (area_of(pmb), area_of(rate)) {
-            (Some(p), Some(r)) => Some(r - p),
-            _ => None,
-        };
-        let name = format!("rate − PMB {face}");
-        let title = fitted(
-            app,
-            d.width,
-            &[
-                (&name, delta.map(|x| format!("{x:+.1} mm²"))),
-                (&name, delta.map(|x| format!("{x:+.1}"))),
-                // The face before the number: the side table has the numbers too.
-                (&name, None),
-                ("rate − PMB", delta.map(|x| format!("{x:+.1}"))),
-                ("rate − PMB", None),
-                ("Δ", delta.map(|x| format!("{x:+.1}"))),
-                ("Δ", None),
-            ],
-        );
-        map_panel_scaled(frame, d, app, id, diff, title, Some(1), diff_scale, hits);
+    for (row, layer, diff) in [
+        (row_top, Layer::Top, &diffs[0]),
+        (row_bottom, Layer::Bottom, &diffs[1]),
+    ] {
+        let [_, a, _, b, _, d, _] = compare_columns(row, w);
+        compare_run_panel(frame, a, app, Source::Pmb, layer, hits);
+        compare_run_panel(frame, b, app, Source::Rate, layer, hits);
+        compare_difference_panel(frame, d, app, layer, diff.as_ref(), diff_scale, hits);
     }
-    // Horizontal colour bars: damage under the two runs, difference under the third column.
-    let [_, a, _, b, _, d, _] = columns(bars);
+    compare_bars(frame, compare_columns(bars, w), app, diff_scale);
+}
+
+/// The three columns `w` wide of a compare row, centred with one column between them:
+/// `[_, pmb, _, rate, _, difference, _]`.
+fn compare_columns(row: Rect, w: u16) -> [Rect; 7] {
+    Layout::horizontal([
+        Constraint::Fill(1),
+        Constraint::Length(w),
+        Constraint::Length(1),
+        Constraint::Length(w),
+        Constraint::Length(1),
+        Constraint::Length(w),
+        Constraint::Fill(1),
+    ])
+    .areas(row)
+}
+
+/// The name of a compare face for titles.
+fn face_name(layer: Layer) -> &'static str {
+    if layer == Layer::Top {
+        "top"
+    } else {
+        "bottom"
+    }
+}
+
+/// The damaged area of a face of a snapshot (mm²), if there is a snapshot.
+fn face_area(s: Option<&Snapshot>, layer: Layer) -> Option<f64> {
+    s.map(|s| match layer {
+        Layer::Top => s.current.damage.top_area_mm2,
+        _ => s.current.damage.bottom_area_mm2,
+    })
+}
+
+/// One face of one compare run (`source` is [`Source::Pmb`] or [`Source::Rate`]), titled with the
+/// run, the face and its damaged area as far as they fit.
+fn compare_run_panel(
+    frame: &mut Frame,
+    panel: Rect,
+    app: &App,
+    source: Source,
+    layer: Layer,
+    hits: &mut Hitboxes,
+) {
+    let label = if source == Source::Pmb { "PMB" } else { "rate" };
+    let snap = app.snapshot(source).map(|s| &**s);
+    let grid = snap.and_then(|s| super::app::layer_grid(s, layer));
+    let both = format!("{label} {}", face_name(layer));
+    let area = face_area(snap, layer);
+    let title = fitted(
+        app,
+        panel.width,
+        &[
+            (&both, area.map(|a| format!("{a:.1} mm²"))),
+            (&both, area.map(|a| format!("{a:.1}"))),
+            (&both, None),
+            (label, area.map(|a| format!("{a:.1}"))),
+            (label, None),
+        ],
+    );
+    map_panel(
+        frame,
+        panel,
+        app,
+        MapId { source, layer },
+        grid,
+        title,
+        Some(1),
+        hits,
+    );
+}
+
+/// The rate − PMB map of a face, titled with the difference of the damaged areas as far as it fits.
+fn compare_difference_panel(
+    frame: &mut Frame,
+    panel: Rect,
+    app: &App,
+    layer: Layer,
+    diff: Option<&Grid>,
+    scale: Scale,
+    hits: &mut Hitboxes,
+) {
+    let id = MapId {
+        source: Source::Difference,
+        layer,
+    };
+    let area_of = |source| face_area(app.snapshot(source).map(|s| &**s), layer);
+    let delta = match (area_of(Source::Pmb), area_of(Source::Rate)) {
+        (Some(p), Some(r)) => Some(r - p),
+        _ => None,
+    };
+    let name = format!("rate − PMB {}", face_name(layer));
+    let title = fitted(
+        app,
+        panel.width,
+        &[
+            (&name, delta.map(|x| format!("{x:+.1} mm²"))),
+            (&name, delta.map(|x| format!("{x:+.1}"))),
+            // The face before the number: the side table has the numbers too.
+            (&name, None),
+            ("rate − PMB", delta.map(|x| format!("{x:+.1}"))),
+            ("rate − PMB", None),
+            ("Δ", delta.map(|x| format!("{x:+.1}"))),
+            ("Δ", None),
+        ],
+    );
+    map_panel_scaled(frame, panel, app, id, diff, title, Some(1), scale, hits);
+}
+
+/// Horizontal colour bars under the compare maps: damage under the two runs, the difference (over
+/// `diff_scale`) under the third column.
+fn compare_bars(frame: &mut Frame, columns: [Rect; 7], app: &App, diff_scale: Scale) {
+    let theme = &app.theme;
+    let [_, a, _, b, _, d, _] = columns;
     let damage_bar = Rect::new(a.x, a.y, b.right().saturating_sub(a.x), a.height);
     frame.render_widget(
         ColorBar::new(DAMAGE.map, theme.depth)
@@ -680,6 +721,7 @@ pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hit
             .label_style(theme.dim),
         damage_bar,
     );
+    let r = diff_scale.range.1;
     frame.render_widget(
         ColorBar::new(DIFFERENCE.map, theme.depth)
             .glyphs(theme.glyphs)

@@ -12,12 +12,14 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
 use ratatui::Frame;
 
-use super::app::{App, Hitboxes, Overlay, View};
+use super::app::{App, Compare, Hitboxes, Overlay, RunView, View};
+use super::form::FieldId;
 use super::keymap::{self, Context};
 use super::style::{block, edited_style, fg, palette, Tier};
 use super::theme::Theme;
 use super::{maps, overlay, panels};
 use crate::runner::RunState;
+use crate::snapshot::Snapshot;
 
 /// Narrowest terminal the explorer draws in.
 pub const MIN_WIDTH: u16 = 64;
@@ -131,7 +133,7 @@ fn render_failure(frame: &mut Frame, area: Rect, theme: &Theme, message: &str) {
 }
 
 /// Steps per second to show: measured, or the state's reason for not having a rate.
-fn speed_text(run: &super::app::RunView) -> String {
+fn speed_text(run: &RunView) -> String {
     match (&run.state, run.speed.steps_per_s()) {
         (RunState::Running, Some(rate)) if rate >= 100.0 => format!("{rate:.0} st/s"),
         (RunState::Running, Some(rate)) => format!("{rate:.1} st/s"),
@@ -168,126 +170,106 @@ pub fn state_label(state: &RunState) -> StateLabel {
     }
 }
 
-/// The status line: run state, time, step, speed, projectile velocity and contact force.
+/// The status line: run state, time, step, speed, projectile velocity and contact force; in compare
+/// mode the state, time, velocity and speed of both runs.
 fn render_status(frame: &mut Frame, area: Rect, app: &App) {
-    let theme = &app.theme;
     let wide = area.width >= 110;
-    let sep = Span::styled(if wide { " │ " } else { " " }, theme.border);
-    let mut spans: Vec<Span> = Vec::new();
-    let badge_span = |state: &RunState| {
-        let StateLabel {
-            badge, alarming, ..
-        } = state_label(state);
-        let style = if alarming {
-            theme.warn.add_modifier(Modifier::REVERSED)
-        } else {
-            theme
-                .accent
-                .add_modifier(Modifier::REVERSED | Modifier::BOLD)
-        };
-        Span::styled(badge, style)
+    let line = match &app.compare {
+        Some(compare) => Line::from(compare_status(&app.theme, compare, wide)),
+        None => fit(main_status(app, wide), area.width),
     };
-    if let Some(compare) = &app.compare {
-        for (label, run) in [("PMB", &compare.pmb), ("rate", &compare.rate)] {
-            if !spans.is_empty() {
-                spans.push(Span::styled(" │ ", theme.border));
-            }
-            let text = state_label(&run.state).badge;
-            let held = run.held && run.state == RunState::Paused;
-            spans.push(if held {
-                // Paused only to let the other run catch up.
-                Span::styled(
-                    if wide { " ⇄ SYNC " } else { " ⇄ " },
-                    theme.dim.add_modifier(Modifier::REVERSED),
-                )
-            } else if wide {
-                badge_span(&run.state)
-            } else {
-                // Only the glyph of the badge: the state word does not fit twice in 80 columns.
-                let glyph = text.trim().split(' ').next().unwrap_or("").to_string();
-                Span::styled(
-                    format!(" {glyph} "),
-                    theme.accent.add_modifier(Modifier::REVERSED),
-                )
-            });
-            spans.push(Span::styled(format!(" {label} "), theme.title));
-            if let Some(s) = &run.snapshot {
-                spans.push(Span::raw(if wide {
-                    format!(
-                        "t {:.1}/{:.0} µs  v {:.1} m/s  ",
-                        s.time_s * 1e6,
-                        s.end_time_s * 1e6,
-                        -s.current.projectile.vz_m_s
-                    )
-                } else {
-                    format!(
-                        "{:.1} µs {:.1} m/s ",
-                        s.time_s * 1e6,
-                        -s.current.projectile.vz_m_s
-                    )
-                }));
-            }
-            spans.push(Span::styled(speed_text(run), theme.dim));
+    frame.render_widget(Paragraph::new(line), area);
+}
+
+/// The badge of a run state, reversed; alarming states in the warning style.
+fn badge_span(theme: &Theme, state: &RunState) -> Span<'static> {
+    let StateLabel {
+        badge, alarming, ..
+    } = state_label(state);
+    let style = if alarming {
+        theme.warn.add_modifier(Modifier::REVERSED)
+    } else {
+        theme
+            .accent
+            .add_modifier(Modifier::REVERSED | Modifier::BOLD)
+    };
+    Span::styled(badge, style)
+}
+
+/// The status of the two compare runs, PMB first.
+fn compare_status(theme: &Theme, compare: &Compare, wide: bool) -> Vec<Span<'static>> {
+    let mut spans: Vec<Span> = Vec::new();
+    for (label, run) in [("PMB", &compare.pmb), ("rate", &compare.rate)] {
+        if !spans.is_empty() {
+            spans.push(Span::styled(" │ ", theme.border));
         }
-        frame.render_widget(Paragraph::new(Line::from(spans)), area);
-        return;
+        spans.push(compare_badge(theme, run, wide));
+        spans.push(Span::styled(format!(" {label} "), theme.title));
+        if let Some(s) = &run.snapshot {
+            spans.push(Span::raw(if wide {
+                format!(
+                    "t {:.1}/{:.0} µs  v {:.1} m/s  ",
+                    s.time_s * 1e6,
+                    s.end_time_s * 1e6,
+                    -s.current.projectile.vz_m_s
+                )
+            } else {
+                format!(
+                    "{:.1} µs {:.1} m/s ",
+                    s.time_s * 1e6,
+                    -s.current.projectile.vz_m_s
+                )
+            }));
+        }
+        spans.push(Span::styled(speed_text(run), theme.dim));
     }
+    spans
+}
+
+/// The badge of one compare run: the full badge when wide, else only its glyph; a run held for the
+/// other to catch up shows `⇄`.
+fn compare_badge(theme: &Theme, run: &RunView, wide: bool) -> Span<'static> {
+    if run.held && run.state == RunState::Paused {
+        // Paused only to let the other run catch up.
+        Span::styled(
+            if wide { " ⇄ SYNC " } else { " ⇄ " },
+            theme.dim.add_modifier(Modifier::REVERSED),
+        )
+    } else if wide {
+        badge_span(theme, &run.state)
+    } else {
+        // Only the glyph of the badge: the state word does not fit twice in 80 columns.
+        let text = state_label(&run.state).badge;
+        let glyph = text.trim().split(' ').next().unwrap_or("").to_string();
+        Span::styled(
+            format!(" {glyph} "),
+            theme.accent.add_modifier(Modifier::REVERSED),
+        )
+    }
+}
+
+/// The main run's status items as (priority, spans): badge, preset, then what the run is doing.
+fn main_status(app: &App, wide: bool) -> Vec<(u8, Vec<Span<'static>>)> {
+    let theme = &app.theme;
     let run = &app.main;
-    // (priority, spans): the least important items go first when the line is too narrow.
     let mut items: Vec<(u8, Vec<Span>)> = vec![
-        (10, vec![badge_span(&run.state)]),
+        (10, vec![badge_span(theme, &run.state)]),
         (
             3,
             vec![Span::styled(
-                format!(" {} ", app.form.applied_value(super::form::FieldId::Preset)),
+                format!(" {} ", app.form.applied_value(FieldId::Preset)),
                 theme.title,
             )],
         ),
     ];
     if let Some(s) = &run.snapshot {
         let total = run.info.as_ref().map_or(0, |i| i.total_steps);
-        let p = &s.current.projectile;
-        let mut item = |priority: u8, span: Span<'static>| {
-            items.push((priority, vec![sep.clone(), span]));
-        };
-        item(
-            9,
-            Span::raw(format!(
-                "t {:.1}/{:.0} µs",
-                s.time_s * 1e6,
-                s.end_time_s * 1e6
-            )),
+        let sep = Span::styled(if wide { " │ " } else { " " }, theme.border);
+        items.extend(
+            progress_items(theme, run, s, total, wide)
+                .into_iter()
+                .map(|(priority, span)| (priority, vec![sep.clone(), span])),
         );
-        item(
-            8,
-            Span::raw(if wide {
-                format!("step {}/{total}", s.step)
-            } else {
-                format!("{}/{total}", s.step)
-            }),
-        );
-        item(7, Span::styled(speed_text(run), theme.dim));
-        item(
-            6,
-            Span::styled(
-                format!("v {:.1} m/s", -p.vz_m_s),
-                fg(theme, palette::PROJECTILE, Modifier::empty()),
-            ),
-        );
-        item(
-            5,
-            Span::styled(
-                format!("F {:.2} kN", p.contact_force_n * 1e-3),
-                fg(theme, palette::FORCE, Modifier::empty()),
-            ),
-        );
-        if p.perforated {
-            item(4, Span::styled("PERFORATED", theme.warn));
-        } else if p.rebounded {
-            item(2, Span::styled("rebounded", theme.dim));
-        } else if p.in_contact {
-            item(1, Span::styled("in contact", theme.dim));
-        }
     } else if let RunState::Failed(f) = &run.state {
         let first = f.message.lines().next().unwrap_or_default().to_string();
         items.push((10, vec![Span::styled(format!(" {first}"), theme.warn)]));
@@ -297,8 +279,60 @@ fn render_status(frame: &mut Frame, area: Rect, app: &App) {
             vec![Span::styled(" building the lattice and bonds…", theme.dim)],
         ));
     }
-    let line = fit(items, area.width);
-    frame.render_widget(Paragraph::new(line), area);
+    items
+}
+
+/// Time, step, speed, velocity, force and the projectile's fate of a running main run, each with its
+/// priority on the status line.
+fn progress_items(
+    theme: &Theme,
+    run: &RunView,
+    s: &Snapshot,
+    total: u64,
+    wide: bool,
+) -> Vec<(u8, Span<'static>)> {
+    let p = &s.current.projectile;
+    let mut items = vec![
+        (
+            9,
+            Span::raw(format!(
+                "t {:.1}/{:.0} µs",
+                s.time_s * 1e6,
+                s.end_time_s * 1e6
+            )),
+        ),
+        (
+            8,
+            Span::raw(if wide {
+                format!("step {}/{total}", s.step)
+            } else {
+                format!("{}/{total}", s.step)
+            }),
+        ),
+        (7, Span::styled(speed_text(run), theme.dim)),
+        (
+            6,
+            Span::styled(
+                format!("v {:.1} m/s", -p.vz_m_s),
+                fg(theme, palette::PROJECTILE, Modifier::empty()),
+            ),
+        ),
+        (
+            5,
+            Span::styled(
+                format!("F {:.2} kN", p.contact_force_n * 1e-3),
+                fg(theme, palette::FORCE, Modifier::empty()),
+            ),
+        ),
+    ];
+    if p.perforated {
+        items.push((4, Span::styled("PERFORATED", theme.warn)));
+    } else if p.rebounded {
+        items.push((2, Span::styled("rebounded", theme.dim)));
+    } else if p.in_contact {
+        items.push((1, Span::styled("in contact", theme.dim)));
+    }
+    items
 }
 
 /// The items that fit `width` columns, dropping the lowest priorities first, in their order.
