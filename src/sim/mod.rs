@@ -13,6 +13,7 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::time::Instant;
 
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use crate::config::{Constitutive, ContactLaw, GeometryKind, Scenario};
@@ -406,13 +407,9 @@ impl Simulation {
         let half = 0.5 * dt;
         if let Some(s) = self.sphere.as_mut() {
             if s.is_free() {
-                for c in 0..3 {
-                    s.vel[c] += half * s.force[c] / s.mass;
-                }
+                s.vel += s.force.map(|f| half * f / s.mass);
             }
-            for c in 0..3 {
-                s.center[c] += dt * s.vel[c];
-            }
+            s.center += s.vel * dt;
         }
         let kinematic = self
             .sphere
@@ -677,7 +674,7 @@ impl Simulation {
         }
         if let Some(s) = self.sphere.as_mut() {
             if s.contact == ContactLaw::Penalty {
-                s.force = sphere_force;
+                s.force = sphere_force.into();
                 s.in_contact = contact_nodes > 0;
                 self.max_force_n = self.max_force_n.max(sphere_force[2]);
             } else {
@@ -685,7 +682,7 @@ impl Simulation {
                     .partials
                     .iter()
                     .any(|p| p.momentum_to_nodes != [0.0; 3]);
-                s.force = [0.0; 3];
+                s.force = Vector3::zeros();
             }
         }
     }
@@ -696,9 +693,7 @@ impl Simulation {
         let rho = self.body.constants.density_kg_m3();
         if let Some(s) = self.sphere.as_mut() {
             if s.is_free() {
-                for c in 0..3 {
-                    s.vel[c] += half * s.force[c] / s.mass;
-                }
+                s.vel += s.force.map(|f| half * f / s.mass);
             }
         }
         let body = &self.body;

@@ -1,24 +1,28 @@
 //! The rigid spherical projectile and its contact with the plate (docs/MODEL.md §5 [D10]).
 
+use nalgebra::Vector3;
+
 use crate::config::{ContactLaw, Motion, ProjectileSpec};
 
 /// The projectile's state and parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sphere {
     /// Centre position (m).
-    pub center: [f64; 3],
+    pub center: Vector3<f64>,
     /// Velocity (m/s).
-    pub vel: [f64; 3],
+    pub vel: Vector3<f64>,
     /// Radius Rp (m).
     pub radius: f64,
     /// Mass ρp·4/3·π·Rp³ (kg).
     pub mass: f64,
+    /// Free (integrated with its mass) or prescribed (constant velocity).
     pub motion: Motion,
+    /// Penalty or kinematic contact with the nodes.
     pub contact: ContactLaw,
     /// K_p of the penalty law (N/m²).
     pub penalty: f64,
     /// Total force the plate exerted on the sphere in the last evaluation (N).
-    pub force: [f64; 3],
+    pub force: Vector3<f64>,
     /// Whether any node touched the sphere in the last evaluation.
     pub in_contact: bool,
 }
@@ -28,14 +32,14 @@ impl Sphere {
     pub fn new(spec: &ProjectileSpec, axis_xy: [f64; 2], top_z: f64) -> Sphere {
         let mass = spec.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * spec.radius_m.powi(3);
         Sphere {
-            center: [axis_xy[0], axis_xy[1], top_z + spec.gap_m + spec.radius_m],
-            vel: [0.0, 0.0, -spec.velocity_m_s],
+            center: Vector3::new(axis_xy[0], axis_xy[1], top_z + spec.gap_m + spec.radius_m),
+            vel: Vector3::new(0.0, 0.0, -spec.velocity_m_s),
             radius: spec.radius_m,
             mass,
             motion: spec.motion,
             contact: spec.contact,
             penalty: spec.penalty_n_m2,
-            force: [0.0; 3],
+            force: Vector3::zeros(),
             in_contact: false,
         }
     }
@@ -50,10 +54,7 @@ impl Sphere {
             return Some(([0.0; 3], self.penalty * depth.powi(3) / 3.0));
         }
         let mag = self.penalty * depth * depth / r;
-        Some((
-            [mag * d[0], mag * d[1], mag * d[2]],
-            self.penalty * depth.powi(3) / 3.0,
-        ))
+        Some(((d * mag).into(), self.penalty * depth.powi(3) / 3.0))
     }
 
     /// Kinematic contact: the point on the sphere's surface radially outward of `p`, or `None` when
@@ -63,28 +64,24 @@ impl Sphere {
         let (d, r) = self.inside(p)?;
         // A node exactly at the centre is pushed straight down, the direction of travel.
         let n = if r > 0.0 {
-            [d[0] / r, d[1] / r, d[2] / r]
+            d / r
         } else {
-            [0.0, 0.0, -1.0]
+            Vector3::new(0.0, 0.0, -1.0)
         };
-        Some(std::array::from_fn(|c| self.center[c] + self.radius * n[c]))
+        Some((self.center + n * self.radius).into())
     }
 
     /// The offset of `p` from the centre and its length, when `p` is strictly inside the sphere.
     #[inline]
-    fn inside(&self, p: [f64; 3]) -> Option<([f64; 3], f64)> {
-        let d = [
-            p[0] - self.center[0],
-            p[1] - self.center[1],
-            p[2] - self.center[2],
-        ];
-        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    fn inside(&self, p: [f64; 3]) -> Option<(Vector3<f64>, f64)> {
+        let d = Vector3::from(p) - self.center;
+        let r2 = d.norm_squared();
         (r2 < self.radius * self.radius).then(|| (d, r2.sqrt()))
     }
 
     /// Kinetic energy ½MV² (J).
     pub fn kinetic_energy(&self) -> f64 {
-        0.5 * self.mass * self.vel.iter().map(|v| v * v).sum::<f64>()
+        0.5 * self.mass * self.vel.norm_squared()
     }
 
     /// Whether the sphere's velocity is integrated (free) or held (prescribed).
