@@ -23,6 +23,8 @@
 
 use std::ops::ControlFlow;
 
+use nalgebra::Vector3;
+
 use super::lattice::Lattice;
 use super::material::BondFamily;
 use crate::config::PartialVolume;
@@ -35,8 +37,8 @@ pub const HORIZON_TOL: f64 = 1e-9;
 pub struct Stencil {
     /// Offset in lattice units.
     pub d: [i32; 3],
-    /// Reference bond vector ξ (m).
-    pub xi: [f64; 3],
+    /// Reference bond vector ξ (m, Eq. 2).
+    pub xi: Vector3<f64>,
     /// ‖ξ‖ (m).
     pub len: f64,
     /// 1/‖ξ‖ (1/m).
@@ -307,7 +309,7 @@ pub fn stencils(a: f64, delta: f64, partial_volume: PartialVolume) -> Vec<Stenci
                 if (di, dj, dk) == (0, 0, 0) {
                     continue;
                 }
-                let xi = [f64::from(di) * a, f64::from(dj) * a, f64::from(dk) * a];
+                let xi = Vector3::new(f64::from(di) * a, f64::from(dj) * a, f64::from(dk) * a);
                 let len = (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]).sqrt();
                 if len > delta * (1.0 + HORIZON_TOL) {
                     continue;

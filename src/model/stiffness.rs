@@ -49,7 +49,7 @@ pub fn of_stencil(
     voigt(
         stencil
             .iter()
-            .filter_map(|st| micromodulus(st.d).map(|c| (Vector3::from(st.xi), c * st.nu))),
+            .filter_map(|st| micromodulus(st.d).map(|c| (st.xi, c * st.nu))),
         volume_m3,
     )
 }
