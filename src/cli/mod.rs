@@ -1,8 +1,10 @@
 //! Command-line interface: argument parsing and the subcommands. The binary's `main` only calls
 //! [`main`]. Exit status: 0 success, 1 runtime failure, 2 bad input (preset, override or arguments).
 
+mod ballistic;
 mod bench;
 mod compare;
+mod paper;
 mod presets;
 mod run;
 mod screenshots;
@@ -46,6 +48,12 @@ pub enum Command {
     Run(run::RunArgs),
     /// Run a preset at many impact velocities: sweep.csv, sweep.png (Fig. 9) and one folder per point.
     Sweep(sweep::SweepArgs),
+    /// Ballistic limit of a preset: bisection on perforation, then the Lambert–Jonas fit:
+    /// limit.json, limit.csv, limit.png and one folder per probe.
+    BallisticLimit(ballistic::BallisticArgs),
+    /// The paper, statement by statement: run what its 15 statements need under a hypothesis and
+    /// write scorecard.md / scorecard.json (`--list` shows the hypotheses).
+    Paper(paper::PaperArgs),
     /// Run two presets side by side: A | B | B − A damage pictures, compare.csv and compare.md.
     Compare(compare::CompareArgs),
     /// List the embedded presets, or print one (`presets show NAME [--derived]`).
@@ -102,6 +110,8 @@ pub fn main() -> ExitCode {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Sweep(args)) => sweep::sweep(&args),
         Some(Command::Compare(args)) => compare::compare(&args),
+        Some(Command::BallisticLimit(args)) => ballistic::ballistic_limit(&args),
+        Some(Command::Paper(args)) => paper::paper(&args),
         Some(Command::Presets(args)) => presets::presets(&args),
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Tui(args)) => tui::tui(&args),

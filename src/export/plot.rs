@@ -289,6 +289,116 @@ fn draw(
     Ok(())
 }
 
+/// The SVG of a ballistic limit: residual against impact velocity of every probe (filled: perforated,
+/// hollow: not), the fitted Lambert–Jonas curve and the bracket as two vertical lines.
+pub fn limit_svg(
+    title: &str,
+    probes: &[(f64, f64, bool)],
+    curve: &[(f64, f64)],
+    bracket: Option<[f64; 2]>,
+) -> io::Result<String> {
+    let mut svg = String::new();
+    draw_limit(&mut svg, title, probes, curve, bracket)
+        .map_err(|e| io::Error::other(format!("cannot draw the limit plot: {e}")))?;
+    Ok(svg)
+}
+
+/// Writes `limit.svg` and `limit.png` into `dir`, atomically.
+pub fn write_limit_plot(
+    dir: &Path,
+    title: &str,
+    probes: &[(f64, f64, bool)],
+    curve: &[(f64, f64)],
+    bracket: Option<[f64; 2]>,
+) -> io::Result<()> {
+    let svg = limit_svg(title, probes, curve, bracket)?;
+    let png = svg_to_png(&svg).map_err(io::Error::other)?;
+    write_atomic(&dir.join("limit.svg"), svg.as_bytes())?;
+    write_atomic(&dir.join("limit.png"), &png)
+}
+
+fn draw_limit(
+    svg: &mut String,
+    title: &str,
+    probes: &[(f64, f64, bool)],
+    curve: &[(f64, f64)],
+    bracket: Option<[f64; 2]>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let xs = probes.iter().map(|p| p.0).chain(curve.iter().map(|c| c.0));
+    let (xmin, xmax) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    let (xmin, xmax) = if xmin.is_finite() {
+        (0.0f64.min(xmin), xmax.max(xmin + 1.0))
+    } else {
+        (0.0, 1.0)
+    };
+    let ys = probes.iter().map(|p| p.1).chain(curve.iter().map(|c| c.1));
+    let (ymin, ymax) = ys.fold((0.0f64, 1.0f64), |(a, b), y| (a.min(y), b.max(y)));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 20))
+        .margin(18)
+        .x_label_area_size(56)
+        .y_label_area_size(80)
+        .build_cartesian_2d(xmin..1.05 * xmax, (ymin - 0.05 * (ymax - ymin))..1.1 * ymax)?;
+    chart
+        .configure_mesh()
+        .x_desc("impact velocity (m/s)")
+        .y_desc("residual velocity (m/s)")
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .light_line_style(RGBColor(246, 246, 246))
+        .draw()?;
+    if !curve.is_empty() {
+        chart
+            .draw_series(LineSeries::new(
+                curve.iter().copied(),
+                BOTTOM.stroke_width(2),
+            ))?
+            .label("Lambert–Jonas fit")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], BOTTOM.stroke_width(2)));
+    }
+    if let Some([lo, hi]) = bracket {
+        for v in [lo, hi] {
+            chart.draw_series(LineSeries::new(
+                [(v, ymin - 0.05 * (ymax - ymin)), (v, 1.1 * ymax)],
+                RGBColor(150, 150, 150).stroke_width(1),
+            ))?;
+        }
+    }
+    chart
+        .draw_series(
+            probes
+                .iter()
+                .filter(|p| p.2)
+                .map(|p| Circle::new((p.0, p.1), 5, TOP.filled())),
+        )?
+        .label("perforated")
+        .legend(|(x, y)| Circle::new((x + 12, y), 5, TOP.filled()));
+    chart
+        .draw_series(
+            probes
+                .iter()
+                .filter(|p| !p.2)
+                .map(|p| Circle::new((p.0, p.1), 5, TOP.stroke_width(2))),
+        )?
+        .label("not perforated")
+        .legend(|(x, y)| Circle::new((x + 12, y), 5, TOP.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font((FONT, 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
 /// A tick label without trailing zeros: 40, 2.5, 0.25.
 fn tick(v: f64) -> String {
     let s = format!("{v:.3}");

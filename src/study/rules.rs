@@ -20,7 +20,7 @@ pub const A_MIN: f64 = 1.0;
 /// Smallest D4 Jaccard overlap of a "4-fold symmetric" bottom pattern.
 pub const SYMMETRY_MIN: f64 = 0.8;
 /// Smallest reach ratio (largest / smallest radial reach over 16 sectors) of a "cross-star".
-pub const STAR_MIN: f64 = 1.25;
+pub const STAR_MIN: f64 = 1.5;
 
 /// The three plates of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -192,7 +192,7 @@ pub const TEXTS: [&str; 15] = [
 /// The rules, by id − 1 (the same text goes into every scorecard).
 pub const RULES: [&str; 15] = [
     "iso-60: edge slice ≥ 1 mm², top-centre ≥ 1 mm² and bottom-centre ≥ 1 mm²",
-    "iso-60: bottom-centre damage (φ ≥ φ_c, r < R − 2δ) ≥ 1 mm², its smallest Jaccard overlap with its images under the 7 non-identity symmetries of the square ≥ 0.8, and its largest/smallest radial reach over 16 angular sectors ≥ 1.25 (arms, not a disc)",
+    "iso-60: bottom-centre damage (φ ≥ φ_c, r < R − 2δ) ≥ 1 mm², its smallest Jaccard overlap with its images under the 7 non-identity symmetries of the square ≥ 0.8, and its largest/smallest radial reach over 16 angular sectors ≥ 1.5 (arms, not a disc)",
     "lam0-60: edge slice ≥ 1 mm², bottom-centre ≥ 1 mm², top-centre < 1 mm²",
     "lam45-60: edge slice ≥ 1 mm², top-centre < 1 mm², bottom-centre < 1 mm²",
     "iso, lam0, lam45 at 60 and 100 m/s: none perforated (ball centre never below the bottom face)",

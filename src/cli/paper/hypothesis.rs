@@ -1,0 +1,253 @@
+//! Hypotheses of `pdimpact paper`: small TOML files of preset overrides for what the paper left
+//! unstated, in `presets/hypotheses/` (embedded) or anywhere on disk.
+//!
+//! ```toml
+//! description = "one line for `pdimpact paper --list`"
+//! basis = "why: the sentence of the paper, or the user's habit, that supports it"
+//! set = ["projectile.penalty_n_m2=2.5e8"]      # every case
+//! [iso]
+//! set = ["run.end_time_s=2e-4"]                # the isotropic plate only
+//! [laminate]
+//! set = ["material.alpha=0.25"]                # the two laminates only
+//! [score]
+//! damage_threshold = 0.1                       # presentation only: rescoring, no new runs
+//! ```
+
+use serde::Deserialize;
+
+use crate::cli::CliError;
+
+/// (name, TOML text) of every embedded hypothesis, in display order.
+pub const HYPOTHESES: &[(&str, &str)] = &[
+    (
+        "defaults",
+        include_str!("../../../presets/hypotheses/defaults.toml"),
+    ),
+    (
+        "phi-0.1",
+        include_str!("../../../presets/hypotheses/phi-0.1.toml"),
+    ),
+    (
+        "phi-0.5",
+        include_str!("../../../presets/hypotheses/phi-0.5.toml"),
+    ),
+    (
+        "penalty-x0.01",
+        include_str!("../../../presets/hypotheses/penalty-x0.01.toml"),
+    ),
+    (
+        "penalty-x0.1",
+        include_str!("../../../presets/hypotheses/penalty-x0.1.toml"),
+    ),
+    (
+        "penalty-x10",
+        include_str!("../../../presets/hypotheses/penalty-x10.toml"),
+    ),
+    (
+        "kinematic",
+        include_str!("../../../presets/hypotheses/kinematic.toml"),
+    ),
+    (
+        "lammps-indent-1000",
+        include_str!("../../../presets/hypotheses/lammps-indent-1000.toml"),
+    ),
+    (
+        "lammps-indent-2000",
+        include_str!("../../../presets/hypotheses/lammps-indent-2000.toml"),
+    ),
+    (
+        "lammps-indent-kp-1000",
+        include_str!("../../../presets/hypotheses/lammps-indent-kp-1000.toml"),
+    ),
+    (
+        "alpha-0.25",
+        include_str!("../../../presets/hypotheses/alpha-0.25.toml"),
+    ),
+    (
+        "run-50us",
+        include_str!("../../../presets/hypotheses/run-50us.toml"),
+    ),
+    (
+        "run-100us",
+        include_str!("../../../presets/hypotheses/run-100us.toml"),
+    ),
+    (
+        "run-150us",
+        include_str!("../../../presets/hypotheses/run-150us.toml"),
+    ),
+    (
+        "clamp-a",
+        include_str!("../../../presets/hypotheses/clamp-a.toml"),
+    ),
+    (
+        "clamp-2delta",
+        include_str!("../../../presets/hypotheses/clamp-2delta.toml"),
+    ),
+    (
+        "partial-volume",
+        include_str!("../../../presets/hypotheses/partial-volume.toml"),
+    ),
+    (
+        "angular-blend",
+        include_str!("../../../presets/hypotheses/angular-blend.toml"),
+    ),
+];
+
+/// Overrides of one material group.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Group {
+    #[serde(default)]
+    set: Vec<String>,
+}
+
+/// The `[score]` table.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Score {
+    damage_threshold: Option<f64>,
+}
+
+/// A hypothesis file as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    description: String,
+    #[serde(default)]
+    basis: String,
+    #[serde(default)]
+    set: Vec<String>,
+    #[serde(default)]
+    iso: Group,
+    #[serde(default)]
+    laminate: Group,
+    #[serde(default)]
+    score: Score,
+}
+
+/// A loaded hypothesis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hypothesis {
+    /// Embedded name, or the file's stem.
+    pub name: String,
+    /// Where it came from: `hypothesis NAME` or the path.
+    pub origin: String,
+    /// One line.
+    pub description: String,
+    /// What supports it.
+    pub basis: String,
+    /// Overrides of every case.
+    pub set: Vec<String>,
+    /// Overrides of the isotropic plate.
+    pub iso: Vec<String>,
+    /// Overrides of the laminates.
+    pub laminate: Vec<String>,
+    /// Scoring threshold φ_c (`None`: the runs' own).
+    pub damage_threshold: Option<f64>,
+}
+
+/// Loads an embedded hypothesis by name, or a file by path.
+pub fn load(name_or_path: &str) -> Result<Hypothesis, CliError> {
+    let (name, origin, text) = match HYPOTHESES.iter().find(|(n, _)| *n == name_or_path) {
+        Some((n, t)) => (n.to_string(), format!("hypothesis {n}"), t.to_string()),
+        None => {
+            let path = std::path::Path::new(name_or_path);
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                CliError::Input(format!(
+                    "--hypothesis {name_or_path}: not an embedded hypothesis ({}) and not a readable file ({e})",
+                    names().join(", ")
+                ))
+            })?;
+            let stem = path
+                .file_stem()
+                .map_or("hypothesis".into(), |s| s.to_string_lossy().into_owned());
+            (stem, path.display().to_string(), text)
+        }
+    };
+    parse(&name, &origin, &text)
+}
+
+/// Parses a hypothesis text; errors name the origin and the field.
+pub fn parse(name: &str, origin: &str, text: &str) -> Result<Hypothesis, CliError> {
+    let f: File =
+        toml::from_str(text).map_err(|e| CliError::Input(format!("{origin}: {}", e.message())))?;
+    if let Some(t) = f.score.damage_threshold {
+        if !(t > 0.0 && t <= 1.0) {
+            return Err(CliError::Input(format!(
+                "{origin}: score.damage_threshold = {t} is out of range: allowed 0 < φ_c ≤ 1"
+            )));
+        }
+    }
+    for s in f.set.iter().chain(&f.iso.set).chain(&f.laminate.set) {
+        if !s.contains('=') {
+            return Err(CliError::Input(format!(
+                "{origin}: set {s:?}: expected SECTION.KEY=VALUE"
+            )));
+        }
+        if s.split('=').next().map(str::trim) == Some("projectile.velocity_m_s") {
+            return Err(CliError::Input(format!(
+                "{origin}: set {s:?}: the velocity of each case comes from the paper; drop it"
+            )));
+        }
+    }
+    Ok(Hypothesis {
+        name: name.into(),
+        origin: origin.into(),
+        description: f.description,
+        basis: f.basis,
+        set: f.set,
+        iso: f.iso.set,
+        laminate: f.laminate.set,
+        damage_threshold: f.score.damage_threshold,
+    })
+}
+
+/// Names of the embedded hypotheses.
+pub fn names() -> Vec<&'static str> {
+    HYPOTHESES.iter().map(|(n, _)| *n).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_embedded_hypothesis_loads_and_its_overrides_apply() {
+        for (name, _) in HYPOTHESES {
+            let h = load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(!h.description.is_empty(), "{name}");
+            for (preset, group) in [("iso-60", &h.iso), ("lam45-60", &h.laminate)] {
+                let sets: Vec<String> = h.set.iter().chain(group).cloned().collect();
+                crate::config::load(preset, &sets)
+                    .unwrap_or_else(|e| panic!("{name} on {preset}: {e}"));
+            }
+        }
+    }
+
+    #[test]
+    fn bad_files_are_refused_with_the_field() {
+        for (text, why) in [
+            ("description = \"x\"\nfoo = 1", "unknown field `foo`"),
+            (
+                "description = \"x\"\n[score]\ndamage_threshold = 2.0",
+                "score.damage_threshold = 2",
+            ),
+            (
+                "description = \"x\"\nset = [\"alpha\"]",
+                "expected SECTION.KEY=VALUE",
+            ),
+            (
+                "description = \"x\"\nset = [\"projectile.velocity_m_s=5\"]",
+                "comes from the paper",
+            ),
+            ("set = []", "missing field `description`"),
+        ] {
+            let e = parse("t", "t.toml", text).expect_err(text).to_string();
+            assert!(e.starts_with("t.toml: ") && e.contains(why), "{e}");
+        }
+        assert!(load("no-such-hypothesis")
+            .expect_err("missing")
+            .to_string()
+            .contains("defaults"));
+    }
+}

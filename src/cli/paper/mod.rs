@@ -1,0 +1,230 @@
+//! `pdimpact paper`: the reproduction scorecard. Runs every case the fifteen statements of the paper
+//! need under a hypothesis (issue 8, `study::rules`), the ballistic limits of the three plates, and
+//! writes `scorecard.json` and `scorecard.md` with each statement reproduced or not, the numbers and
+//! the rule that decided it.
+//!
+//! Runs live in a store (`--runs DIR`, default `OUT/runs`) named by case and a digest of the resolved
+//! preset, so a case is run once for every hypothesis that leaves it unchanged, an interrupted
+//! scorecard resumes where it stopped, and `--quick` reuses what a full scorecard ran and vice versa.
+
+pub mod hypothesis;
+mod score;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::ballistic::{self, record, search_all, ProbeRecord, Search, Store};
+use super::sweep::{run_points, Point, PoolOptions};
+use super::CliError;
+use crate::config;
+use crate::study::rules::{Bonds, Case, Plate};
+use hypothesis::Hypothesis;
+
+/// Velocities of the Fig. 9 series, full and `--quick` (m/s).
+pub const FIG9_FULL: [u32; 18] = [
+    30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140, 150, 160, 170, 180, 190, 200,
+];
+/// Fig. 9 in `--quick`.
+pub const FIG9_QUICK: [u32; 6] = [30, 60, 100, 130, 170, 200];
+/// Range of the ballistic-limit searches (m/s).
+pub const LIMIT_RANGE: (f64, f64) = (10.0, 400.0);
+/// Half-width of the ballistic-limit brackets (m/s), full and quick.
+pub const LIMIT_TOL: (f64, f64) = (2.0, 5.0);
+
+/// Arguments of `pdimpact paper`.
+#[derive(Debug, clap::Args)]
+pub struct PaperArgs {
+    /// Embedded hypothesis name (see --list) or path to a hypothesis TOML file.
+    #[arg(long, default_value = "defaults")]
+    pub hypothesis: String,
+    /// Extra override of every case, e.g. `--set model.partial_volume=lammps` (repeatable).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Fewer runs: Fig. 9 at 30, 60, 100, 130, 170, 200 m/s, ballistic limits to ±5 m/s.
+    #[arg(long)]
+    pub quick: bool,
+    /// List the embedded hypotheses and exit.
+    #[arg(long)]
+    pub list: bool,
+    /// Runs at the same time. Results do not depend on it.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
+    pub jobs: u64,
+    /// Threads per run (default: cores / jobs).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Folder of the runs, shared between hypotheses (default: OUT/runs).
+    #[arg(long, value_name = "DIR")]
+    pub runs: Option<PathBuf>,
+    /// Output folder: scorecard.json, scorecard.md, limits/PLATE/limit.*.
+    #[arg(long, value_name = "DIR", required_unless_present = "list")]
+    pub out: Option<PathBuf>,
+    /// Write each run's final.vtu (off by default: the scorecard does not need it).
+    #[arg(long)]
+    pub vtu: bool,
+    /// No progress bars.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// The embedded base preset of a plate and bond model (its velocity is overridden per case).
+fn base_preset(plate: Plate, bonds: Bonds) -> &'static str {
+    match (plate, bonds) {
+        (Plate::Iso, Bonds::Rate) => "iso-60",
+        (Plate::Iso, Bonds::Pmb) => "iso-60-pmb",
+        (Plate::Lam0, _) => "lam0-60",
+        (Plate::Lam45, Bonds::Rate) => "lam45-60",
+        (Plate::Lam45, Bonds::Pmb) => "lam45-pmb-60",
+    }
+}
+
+/// The overrides of every case of `plate` under `h` and `--set`.
+fn overrides(h: &Hypothesis, plate: Plate, extra: &[String]) -> Vec<String> {
+    let group = if plate == Plate::Iso {
+        &h.iso
+    } else {
+        &h.laminate
+    };
+    h.set.iter().chain(group).chain(extra).cloned().collect()
+}
+
+/// Every case the statements need.
+pub fn cases(quick: bool) -> BTreeSet<Case> {
+    let mut set = BTreeSet::new();
+    for p in Plate::ALL {
+        for v in [60, 100, 200] {
+            set.insert(Case::rate(p, v));
+        }
+    }
+    let fig9: &[u32] = if quick { &FIG9_QUICK } else { &FIG9_FULL };
+    for &v in fig9 {
+        set.insert(Case::rate(Plate::Lam45, v));
+    }
+    for v in [60, 100, 140] {
+        set.insert(Case::rate(Plate::Lam45, v));
+        set.insert(Case {
+            plate: Plate::Lam45,
+            bonds: Bonds::Pmb,
+            velocity_m_s: v,
+        });
+    }
+    set
+}
+
+/// Loads a case under the hypothesis; an override error names the hypothesis.
+fn load_case(h: &Hypothesis, case: Case, extra: &[String]) -> Result<config::Scenario, CliError> {
+    let mut sets = overrides(h, case.plate, extra);
+    sets.push(format!("projectile.velocity_m_s={}", case.velocity_m_s));
+    config::load(base_preset(case.plate, case.bonds), &sets).map_err(|mut e| {
+        if let Some(set) = e.origin.strip_prefix("--set ") {
+            if !extra.iter().any(|x| x == set) {
+                e.origin = format!("{}: set {set}", h.origin);
+            }
+        }
+        e.into()
+    })
+}
+
+/// Run the scorecard.
+pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
+    if args.list {
+        for (name, text) in hypothesis::HYPOTHESES {
+            let h = hypothesis::parse(name, name, text)?;
+            println!("{name:<22} {}", h.description);
+        }
+        return Ok(());
+    }
+    let out = args.out.clone().expect("clap requires --out");
+    let h = hypothesis::load(&args.hypothesis)?;
+    let started = Instant::now();
+    let store = Store {
+        root: args.runs.clone().unwrap_or_else(|| out.join("runs")),
+        hashed: true,
+    };
+    // Plan every case first: bad input stops here, before anything runs.
+    let cases: Vec<Case> = cases(args.quick).into_iter().collect();
+    let points: Vec<Point> = cases
+        .iter()
+        .map(|&c| store.point(&c.label(), load_case(&h, c, &args.overrides)?))
+        .collect::<Result<_, CliError>>()?;
+    let opts = PoolOptions {
+        jobs: args.jobs as usize,
+        threads: args.threads.map(|t| t as usize),
+        vtu: args.vtu,
+        quiet: args.quiet,
+    };
+    let report = run_points(&points, &opts, &mut |_| Ok(()))?;
+    if report.interrupted {
+        eprintln!("interrupted: run the same command again to resume (finished runs are reused)");
+        return Err(CliError::Interrupted);
+    }
+    let mut ran_now = report.ran;
+    let mut results = BTreeMap::new();
+    for ((case, point), result) in cases.iter().zip(&points).zip(&report.results) {
+        if let Some(s) = result {
+            results.insert(*case, (point.clone(), s.clone()));
+        }
+    }
+    // Ballistic limits, seeded with the plate's rate-dependent cases.
+    let tol = if args.quick { LIMIT_TOL.1 } else { LIMIT_TOL.0 };
+    let searches: Vec<Search> = Plate::ALL
+        .iter()
+        .map(|&p| Search {
+            name: p.name().into(),
+            preset: base_preset(p, Bonds::Rate).into(),
+            overrides: overrides(&h, p, &args.overrides),
+            lo: LIMIT_RANGE.0,
+            hi: LIMIT_RANGE.1,
+            tol,
+        })
+        .collect();
+    let seeds: Vec<Vec<ProbeRecord>> = Plate::ALL
+        .iter()
+        .map(|&p| {
+            results
+                .iter()
+                .filter(|(c, _)| c.plate == p && c.bonds == Bonds::Rate)
+                .map(|(c, (pt, s))| record(f64::from(c.velocity_m_s), s, &pt.dir))
+                .collect()
+        })
+        .collect();
+    let (limits, probes_ran) = search_all(&searches, &seeds, &store, &opts)?;
+    ran_now += probes_ran;
+    std::fs::create_dir_all(&out)
+        .map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot create {}: {e}", out.display())))?;
+    for (p, l) in Plate::ALL.iter().zip(&limits) {
+        ballistic::write_limit(&out.join("limits").join(p.name()), p.paper_name(), l)?;
+    }
+    let card = score::scorecard(
+        &h,
+        args,
+        &results,
+        &limits,
+        ran_now,
+        started.elapsed().as_secs_f64(),
+    )?;
+    score::write(&out, &card)?;
+    println!(
+        "{}: {}/15 statements reproduced{} ({} runs, {} run now, {:.0} s) → {d}/scorecard.md, {d}/scorecard.json",
+        h.name,
+        card.score,
+        if args.quick { " (quick)" } else { "" },
+        card.runs.len(),
+        ran_now,
+        card.wall_time_s,
+        d = out.display()
+    );
+    if !report.failed.is_empty() {
+        let list: Vec<String> = report
+            .failed
+            .iter()
+            .map(|(l, w)| format!("{l}: {w}"))
+            .collect();
+        return Err(CliError::Runtime(anyhow::anyhow!(
+            "{} runs failed (their statements are scored as not reproduced): {}",
+            list.len(),
+            list.join("; ")
+        )));
+    }
+    Ok(())
+}
