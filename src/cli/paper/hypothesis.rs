@@ -93,6 +93,10 @@ pub const HYPOTHESES: &[(&str, &str)] = &[
     ),
 ];
 
+/// The fields of a hypothesis file, for messages that cannot point at a line.
+const FIELDS: &str =
+    " (fields: description, basis, set, [iso] set, [laminate] set, [score] damage_threshold)";
+
 /// Overrides of one material group.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -169,8 +173,16 @@ pub fn load(name_or_path: &str) -> Result<Hypothesis, CliError> {
 
 /// Parses a hypothesis text; errors name the origin and the field.
 pub fn parse(name: &str, origin: &str, text: &str) -> Result<Hypothesis, CliError> {
-    let f: File =
-        toml::from_str(text).map_err(|e| CliError::Input(format!("{origin}: {}", e.message())))?;
+    let f: File = toml::from_str(text).map_err(|e| {
+        let at = e.span().map_or(FIELDS.to_string(), |span| {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            let source = text.lines().nth(line - 1).unwrap_or("").trim();
+            format!(":{line}:{col} (`{source}`)")
+        });
+        CliError::Input(format!("{origin}{at}: {}", e.message()))
+    })?;
     if let Some(t) = f.score.damage_threshold {
         if !(t > 0.0 && t <= 1.0) {
             return Err(CliError::Input(format!(
@@ -243,7 +255,7 @@ mod tests {
             ("set = []", "missing field `description`"),
         ] {
             let e = parse("t", "t.toml", text).expect_err(text).to_string();
-            assert!(e.starts_with("t.toml: ") && e.contains(why), "{e}");
+            assert!(e.starts_with("t.toml") && e.contains(why), "{e}");
         }
         assert!(load("no-such-hypothesis")
             .expect_err("missing")

@@ -1,0 +1,143 @@
+//! `pdimpact paper` end to end on a hypothesis that shrinks every case to a 6 mm plate run for 10 µs
+//! (the paper's cases themselves take an hour): a scorecard with all fifteen statements decided, the
+//! ballistic limits, every run reused by a second call and by a hypothesis that only rescores, and
+//! bad hypotheses refused with status 2.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const TINY: &str = r#"description = "test: the paper's cases on a 6 mm plate for 10 µs"
+set = ["geometry.radius_m=0.006", "projectile.radius_m=0.002", "run.end_time_s=1e-5"]
+[iso]
+set = ["geometry.thickness_m=0.0015"]
+"#;
+
+fn pdimpact(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pdimpact"))
+        .args(args)
+        .output()
+        .expect("run pdimpact")
+}
+
+fn paper(hypothesis: &Path, out: &Path, runs: &Path) -> Output {
+    pdimpact(&[
+        "paper",
+        "--quick",
+        "-q",
+        "--jobs",
+        "2",
+        "--hypothesis",
+        hypothesis.to_str().expect("utf-8"),
+        "--runs",
+        runs.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ])
+}
+
+#[test]
+fn a_quick_scorecard_decides_every_statement_and_reuses_its_runs() {
+    let dir = tempfile::tempdir().expect("dir");
+    let hyp = dir.path().join("tiny.toml");
+    std::fs::write(&hyp, TINY).expect("write");
+    let (out, runs) = (dir.path().join("card"), dir.path().join("runs"));
+    let r = paper(&hyp, &out, &runs);
+    let stdout = String::from_utf8_lossy(&r.stdout).into_owned();
+    assert!(
+        r.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let card: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("scorecard.json")).expect("json"))
+            .expect("parse");
+    assert_eq!(card["hypothesis"], "tiny");
+    assert_eq!(card["quick"], true);
+    let statements = card["statements"].as_array().expect("statements");
+    assert_eq!(statements.len(), 15);
+    for (k, s) in statements.iter().enumerate() {
+        assert_eq!(s["id"], k + 1);
+        assert!(s["reproduced"].is_boolean() && s["rule"].is_string() && s["text"].is_string());
+        assert!(s.get("missing").is_none(), "{s}");
+        assert!(
+            !s["numbers"].as_object().expect("numbers").is_empty(),
+            "{s}"
+        );
+    }
+    let score = statements
+        .iter()
+        .filter(|s| s["reproduced"] == true)
+        .count();
+    assert_eq!(card["score"], score);
+    for plate in ["iso", "lam0", "lam45"] {
+        assert!(card["limits"][plate]["bracket_m_s"].is_array(), "{plate}");
+        assert!(out.join("limits").join(plate).join("limit.json").is_file());
+    }
+    let md = std::fs::read_to_string(out.join("scorecard.md")).expect("md");
+    assert!(md.contains(&format!("**{score} of 15 statements reproduced**")));
+    assert!(md.contains("QUICK scorecard"));
+    // Again, and rescored at another threshold: nothing runs.
+    let again = paper(&hyp, &out, &runs);
+    assert!(again.status.success());
+    assert!(String::from_utf8_lossy(&again.stdout).contains(", 0 run now,"));
+    let rescore = dir.path().join("phi.toml");
+    std::fs::write(&rescore, format!("{TINY}[score]\ndamage_threshold = 0.5\n")).expect("write");
+    let r = paper(&rescore, &dir.path().join("phi"), &runs);
+    let text = String::from_utf8_lossy(&r.stdout).into_owned();
+    assert!(
+        r.status.success() && text.contains(", 0 run now,"),
+        "{text}"
+    );
+}
+
+#[test]
+fn list_and_bad_hypotheses() {
+    let r = pdimpact(&["paper", "--list"]);
+    let text = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success());
+    for name in [
+        "defaults",
+        "phi-0.1",
+        "lammps-indent-1000",
+        "alpha-0.25",
+        "run-50us",
+    ] {
+        assert!(text.lines().any(|l| l.starts_with(name)), "{name}: {text}");
+    }
+    let dir = tempfile::tempdir().expect("dir");
+    let out = dir.path().join("card");
+    for (text, why) in [
+        (
+            "description = \"x\"\nset = [\"material.nope=1\"]",
+            "set material.nope=1: material.nope: unknown field",
+        ),
+        (
+            "description = \"x\"\n[score]\ndamage_threshold = 0",
+            "score.damage_threshold = 0 is out of range",
+        ),
+        ("description = 1", "description"),
+    ] {
+        let hyp = dir.path().join("bad.toml");
+        std::fs::write(&hyp, text).expect("write");
+        let r = pdimpact(&[
+            "paper",
+            "--hypothesis",
+            hyp.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{err}");
+        assert!(err.contains("bad.toml") && err.contains(why), "{err}");
+        assert!(!out.exists());
+    }
+    let r = pdimpact(&[
+        "paper",
+        "--hypothesis",
+        "no-such",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("not an embedded hypothesis"));
+}
