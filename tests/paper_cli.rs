@@ -91,6 +91,34 @@ fn a_quick_scorecard_decides_every_statement_and_reuses_its_runs() {
 }
 
 #[test]
+fn emitted_jobs_are_the_cases_in_store_folders() {
+    let dir = tempfile::tempdir().expect("dir");
+    let hyp = dir.path().join("tiny.toml");
+    std::fs::write(&hyp, TINY).expect("write");
+    let jobs = dir.path().join("jobs");
+    let r = pdimpact(&[
+        "paper",
+        "--quick",
+        "--hypothesis",
+        hyp.to_str().expect("utf-8"),
+        "--emit-jobs",
+        jobs.to_str().expect("utf-8"),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // 9 table cases, 3 more Fig. 9 velocities, 3 PMB cases and lam45 at 140 m/s.
+    let presets: Vec<String> = std::fs::read_dir(jobs.join("points"))
+        .expect("points")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(presets.len(), 16, "{presets:?}");
+    assert!(presets
+        .iter()
+        .any(|p| p.starts_with("lam45-pmb-140-") && p.ends_with(".toml")));
+    assert!(jobs.join("sweep.slurm").is_file() && jobs.join("run-parallel.sh").is_file());
+    assert!(String::from_utf8_lossy(&r.stdout).contains("--runs"));
+}
+
+#[test]
 fn list_and_bad_hypotheses() {
     let r = pdimpact(&["paper", "--list"]);
     let text = String::from_utf8_lossy(&r.stdout);

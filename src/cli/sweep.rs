@@ -20,6 +20,7 @@ use crate::config::{self, Scenario};
 use crate::export::tables::{write_keyed_sweep_csv, write_sweep_csv, SummaryRecord, SweepRow};
 use crate::export::{plot, write_atomic, Program};
 pub(super) use points::{run_points, Point, PoolOptions};
+
 use vary::{check_keys, grid, parse_vary, point_label, VELOCITY_KEY};
 pub(super) use vary::{number_text, Vary};
 pub(super) use velocities::{parse_velocities, velocity_label};
@@ -234,6 +235,35 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+/// Writes the cluster job files of arbitrary points into `dir` (for `paper --emit-jobs`): one preset per
+/// point, the Slurm array and the GNU parallel script, each point run into `dir/LABEL`.
+pub(super) fn emit_jobs(
+    dir: &Path,
+    preset: &str,
+    overrides: &[String],
+    points: &[Point],
+    threads: Option<usize>,
+) -> Result<(), CliError> {
+    let info = SweepInfo {
+        program: Program::current(),
+        preset: preset.into(),
+        overrides: overrides.to_vec(),
+        damage_threshold: points
+            .first()
+            .map_or(0.3, |p| p.scenario.spec.output.damage_threshold),
+        vary: Vec::new(),
+        points: points
+            .iter()
+            .map(|p| PointInfo {
+                label: p.label.clone(),
+                velocity_m_s: p.scenario.spec.projectile.velocity_m_s,
+                values: Vec::new(),
+            })
+            .collect(),
+    };
+    scale_out::emit(dir, &info, points, threads)
 }
 
 /// The varied keys of `--velocities LIST` (first) and each `--vary KEY=LIST`.

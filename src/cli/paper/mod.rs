@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::ballistic::{self, record, search_all, ProbeRecord, Search, Store};
-use super::sweep::{run_points, Point, PoolOptions};
+use super::sweep::{emit_jobs, run_points, Point, PoolOptions};
 use super::CliError;
 use crate::config;
 use crate::study::rules::{Bonds, Case, Plate};
@@ -57,8 +57,13 @@ pub struct PaperArgs {
     #[arg(long, value_name = "DIR")]
     pub runs: Option<PathBuf>,
     /// Output folder: scorecard.json, scorecard.md, limits/PLATE/limit.*.
-    #[arg(long, value_name = "DIR", required_unless_present = "list")]
+    #[arg(long, value_name = "DIR", required_unless_present_any = ["list", "emit_jobs"])]
     pub out: Option<PathBuf>,
+    /// Do not run: write the cases into DIR as cluster jobs (`points/*.toml`, `sweep.slurm`,
+    /// `run-parallel.sh`); afterwards `paper --runs DIR --out OUT` reuses them and runs the
+    /// ballistic-limit probes (a bisection, which cannot be planned ahead).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "runs"])]
+    pub emit_jobs: Option<PathBuf>,
     /// Write each run's final.vtu (off by default: the scorecard does not need it).
     #[arg(long)]
     pub vtu: bool,
@@ -134,11 +139,15 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         }
         return Ok(());
     }
-    let out = args.out.clone().expect("clap requires --out");
     let h = hypothesis::load(&args.hypothesis)?;
     let started = Instant::now();
+    let out = args.out.clone().unwrap_or_default();
     let store = Store {
-        root: args.runs.clone().unwrap_or_else(|| out.join("runs")),
+        root: args
+            .emit_jobs
+            .clone()
+            .or_else(|| args.runs.clone())
+            .unwrap_or_else(|| out.join("runs")),
         hashed: true,
     };
     // Plan every case first: bad input stops here, before anything runs.
@@ -147,6 +156,33 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         .iter()
         .map(|&c| store.point(&c.label(), load_case(&h, c, &args.overrides)?))
         .collect::<Result<_, CliError>>()?;
+    if let Some(dir) = &args.emit_jobs {
+        // Each job runs into the store folder the scorecard will look in.
+        let named: Vec<Point> = points
+            .iter()
+            .map(|p| Point {
+                label: p
+                    .dir
+                    .file_name()
+                    .map_or(p.label.clone(), |n| n.to_string_lossy().into_owned()),
+                ..p.clone()
+            })
+            .collect();
+        emit_jobs(
+            dir,
+            &format!("paper --hypothesis {}", h.name),
+            &args.overrides,
+            &named,
+            args.threads.map(|t| t as usize),
+        )?;
+        println!(
+            "  then:         pdimpact paper --hypothesis {}{} --runs {} --out OUT   (reuses these runs, runs the ballistic-limit probes)",
+            args.hypothesis,
+            if args.quick { " --quick" } else { "" },
+            dir.display()
+        );
+        return Ok(());
+    }
     let opts = PoolOptions {
         jobs: args.jobs as usize,
         threads: args.threads.map(|t| t as usize),
