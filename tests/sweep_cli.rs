@@ -318,3 +318,27 @@ fn compare_writes_side_by_side_pictures_and_tables() {
         "{again}"
     );
 }
+
+#[test]
+fn a_folder_written_with_the_old_node_order_is_run_again_not_reused() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("sw");
+    sweep(&out, "60", &[]);
+    let manifest = out.join("v060/manifest.json");
+    let text = read(&manifest);
+    assert!(text.contains("\"node_order\": \"x,z,y\""), "{text}");
+    // v0.1 wrote no node_order (its nodes were stored x, then y, then z): drop the line.
+    let old: String = text
+        .lines()
+        .filter(|l| !l.contains("\"node_order\""))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&manifest, old).expect("edit");
+    let again = sweep(&out, "60", &[]);
+    assert!(
+        again.contains("v060: re-running") && again.contains("another order (x,y,z of v0.1"),
+        "{again}"
+    );
+    assert!(again.contains("(1 run now, 0 skipped)"), "{again}");
+    assert!(read(&manifest).contains("\"node_order\": \"x,z,y\""));
+}

@@ -183,15 +183,8 @@ fn run_grids(point: &Point) -> Result<[Grid; 3], CliError> {
     let body = Body::build(&point.scenario)
         .map_err(|e| CliError::Input(format!("{}: {e}", point.label)))?;
     let path = point.dir.join("damage.csv");
-    let phi = read_damage_csv(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    if phi.len() != body.nodes() {
-        return Err(CliError::Runtime(anyhow::anyhow!(
-            "{} has {} nodes, the case has {}",
-            path.display(),
-            phi.len(),
-            body.nodes()
-        )));
-    }
+    let phi = read_damage_csv(&path, &body.lattice.position)
+        .with_context(|| format!("cannot read {}", path.display()))?;
     Ok([
         observe::layer_grid(&body, &phi, body.lattice.n_layers - 1),
         observe::layer_grid(&body, &phi, 0),

@@ -393,6 +393,7 @@ fn write_results(
     let m = Manifest {
         format: manifest::FORMAT,
         program: Program::current(),
+        node_order: manifest::NODE_ORDER,
         case: CaseInfo {
             name: scenario.name.clone(),
             source: scenario.source.label.clone(),

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use super::atomic::write_atomic;
 use crate::config::{self, ConfigError, PresetFile, Scenario};
+pub use crate::model::lattice::NODE_ORDER;
 use crate::model::Constants;
 
 /// File name of the manifest in a result folder.
@@ -114,6 +115,8 @@ pub struct Manifest<'a> {
     pub format: &'static str,
     /// The program that wrote the result.
     pub program: Program,
+    /// Order of the node rows in `damage.csv` and `final.vtu` ([`NODE_ORDER`]).
+    pub node_order: &'static str,
     /// The case as the user named it.
     pub case: CaseInfo,
     /// Every parameter after defaults.
@@ -147,6 +150,10 @@ pub fn write_manifest(dir: &Path, manifest: &Manifest) -> io::Result<()> {
 pub struct StoredCase {
     /// The program that wrote it.
     pub program: Program,
+    /// Order of its node rows; `None` in folders written before the field existed (v0.1, whose order
+    /// was x, then y, then z).
+    #[serde(default)]
+    pub node_order: Option<String>,
     /// The case as the user named it.
     pub case: CaseInfo,
     /// The resolved preset as TOML.
@@ -204,6 +211,11 @@ pub fn read_manifest(dir: &Path) -> Result<StoredCase, ManifestError> {
 }
 
 impl StoredCase {
+    /// Whether its `damage.csv` and `final.vtu` list nodes in this program's order ([`NODE_ORDER`]).
+    pub fn same_node_order(&self) -> bool {
+        self.node_order.as_deref() == Some(NODE_ORDER)
+    }
+
     /// The scenario of the stored case with `overrides` applied on top (none reproduces it exactly);
     /// errors point at `label` (e.g. `DIR/manifest.json`).
     pub fn scenario(&self, label: &str, overrides: &[String]) -> Result<Scenario, ConfigError> {

@@ -364,37 +364,106 @@ fn short(v: f64) -> String {
     }
 }
 
-/// Reads the `damage` column of a run's `damage.csv` (one value per node, lattice order).
-pub fn read_damage_csv(path: &Path) -> io::Result<Vec<f64>> {
+/// Reads the `damage` column of a run's `damage.csv` onto a lattice whose reference positions are
+/// `positions` (one value per node, lattice order).
+///
+/// Every row's `x_m, y_m, z_m` must be the position of the node of that index (to 1e-9 of the
+/// largest coordinate), so a file written with another node order (v0.1 stored nodes x, then y,
+/// then z) or on another lattice is refused instead of read onto the wrong nodes.
+pub fn read_damage_csv(path: &Path, positions: &[[f64; 3]]) -> io::Result<Vec<f64>> {
+    let bad = |what: String| {
+        io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("{}: {what}", path.display()),
+        )
+    };
     let mut reader = csv::Reader::from_path(path).map_err(io::Error::other)?;
-    let col = reader
-        .headers()
-        .map_err(io::Error::other)?
+    let headers = reader.headers().map_err(io::Error::other)?.clone();
+    let column = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| bad(format!("no {name} column")))
+    };
+    let cols = [
+        column("x_m")?,
+        column("y_m")?,
+        column("z_m")?,
+        column("damage")?,
+    ];
+    let scale = positions
         .iter()
-        .position(|h| h == "damage")
-        .ok_or_else(|| {
-            io::Error::new(
-                io::ErrorKind::InvalidData,
-                format!("{}: no damage column", path.display()),
-            )
-        })?;
-    reader
-        .records()
-        .map(|r| {
-            let r = r.map_err(io::Error::other)?;
-            r.get(col).and_then(|v| v.parse().ok()).ok_or_else(|| {
-                io::Error::new(
-                    io::ErrorKind::InvalidData,
-                    format!("{}: bad damage value", path.display()),
-                )
-            })
-        })
-        .collect()
+        .flatten()
+        .fold(0.0_f64, |m, v| m.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    let mut phi = Vec::with_capacity(positions.len());
+    for (row, record) in reader.records().enumerate() {
+        let record = record.map_err(io::Error::other)?;
+        let value = |c: usize, name: &str| -> io::Result<f64> {
+            record
+                .get(c)
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| bad(format!("bad {name} value in row {}", row + 1)))
+        };
+        let Some(expected) = positions.get(row) else {
+            return Err(bad(format!(
+                "more rows than the case's {} nodes",
+                positions.len()
+            )));
+        };
+        for (axis, name) in ["x_m", "y_m", "z_m"].into_iter().enumerate() {
+            let got = value(cols[axis], name)?;
+            if (got - expected[axis]).abs() > 1e-9 * scale {
+                return Err(bad(format!(
+                    "row {} is at {name} = {got:e}, node {row} of the case at {:e}: \
+                     the file lists nodes in another order or on another lattice",
+                    row + 1,
+                    expected[axis]
+                )));
+            }
+        }
+        phi.push(value(cols[3], "damage")?);
+    }
+    if phi.len() != positions.len() {
+        return Err(bad(format!(
+            "{} rows, the case has {} nodes",
+            phi.len(),
+            positions.len()
+        )));
+    }
+    Ok(phi)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn damage_rows_are_matched_to_nodes_by_position() {
+        let dir = tempfile::tempdir().expect("dir");
+        let path = dir.path().join("damage.csv");
+        let a = 5e-4;
+        // Two nodes in this version's order, then the same two swapped (another node order).
+        let nodes = [[a, 0.0, 0.0], [0.0, a, 0.0]];
+        let file = |rows: &[([f64; 3], f64)]| {
+            let mut s = String::from("x_m,y_m,z_m,layer,damage\n");
+            for (p, d) in rows {
+                s += &format!("{:e},{:e},{:e},0,{d:e}\n", p[0], p[1], p[2]);
+            }
+            std::fs::write(&path, s).expect("write");
+        };
+        file(&[(nodes[0], 0.25), (nodes[1], 0.5)]);
+        assert_eq!(read_damage_csv(&path, &nodes).expect("read"), [0.25, 0.5]);
+        file(&[(nodes[1], 0.5), (nodes[0], 0.25)]);
+        let e = read_damage_csv(&path, &nodes).expect_err("swapped rows");
+        assert!(e.to_string().contains("another order"), "{e}");
+        file(&[(nodes[0], 0.25)]);
+        let e = read_damage_csv(&path, &nodes).expect_err("short file");
+        assert!(
+            e.to_string().contains("1 rows, the case has 2 nodes"),
+            "{e}"
+        );
+    }
 
     fn record(v: f64, top: f64) -> SummaryRecord {
         let json = format!(

@@ -7,6 +7,11 @@
 
 use crate::config::{GeometryKind, GeometrySpec};
 
+/// The storage order of the nodes (fastest axis first), as result files record it: `damage.csv` and
+/// `final.vtu` list nodes in this order, so a folder written with another order (v0.1 stored them
+/// x, then y, then z) must not be reused or read back row by row. Change it whenever the order changes.
+pub const NODE_ORDER: &str = "x,z,y";
+
 /// Relative tolerance of lattice-unit radius comparisons (docs/MODEL.md §1).
 pub const RADIUS_TOL: f64 = 1e-9;
 

@@ -2,7 +2,8 @@
 //! complete: the engine of `sweep` and `compare`.
 //!
 //! A point is complete when its folder holds a `summary.json` of a run that reached its end and a
-//! `manifest.json` whose preset equals the point's resolved preset (all but the description). Results are read back from
+//! `manifest.json` whose preset equals the point's resolved preset (all but the description) and
+//! whose node order is this version's (so `damage.csv` rows mean the same nodes). Results are read back from
 //! `summary.json` for fresh and skipped points alike, and each point's physics does not depend on the
 //! thread count, so tables do not depend on `--jobs`, `--threads` or on how often a sweep was resumed.
 
@@ -71,6 +72,13 @@ pub fn status(point: &Point) -> Status {
         Ok(m) => m,
         Err(e) => return Status::Todo(Some(e.to_string())),
     };
+    if !stored.same_node_order() {
+        return Status::Todo(Some(format!(
+            "its damage.csv lists nodes in another order ({}, this version: {})",
+            stored.node_order.as_deref().unwrap_or("x,y,z of v0.1"),
+            crate::export::manifest::NODE_ORDER
+        )));
+    }
     match stored.scenario(&point.dir.join("manifest.json").display().to_string(), &[]) {
         Ok(s) if same_case(&s.spec, &point.scenario.spec) => Status::Done(Box::new(summary)),
         Ok(s) => Status::Todo(Some(format!(
