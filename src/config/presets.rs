@@ -4,6 +4,10 @@
 pub const PRESETS: &[(&str, &str)] = &[
     ("iso-60", include_str!("../../presets/iso-60.toml")),
     ("iso-60-pmb", include_str!("../../presets/iso-60-pmb.toml")),
+    (
+        "iso-60-pmb-fine",
+        include_str!("../../presets/iso-60-pmb-fine.toml"),
+    ),
     ("iso-100", include_str!("../../presets/iso-100.toml")),
     ("iso-200", include_str!("../../presets/iso-200.toml")),
     ("lam0-60", include_str!("../../presets/lam0-60.toml")),
