@@ -137,7 +137,7 @@ fn bad_vary_input_exits_2_and_writes_nothing() {
         ),
         (
             vec!["--vary", "material.alpha=0,2"],
-            "--vary material.alpha: value 2: material.alpha: 2e0 is out of range",
+            "--vary material.alpha: value 2: material.alpha: 2 is out of range",
         ),
         (
             vec!["--vary", "material.alpha=0.5:0:0.1"],
