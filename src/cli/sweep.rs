@@ -275,7 +275,12 @@ pub(super) fn emit_jobs(
             })
             .collect(),
     };
-    scale_out::emit(dir, &info, points, threads)
+    let opts = scale_out::EmitOptions {
+        threads,
+        jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        vtu: true,
+    };
+    scale_out::emit(dir, &info, points, opts)
 }
 
 /// The varied keys of `--velocities LIST` (first) and each `--vary KEY=LIST`.
