@@ -425,7 +425,7 @@ fn escape(s: &str) -> Cow<'_, str> {
 }
 
 #[cfg(test)]
-#[path = "../../tests/vtu_reader/mod.rs"]
+#[path = "../../tests/it/vtu_reader.rs"]
 mod vtu_reader;
 
 #[cfg(test)]

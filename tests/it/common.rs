@@ -1,5 +1,5 @@
 //! Helpers shared by the integration tests: building scenarios from TOML snippets and small probes.
-#![allow(dead_code, clippy::needless_range_loop)]
+#![allow(clippy::needless_range_loop)]
 
 use nalgebra::{Matrix3, Vector3};
 use pdimpact::config::{self, Scenario};

@@ -1,7 +1,7 @@
 //! Properties of the engine on real plates: node and bond counts of the paper's plate, bond breaking
 //! symmetry, and bit-identical results for any thread count.
 
-mod common;
+use crate::common;
 
 use common::scenario;
 use pdimpact::config;

@@ -12,7 +12,7 @@ use pdimpact::export::maps::delamination_figure;
 use pdimpact::export::{damage_figure, write_snapshot_pngs, ColorMap, VTU_ARRAYS};
 use pdimpact::snapshot::{Grid, Sample, Snapshot};
 
-mod vtu_reader;
+use crate::vtu_reader;
 use vtu_reader::Vtu;
 
 /// A tiny case that already breaks bonds: 591 nodes, 30 steps.

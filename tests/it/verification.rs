@@ -1,7 +1,7 @@
 //! Physics verification against docs/MODEL.md §10 (targets V1–V7, V9–V12; V8 is in `model::material`'s unit
 //! tests). Every expected number is the independent value of docs/MODEL.md §10 unless a comment derives it.
 
-mod common;
+use crate::common;
 
 use common::{
     block, deform, node, node_energy_density, place, rel, scenario, set_velocity, stretch,

@@ -1,6 +1,6 @@
 //! A reader for the `.vtu` files pdimpact writes, in both encodings (ASCII text, and zlib-compressed
 //! raw appended binary with UInt64 headers), written from the VTK file-format description rather than
-//! from the writer, so the tests of the writer can fail. Used by `tests/export_files.rs` and by the unit
+//! from the writer, so the tests of the writer can fail. Used by `tests/it/export_files.rs` and by the unit
 //! tests of `src/export/vtu.rs` (through `#[path]`).
 #![allow(dead_code)]
 

@@ -1,0 +1,22 @@
+//! The integration tests, one crate with a module per area (one binary to link instead of fifteen).
+//!
+//! `common` builds scenarios and probes for the physics tests; `vtu_reader` reads the `.vtu` files the
+//! exporters write (also used by `src/export/vtu.rs`'s unit tests).
+
+mod common;
+mod vtu_reader;
+
+mod ballistic_cli;
+mod cli;
+mod engine;
+mod export_files;
+mod paper_cli;
+mod reliability;
+mod scale_out;
+mod sweep_cli;
+mod terminals;
+mod tui_app;
+mod tui_render;
+mod tui_runner;
+mod vary_cli;
+mod verification;
