@@ -22,6 +22,7 @@
 // Structure-of-arrays code indexes several arrays with one node index; index loops say that best.
 #![allow(clippy::needless_range_loop)]
 
+pub mod atomic;
 pub mod batch;
 pub mod cli;
 pub mod config;

@@ -7,8 +7,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::atomic::write_atomic_with;
 use crate::batch::BatchResult;
-use crate::export::atomic::write_atomic_with;
 use crate::sim::{observe, Simulation};
 use crate::snapshot::{DamageAreas, EnergyBudget, Sample};
 
@@ -207,7 +207,7 @@ impl Summary {
 /// Write `summary.json` atomically.
 pub fn write_summary(path: &Path, summary: &Summary) -> io::Result<()> {
     let json = serde_json::to_vec_pretty(summary).map_err(io::Error::other)?;
-    crate::export::atomic::write_atomic(path, &json)
+    crate::atomic::write_atomic(path, &json)
 }
 
 /// Header of `timeseries.csv`.

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::atomic::write_atomic;
+use crate::atomic::write_atomic;
 use crate::config::{self, ConfigError, PresetFile, Scenario};
 use crate::model::Constants;
 

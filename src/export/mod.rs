@@ -7,7 +7,7 @@
 //! atomically ([`write_atomic`]): a reader polling the output folder during a run sees either the
 //! previous file or the complete new one, and a failed export leaves nothing behind.
 //!
-//! - [`atomic`]: temp-file-and-rename writes.
+//! - [`write_atomic`] (from the leaf module [`crate::atomic`]): temp-file-and-rename writes.
 //! - [`outdir`]: a run's output folder: locked, built beside `--out` and swapped in whole.
 //! - [`colormap`]: value → colour maps, shared with the terminal UI.
 //! - One image pipeline: every figure is an SVG ([`svg`]) of [`panel`]s (a heatmap with axes in mm or
@@ -23,7 +23,6 @@
 //! - [`tables`]: `sweep.csv`, `compare.csv`, `compare.md` from the runs' `summary.json`.
 //! - [`plot`]: the sweep plot (`sweep.svg`, `sweep.png`).
 
-pub mod atomic;
 pub mod colormap;
 pub mod fields;
 pub mod figure;
@@ -40,7 +39,6 @@ pub mod svg;
 pub mod tables;
 pub mod vtu;
 
-pub use self::atomic::{write_atomic, write_atomic_with};
 pub use self::colormap::{normalize, ColorMap};
 pub use self::fields::{write_vtu_for, NodeFields, VTU_ARRAYS};
 pub use self::figure::{Figure, FigureSvg};
@@ -53,3 +51,4 @@ pub use self::series::VtuSeries;
 pub use self::vtu::{
     write_pvd, write_pvd_to, write_vtu, write_vtu_to, PointCloud, PointData, VtuFormat,
 };
+pub use crate::atomic::{write_atomic, write_atomic_with};

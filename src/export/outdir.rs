@@ -20,9 +20,9 @@ use std::path::{Path, PathBuf};
 use std::process;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use super::atomic::{process_is_gone, remove_orphan_temporaries, temporary_owner};
 use super::manifest::MANIFEST;
 use super::series::{COLLECTION, FRAMES_DIR};
+use crate::atomic::{process_is_gone, remove_orphan_temporaries, temporary_owner};
 
 /// The names a run writes into its folder (besides hidden temporaries).
 pub const RUN_FILES: [&str; 9] = [

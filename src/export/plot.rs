@@ -11,9 +11,9 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::atomic::write_atomic;
 use super::raster::svg_to_png;
 use super::tables::SweepRow;
+use crate::atomic::write_atomic;
 
 /// Font family of every text element (embedded by the rasteriser).
 const FONT: &str = "DejaVu Sans Mono";

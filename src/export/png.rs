@@ -4,7 +4,7 @@
 use std::io::{self, Write};
 use std::path::Path;
 
-use super::atomic::write_atomic_with;
+use crate::atomic::write_atomic_with;
 
 /// An owned 8-bit RGB image: `pixels` holds `width * height` RGB triples, row by row from the top.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::atomic::write_atomic_with;
+use crate::atomic::write_atomic_with;
 use crate::report::ProjectileSummary;
 use crate::snapshot::{DamageAreas, EnergyBudget};
 

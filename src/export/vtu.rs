@@ -20,7 +20,7 @@ use std::path::Path;
 use flate2::write::ZlibEncoder;
 use flate2::Compression;
 
-use super::atomic::write_atomic_with;
+use crate::atomic::write_atomic_with;
 
 /// `VTK_VERTEX`: a cell made of one point.
 const VTK_VERTEX: u8 = 1;
