@@ -2,6 +2,7 @@
 //! Building them is pure; `write_*` functions write atomically.
 
 use std::collections::BTreeMap;
+use std::fmt;
 use std::io::{self, Write};
 use std::path::Path;
 
@@ -129,15 +130,18 @@ impl Summary {
                 .collect(),
         }
     }
+}
 
-    /// A short human-readable report.
-    pub fn text(&self) -> String {
+/// The short human-readable report that `pdimpact run` prints: mesh and step, wall time and rate,
+/// projectile, damaged areas, delamination, energy budget, failure.
+impl fmt::Display for Summary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let p = &self.projectile;
         let d = &self.damage;
         let e = &self.energy_j;
-        let mut s = String::new();
-        s += &format!(
-            "{}: {} nodes, {} bonds ({} clamped nodes), dt {:.3e} s (critical {:.3e} s), {} steps to {:.1} µs{}\n",
+        writeln!(
+            f,
+            "{}: {} nodes, {} bonds ({} clamped nodes), dt {:.3e} s (critical {:.3e} s), {} steps to {:.1} µs{}",
             self.preset,
             self.nodes,
             self.bonds,
@@ -147,23 +151,26 @@ impl Summary {
             self.steps,
             self.time_s * 1e6,
             if self.interrupted { " — INTERRUPTED" } else if self.stopped_early { " (early stop)" } else { "" }
-        );
-        s += &format!(
-            "  wall time {:.2} s on {} threads: {:.3e} bond updates/s ({:.3e} per thread)\n",
+        )?;
+        writeln!(
+            f,
+            "  wall time {:.2} s on {} threads: {:.3e} bond updates/s ({:.3e} per thread)",
             self.wall_time_s,
             self.threads,
             self.bond_updates_per_s,
             self.bond_updates_per_s / self.threads as f64
-        );
-        s += &format!(
-            "  projectile: {:.2} → {:.2} m/s, max force {:.0} N, {}\n",
+        )?;
+        writeln!(
+            f,
+            "  projectile: {:.2} → {:.2} m/s, max force {:.0} N, {}",
             p.v0_m_s,
             p.v_final_m_s,
             p.max_force_n,
             p.status()
-        );
-        s += &format!(
-            "  damaged area (φ ≥ {}): top {:.2} mm² (centre {:.2}, edge {:.2}), bottom {:.2} mm² (centre {:.2}, edge {:.2}), edge slice {:.2} mm²; broken bonds {:.4}%\n",
+        )?;
+        writeln!(
+            f,
+            "  damaged area (φ ≥ {}): top {:.2} mm² (centre {:.2}, edge {:.2}), bottom {:.2} mm² (centre {:.2}, edge {:.2}), edge slice {:.2} mm²; broken bonds {:.4}%",
             d.threshold,
             d.top_area_mm2,
             d.top_centre_area_mm2,
@@ -173,20 +180,22 @@ impl Summary {
             d.bottom_edge_area_mm2,
             d.edge_area_mm2,
             100.0 * d.broken_bond_fraction
-        );
+        )?;
         if !self.delamination_mm2.is_empty() {
             let list: Vec<String> = self
                 .delamination_mm2
                 .iter()
                 .map(|a| format!("{a:.2}"))
                 .collect();
-            s += &format!(
-                "  delamination per interface (mm², bottom first): {}\n",
+            writeln!(
+                f,
+                "  delamination per interface (mm², bottom first): {}",
                 list.join(", ")
-            );
+            )?;
         }
-        s += &format!(
-            "  energy (J): initial {:.4}, projectile {:.4}, plate kinetic {:.4}, strain {:.4}, broken bonds {:.4}, damping {:.4}, contact {:.4}, balance error {:.2e} ({})\n",
+        writeln!(
+            f,
+            "  energy (J): initial {:.4}, projectile {:.4}, plate kinetic {:.4}, strain {:.4}, broken bonds {:.4}, damping {:.4}, contact {:.4}, balance error {:.2e} ({})",
             e.projectile_kinetic_initial,
             e.projectile_kinetic,
             e.plate_kinetic,
@@ -196,11 +205,11 @@ impl Summary {
             e.contact,
             e.balance_error,
             balance_error_percent(e).map_or("no initial energy: no relative figure".to_string(), |p| format!("{p:.3}%"))
-        );
-        if let Some(f) = &self.failure {
-            s += &format!("  FAILED: {f}\n");
+        )?;
+        if let Some(failure) = &self.failure {
+            writeln!(f, "  FAILED: {failure}")?;
         }
-        s
+        Ok(())
     }
 }
 

@@ -115,7 +115,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    print!("{}", outcome.summary.text());
+    print!("{}", outcome.summary);
     if let Some(e) = outcome.write_error {
         // The result is on stdout above; the folder keeps what it held before this run.
         let dir = args.out.as_deref().unwrap_or(Path::new("?"));

@@ -1,7 +1,10 @@
 //! Range checks and default resolution. Each check names the field, the value and the allowed range.
 
 use super::text::num;
-use super::{ConfigError, GeometryKind, MaterialSpec, PresetFile, Source};
+use super::{
+    ConfigError, GeometryKind, GeometrySpec, IsotropicSpec, LaminateSpec, MaterialSpec, PresetFile,
+    Source,
+};
 
 /// Tolerance for "this length is a whole number of lattice spacings".
 const LATTICE_FIT_TOL: f64 = 1e-6;
@@ -79,9 +82,22 @@ impl Checker<'_> {
     }
 }
 
-/// Validate a parsed preset and fill in the defaults that depend on other fields.
+/// Validate a parsed preset and fill in the defaults that depend on other fields, one section at a
+/// time in file order (so the first error reported is the first bad field a reader meets).
 pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFile, ConfigError> {
     let c = Checker { source };
+    geometry(&c, &mut spec)?;
+    material(&c, &spec)?;
+    model(&c, &spec)?;
+    projectile(&c, &spec)?;
+    run(&c, &mut spec)?;
+    output(&c, &spec)?;
+    Ok(spec)
+}
+
+/// `[geometry]`: spacing, horizon, plate or block size (whole numbers of spacings), periodic axes,
+/// node-count guard; fills in `clamp_width_m` (δ by default for a plate, 0 for a block).
+fn geometry(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
     let g = spec.geometry.clone();
     c.range("geometry.spacing_m", g.spacing_m, 0.0, false, 0.1, "m")?;
     let a = g.spacing_m;
@@ -156,142 +172,165 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
             format!("the lattice would have about {nodes:.0} nodes: allowed ≤ {MAX_NODES:.0}"),
         ));
     }
+    Ok(())
+}
 
+/// `[material]`: isotropic or laminate constants, the ply stack against the layer count.
+fn material(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
     match &spec.material {
-        MaterialSpec::Isotropic(m) => {
-            c.range(
-                "material.density_kg_m3",
-                m.density_kg_m3,
-                0.0,
-                false,
-                1e5,
-                "kg/m³",
-            )?;
-            c.range(
-                "material.bulk_modulus_pa",
-                m.bulk_modulus_pa,
-                0.0,
-                false,
-                1e13,
-                "Pa",
-            )?;
-            if let Some(v) = m.micromodulus {
-                c.range("material.micromodulus", v, 0.0, false, 1e30, "N/m⁶")?;
-            }
-            c.range(
-                "material.fracture_energy_j_m2",
-                m.fracture_energy_j_m2,
-                0.0,
-                false,
-                1e8,
-                "J/m²",
-            )?;
-            if let Some(v) = m.critical_stretch {
-                c.range("material.critical_stretch", v, 0.0, false, 1.0, "")?;
-            }
-            c.range("material.alpha", m.alpha, 0.0, true, 1.0, "")?;
-        }
-        MaterialSpec::Laminate(m) => {
-            if g.kind != GeometryKind::Plate {
-                return Err(c.fail(
-                    "material.kind",
-                    "\"laminate\" needs geometry.kind = \"plate\"".to_string(),
-                ));
-            }
-            c.range(
-                "material.density_kg_m3",
-                m.density_kg_m3,
-                0.0,
-                false,
-                1e5,
-                "kg/m³",
-            )?;
-            c.range("material.e1_pa", m.e1_pa, 0.0, false, 1e13, "Pa")?;
-            c.range(
-                "material.e2_pa",
-                m.e2_pa,
-                0.0,
-                false,
-                m.e1_pa,
-                "Pa (≤ e1_pa)",
-            )?;
-            c.range("material.nu12", m.nu12, 0.0, true, 0.5, "")?;
-            c.range(
-                "material.fiber_volume_fraction",
-                m.fiber_volume_fraction,
-                0.0,
-                true,
-                1.0,
-                "(κ, 0 ≤ κ < 1)",
-            )?;
-            if m.fiber_volume_fraction >= 1.0 {
-                return Err(c.fail(
-                    "material.fiber_volume_fraction",
-                    "1 is out of range: allowed 0 ≤ κ < 1".to_string(),
-                ));
-            }
-            c.range(
-                "material.matrix_modulus_pa",
-                m.matrix_modulus_pa,
-                0.0,
-                false,
-                1e13,
-                "Pa",
-            )?;
-            c.range(
-                "material.fiber_fracture_energy_j_m2",
-                m.fiber_fracture_energy_j_m2,
-                0.0,
-                false,
-                1e8,
-                "J/m²",
-            )?;
-            c.range(
-                "material.matrix_fracture_energy_j_m2",
-                m.matrix_fracture_energy_j_m2,
-                0.0,
-                false,
-                1e8,
-                "J/m²",
-            )?;
-            c.range("material.alpha", m.alpha, 0.0, true, 1.0, "")?;
-            let layers = (g.thickness_m / a).round() as usize;
-            super::layup::Layup::parse(&m.layup)
-                .and_then(|l| l.check_layers(layers))
-                .map_err(|e| c.fail("material.layup", format!("\n{e}")))?;
-            for (name, v) in [
-                ("material.fiber_micromodulus", m.fiber_micromodulus),
-                ("material.matrix_micromodulus", m.matrix_micromodulus),
-                (
-                    "material.interlayer_micromodulus",
-                    m.interlayer_micromodulus,
-                ),
-            ] {
-                if let Some(v) = v {
-                    c.range(name, v, 0.0, true, 1e30, "N/m⁶")?;
-                }
-            }
-            for (name, v) in [
-                ("material.fiber_critical_stretch", m.fiber_critical_stretch),
-                (
-                    "material.matrix_critical_stretch",
-                    m.matrix_critical_stretch,
-                ),
-                (
-                    "material.interlayer_critical_stretch",
-                    m.interlayer_critical_stretch,
-                ),
-            ] {
-                if let Some(v) = v {
-                    c.range(name, v, 0.0, false, 1.0, "")?;
-                }
-            }
+        MaterialSpec::Isotropic(m) => isotropic(c, m),
+        MaterialSpec::Laminate(m) => laminate(c, &spec.geometry, m),
+    }
+}
+
+/// An isotropic material: density, bulk modulus, fracture energy, optional direct micromodulus and
+/// critical stretch, the rate exponent α.
+fn isotropic(c: &Checker, m: &IsotropicSpec) -> Result<(), ConfigError> {
+    c.range(
+        "material.density_kg_m3",
+        m.density_kg_m3,
+        0.0,
+        false,
+        1e5,
+        "kg/m³",
+    )?;
+    c.range(
+        "material.bulk_modulus_pa",
+        m.bulk_modulus_pa,
+        0.0,
+        false,
+        1e13,
+        "Pa",
+    )?;
+    if let Some(v) = m.micromodulus {
+        c.range("material.micromodulus", v, 0.0, false, 1e30, "N/m⁶")?;
+    }
+    c.range(
+        "material.fracture_energy_j_m2",
+        m.fracture_energy_j_m2,
+        0.0,
+        false,
+        1e8,
+        "J/m²",
+    )?;
+    if let Some(v) = m.critical_stretch {
+        c.range("material.critical_stretch", v, 0.0, false, 1.0, "")?;
+    }
+    c.range("material.alpha", m.alpha, 0.0, true, 1.0, "")?;
+    Ok(())
+}
+
+/// A laminate (plates only): ply and matrix constants, fibre volume fraction, fracture energies, the
+/// ply stack against the layer count `thickness / spacing`, optional direct bond constants.
+fn laminate(c: &Checker, g: &GeometrySpec, m: &LaminateSpec) -> Result<(), ConfigError> {
+    let a = g.spacing_m;
+    if g.kind != GeometryKind::Plate {
+        return Err(c.fail(
+            "material.kind",
+            "\"laminate\" needs geometry.kind = \"plate\"".to_string(),
+        ));
+    }
+    c.range(
+        "material.density_kg_m3",
+        m.density_kg_m3,
+        0.0,
+        false,
+        1e5,
+        "kg/m³",
+    )?;
+    c.range("material.e1_pa", m.e1_pa, 0.0, false, 1e13, "Pa")?;
+    c.range(
+        "material.e2_pa",
+        m.e2_pa,
+        0.0,
+        false,
+        m.e1_pa,
+        "Pa (≤ e1_pa)",
+    )?;
+    c.range("material.nu12", m.nu12, 0.0, true, 0.5, "")?;
+    c.range(
+        "material.fiber_volume_fraction",
+        m.fiber_volume_fraction,
+        0.0,
+        true,
+        1.0,
+        "(κ, 0 ≤ κ < 1)",
+    )?;
+    if m.fiber_volume_fraction >= 1.0 {
+        return Err(c.fail(
+            "material.fiber_volume_fraction",
+            "1 is out of range: allowed 0 ≤ κ < 1".to_string(),
+        ));
+    }
+    c.range(
+        "material.matrix_modulus_pa",
+        m.matrix_modulus_pa,
+        0.0,
+        false,
+        1e13,
+        "Pa",
+    )?;
+    c.range(
+        "material.fiber_fracture_energy_j_m2",
+        m.fiber_fracture_energy_j_m2,
+        0.0,
+        false,
+        1e8,
+        "J/m²",
+    )?;
+    c.range(
+        "material.matrix_fracture_energy_j_m2",
+        m.matrix_fracture_energy_j_m2,
+        0.0,
+        false,
+        1e8,
+        "J/m²",
+    )?;
+    c.range("material.alpha", m.alpha, 0.0, true, 1.0, "")?;
+    let layers = (g.thickness_m / a).round() as usize;
+    super::layup::Layup::parse(&m.layup)
+        .and_then(|l| l.check_layers(layers))
+        .map_err(|e| c.fail("material.layup", format!("\n{e}")))?;
+    for (name, v) in [
+        ("material.fiber_micromodulus", m.fiber_micromodulus),
+        ("material.matrix_micromodulus", m.matrix_micromodulus),
+        (
+            "material.interlayer_micromodulus",
+            m.interlayer_micromodulus,
+        ),
+    ] {
+        if let Some(v) = v {
+            c.range(name, v, 0.0, true, 1e30, "N/m⁶")?;
         }
     }
+    for (name, v) in [
+        ("material.fiber_critical_stretch", m.fiber_critical_stretch),
+        (
+            "material.matrix_critical_stretch",
+            m.matrix_critical_stretch,
+        ),
+        (
+            "material.interlayer_critical_stretch",
+            m.interlayer_critical_stretch,
+        ),
+    ] {
+        if let Some(v) = v {
+            c.range(name, v, 0.0, false, 1.0, "")?;
+        }
+    }
+    Ok(())
+}
 
+/// `[model]`: the damping time.
+fn model(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
     let md = &spec.model;
     c.range("model.damping_s", md.damping_s, 0.0, true, 1e-3, "s")?;
+    Ok(())
+}
 
+/// `[projectile]` (when enabled): ball radius against the target's size, density, speed, gap, penalty.
+fn projectile(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
+    let g = &spec.geometry;
     let p = &spec.projectile;
     if p.enabled {
         let limit = match g.kind {
@@ -332,10 +371,15 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
             "N/m²",
         )?;
     }
+    Ok(())
+}
 
+/// `[run]`: time step, end time (its default depends on the material and speed, see
+/// [`default_end_time`]), the step-count guard and the sampling interval; fills in `end_time_s`.
+fn run(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
     let r = spec.run.clone();
     c.range("run.dt_s", r.dt_s, 0.0, false, 1e-4, "s")?;
-    let end = r.end_time_s.unwrap_or_else(|| default_end_time(&spec));
+    let end = r.end_time_s.unwrap_or_else(|| default_end_time(spec));
     c.range("run.end_time_s", end, 0.0, false, 1.0, "s")?;
     if end / r.dt_s > 1e8 {
         let field = c.blame(&["run.dt_s", "run.end_time_s"]);
@@ -364,6 +408,11 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
             ),
         ));
     }
+    Ok(())
+}
+
+/// `[output]`: the damage threshold.
+fn output(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
     c.range(
         "output.damage_threshold",
         spec.output.damage_threshold,
@@ -372,7 +421,7 @@ pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFi
         1.0,
         "(0 < φ_c ≤ 1)",
     )?;
-    Ok(spec)
+    Ok(())
 }
 
 /// docs/MODEL.md §8: isotropic 300 µs; laminates 300 µs below 100 m/s, 200 µs from 100 m/s.

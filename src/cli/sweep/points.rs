@@ -190,30 +190,7 @@ pub fn run_points(
         results: vec![None; points.len()],
         ..PoolReport::default()
     };
-    let mut todo = Vec::new();
-    for (i, p) in points.iter().enumerate() {
-        match status(p) {
-            Status::Done(s) => {
-                log(format!(
-                    "{}: complete in {}, skipped",
-                    p.label,
-                    p.dir.display()
-                ));
-                report.results[i] = Some(*s);
-                report.skipped += 1;
-            }
-            Status::Todo(reason) => {
-                if let Some(r) = reason {
-                    log(format!(
-                        "{}: re-running: {} ({r})",
-                        p.label,
-                        p.dir.display()
-                    ));
-                }
-                todo.push(i);
-            }
-        }
-    }
+    let todo = triage(points, &mut report, &log);
     if report.skipped > 0 {
         on_change(&report.results)?;
     }
@@ -224,11 +201,7 @@ pub fn run_points(
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = opts.threads.unwrap_or((cores / jobs).max(1));
     let total_steps: u64 = todo.iter().map(|&i| points[i].total_steps()).sum();
-    let overall = multi.add(ProgressBar::new(total_steps));
-    overall.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}  ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let overall = overall_bar(&multi, total_steps);
     let done_points = AtomicUsize::new(0);
     let point_message = |done: usize| format!("{done}/{} points to run", todo.len());
     overall.set_message(point_message(0));
@@ -291,6 +264,46 @@ pub fn run_points(
     }
     report.interrupted |= interrupt.load(Ordering::SeqCst);
     Ok(report)
+}
+
+/// Sorts the points into complete ones (their summaries go into `report`, counted as skipped) and
+/// ones to run (returned, in order), logging why a point with stale results runs again.
+fn triage(points: &[Point], report: &mut PoolReport, log: &dyn Fn(String)) -> Vec<usize> {
+    let mut todo = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        match status(p) {
+            Status::Done(s) => {
+                log(format!(
+                    "{}: complete in {}, skipped",
+                    p.label,
+                    p.dir.display()
+                ));
+                report.results[i] = Some(*s);
+                report.skipped += 1;
+            }
+            Status::Todo(reason) => {
+                if let Some(r) = reason {
+                    log(format!(
+                        "{}: re-running: {} ({r})",
+                        p.label,
+                        p.dir.display()
+                    ));
+                }
+                todo.push(i);
+            }
+        }
+    }
+    todo
+}
+
+/// The overall progress bar of a pool: `total_steps` steps over every point to run.
+fn overall_bar(multi: &MultiProgress, total_steps: u64) -> ProgressBar {
+    let overall = multi.add(ProgressBar::new(total_steps));
+    overall.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}  ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    overall
 }
 
 /// Runs one point with its own progress bar; reads its summary back from disk.
