@@ -22,6 +22,15 @@ pub struct BatchResult {
     pub failure: Option<SimError>,
 }
 
+/// Whether the step just taken is one to record a [`Sample`] of: every `run.sample_every_steps`
+/// steps, and the last step of the run, so that a history always ends at the final state. The one
+/// copy of the rule, shared by headless runs here and the explorer's [`crate::runner`], so both
+/// record the same time series.
+pub fn sample_due(sim: &Simulation) -> bool {
+    let every = sim.scenario.spec.run.sample_every_steps.max(1);
+    sim.step_count().is_multiple_of(every) || sim.is_finished()
+}
+
 /// Step `sim` to its end. `stop()` is polled every step; `progress(sim)` is called every few steps.
 pub fn run_to_end(
     sim: &mut Simulation,
@@ -40,7 +49,6 @@ pub fn run_to_end_with(
     progress: &mut dyn FnMut(&Simulation),
     on_step: &mut dyn FnMut(&Simulation) -> ControlFlow<()>,
 ) -> BatchResult {
-    let every = sim.scenario.spec.run.sample_every_steps;
     let start = Instant::now();
     let mut sampling = 0.0;
     let mut take = |sim: &Simulation, history: &mut Vec<Sample>| {
@@ -61,7 +69,7 @@ pub fn run_to_end_with(
             failure = Some(e);
             break;
         }
-        if sim.step_count().is_multiple_of(every) {
+        if sample_due(sim) {
             take(sim, &mut history);
         }
         if sim.step_count().is_multiple_of(10) {

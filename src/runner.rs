@@ -28,7 +28,7 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::{bounded, unbounded, Receiver, Sender, TryRecvError, TrySendError};
 
-use crate::batch::BatchResult;
+use crate::batch::{sample_due, BatchResult};
 use crate::config::Scenario;
 use crate::model::ModelError;
 use crate::report::Summary;
@@ -298,13 +298,12 @@ pub fn step_sampled(
     history: &mut Vec<Sample>,
     steps: u64,
 ) -> Result<(), SimError> {
-    let every = sim.scenario.spec.run.sample_every_steps.max(1);
     for _ in 0..steps {
         if sim.is_finished() {
             break;
         }
         sim.step()?;
-        if sim.step_count().is_multiple_of(every) || sim.is_finished() {
+        if sample_due(sim) {
             history.push(observe::sample(sim));
         }
     }
@@ -567,9 +566,8 @@ impl Worker {
             self.run = None;
             return;
         }
-        let every = run.sim.scenario.spec.run.sample_every_steps.max(1);
         let finished = run.sim.is_finished();
-        let just_sampled = run.sim.step_count().is_multiple_of(every) || finished;
+        let just_sampled = sample_due(&run.sim);
         if just_sampled {
             let t = Instant::now();
             run.history.push(observe::sample(&run.sim));

@@ -46,7 +46,7 @@ pub fn thin_stretch(rows: usize, scale: u32) -> u32 {
 
 /// `{case}: t = 20.0 µs (step 100 of 100)`: the first caption line of every run picture.
 fn time_caption(case_label: &str, s: &Snapshot) -> String {
-    let total = (s.end_time_s / s.dt_s - 1e-9).ceil().max(0.0) as u64;
+    let total = crate::sim::total_steps(s.end_time_s, s.dt_s);
     format!(
         "{case_label}: t = {:.1} µs (step {} of {total})",
         s.time_s * 1e6,
@@ -75,23 +75,49 @@ pub fn damage_figure(snapshot: &Snapshot, case_label: &str, plies: &[FibreDirect
             stack(plies)
         ));
     }
-    figure = figure.row(
-        vec![
-            MapPanel::damage(TOP_TITLE, &snapshot.top).fibre_arrow(laminate),
-            MapPanel::damage(BOTTOM_TITLE, &snapshot.bottom).fibre_arrow(laminate),
-        ],
-        scale,
-    );
-    if snapshot.edge.width > 0 {
-        let edge = &snapshot.edge;
-        figure = figure.row(
-            vec![MapPanel::damage(EDGE_TITLE, edge)
-                .with_axes(Axes::ring(edge))
-                .stretched(thin_stretch(edge.height, scale))],
-            scale,
-        );
+    figure = figure.row(face_panels(snapshot, laminate, false), scale);
+    if let Some(edge) = edge_panel(snapshot, scale, false) {
+        figure = figure.row(vec![edge], scale);
     }
     figure.render()
+}
+
+/// The top and bottom face damage maps of a snapshot, both seen from above, with the 0° fibre arrow
+/// on a `laminate`; with `areas`, each title ends in its damaged area (`…: 12.3 mm²`). Shared by
+/// `damage.png` and the explorer's `faces.png`.
+pub fn face_panels(snapshot: &Snapshot, laminate: bool, areas: bool) -> Vec<MapPanel<'_>> {
+    let d = &snapshot.current.damage;
+    vec![
+        MapPanel::damage(titled(TOP_TITLE, d.top_area_mm2, areas), &snapshot.top)
+            .fibre_arrow(laminate),
+        MapPanel::damage(
+            titled(BOTTOM_TITLE, d.bottom_area_mm2, areas),
+            &snapshot.bottom,
+        )
+        .fibre_arrow(laminate),
+    ]
+}
+
+/// The unrolled edge ring with θ and z axes, its rows stretched to stay legible at `scale`; with
+/// `areas`, the title ends in the ring's damaged area. `None` for a block, which has no edge ring.
+/// Shared by `damage.png` and the explorer's `edge.png`.
+pub fn edge_panel(snapshot: &Snapshot, scale: u32, areas: bool) -> Option<MapPanel<'_>> {
+    let edge = &snapshot.edge;
+    (edge.width > 0).then(|| {
+        let title = titled(EDGE_TITLE, snapshot.current.damage.edge_area_mm2, areas);
+        MapPanel::damage(title, edge)
+            .with_axes(Axes::ring(edge))
+            .stretched(thin_stretch(edge.height, scale))
+    })
+}
+
+/// `title`, or `title: {area:.1} mm²` with `areas`.
+fn titled(title: &str, area_mm2: f64, areas: bool) -> String {
+    if areas {
+        format!("{title}: {area_mm2:.1} mm²")
+    } else {
+        title.to_string()
+    }
 }
 
 /// The delamination maps of a laminate snapshot, one panel per interface, bottom first, each named by

@@ -125,6 +125,14 @@ pub struct Simulation {
 /// Quiet time after which the optional early stop ends a run (docs/MODEL.md §8).
 pub const EARLY_STOP_QUIET_S: f64 = 20e-6;
 
+/// Steps a run to `end_time_s` at `dt_s` takes: ⌈end/Δt⌉, less a 1e-9 slack so that an end time
+/// that is a whole number of steps in decimal (4 µs at 0.2 µs: 20.000000000000004 in binary) does not
+/// gain a step. The one copy of the rule, used by the solver, the figure captions and the sweep's
+/// progress bars; a negative or NaN quotient gives 0.
+pub fn total_steps(end_time_s: f64, dt_s: f64) -> u64 {
+    (end_time_s / dt_s - 1e-9).ceil() as u64
+}
+
 impl Simulation {
     /// Build the body and the initial state; refuse an unstable time step. `threads = None` uses
     /// rayon's global pool.
@@ -281,9 +289,9 @@ impl Simulation {
         self.threads
     }
 
-    /// Steps of the whole run.
+    /// Steps of the whole run ([`total_steps`]).
     pub fn total_steps(&self) -> u64 {
-        (self.end_time / self.dt - 1e-9).ceil() as u64
+        total_steps(self.end_time, self.dt)
     }
 
     /// True when the end time is reached or the early stop fired.

@@ -12,9 +12,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use super::app::{difference, ExportJob};
 use crate::export::labels;
-use crate::export::maps::{
-    cell_scale, delamination_figure, thin_stretch, BOTTOM_TITLE, EDGE_TITLE, TOP_TITLE,
-};
+use crate::export::maps::{cell_scale, delamination_figure, edge_panel, face_panels, thin_stretch};
 use crate::export::{write_atomic, Axes, ColorMap, Figure, MapPanel};
 use crate::report;
 use crate::runner::Report;
@@ -47,32 +45,16 @@ pub fn timestamp(now: SystemTime) -> String {
 /// Write one run's files into `dir` (which exists).
 fn write_part(dir: &Path, report: &Report) -> io::Result<Vec<String>> {
     let s = &report.snapshot;
-    let d = &s.current.damage;
     let plies = labels::plies(&report.scenario.spec.material);
     let laminate = !plies.is_empty();
     let mut files = Vec::new();
     let scale = cell_scale(s.top.width.max(s.bottom.width));
     Figure::new()
-        .row(
-            vec![
-                MapPanel::damage(format!("{TOP_TITLE}: {:.1} mm²", d.top_area_mm2), &s.top)
-                    .fibre_arrow(laminate),
-                MapPanel::damage(
-                    format!("{BOTTOM_TITLE}: {:.1} mm²", d.bottom_area_mm2),
-                    &s.bottom,
-                )
-                .fibre_arrow(laminate),
-            ],
-            scale,
-        )
+        .row(face_panels(s, laminate, true), scale)
         .render()
         .write_png(&dir.join("faces.png"))?;
     files.push("faces.png".to_string());
-    if s.edge.width > 0 {
-        let title = format!("{EDGE_TITLE}: {:.1} mm²", d.edge_area_mm2);
-        let panel = MapPanel::damage(title, &s.edge)
-            .with_axes(Axes::ring(&s.edge))
-            .stretched(thin_stretch(s.edge.height, scale));
+    if let Some(panel) = edge_panel(s, scale, true) {
         Figure::new()
             .row(vec![panel], scale)
             .render()

@@ -34,8 +34,7 @@ impl Point {
     /// Steps the point's run takes (without an early stop).
     pub(super) fn total_steps(&self) -> u64 {
         let run = &self.scenario.spec.run;
-        let end = run.end_time_s.unwrap_or(0.0);
-        (end / run.dt_s - 1e-9).ceil().max(0.0) as u64
+        crate::sim::total_steps(run.end_time_s.unwrap_or(0.0), run.dt_s)
     }
 }
 
