@@ -2,6 +2,9 @@
 //! short-range contact and the projectile) and a whole velocity-Verlet step, PMB and rate-dependent.
 //! Throughput is reported in directed bond updates (elements) per second.
 
+// `criterion_group!` defines an undocumented `pub fn`; the crate's missing_docs lint is for the library.
+#![allow(missing_docs)]
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use pdimpact::config;
 use pdimpact::sim::Simulation;

@@ -23,7 +23,9 @@ pub struct ProjectileSummary {
     pub v_final_m_s: f64,
     /// Largest contact force over the run (N).
     pub max_force_n: f64,
+    /// The ball's centre passed below the bottom face (docs/MODEL.md §7).
     pub perforated: bool,
+    /// The ball ended moving up, out of contact (docs/MODEL.md §7).
     pub rebounded: bool,
 }
 
@@ -53,28 +55,45 @@ pub fn balance_error_percent(e: &EnergyBudget) -> Option<f64> {
 /// `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// Preset name (or file stem) of the run.
     pub preset: String,
+    /// Lattice nodes.
     pub nodes: usize,
     /// Bonds, each counted once.
     pub bonds: usize,
+    /// Nodes held fixed by the clamp ring.
     pub clamped_nodes: usize,
+    /// Time step Δt used (s).
     pub dt_s: f64,
+    /// Critical time step Δt_crit = (2/ω_max)(√(1+ζ²) − ζ) the run was checked against (s).
     pub dt_crit_s: f64,
+    /// The paper's Eq. 14 estimate of the critical step, for comparison (s).
     pub dt_eq14_s: f64,
+    /// Largest angular frequency of the linearised lattice (rad/s).
     pub omega_max_rad_s: f64,
+    /// Steps taken.
     pub steps: u64,
+    /// End time the run was set to reach (s).
     pub end_time_s: f64,
     /// Simulated time actually reached (s).
     pub time_s: f64,
+    /// Worker threads of the force kernel.
     pub threads: usize,
+    /// Wall-clock time of the stepping (s), setup excluded.
     pub wall_time_s: f64,
     /// Directed bond evaluations per second of wall time over the whole run.
     pub bond_updates_per_s: f64,
+    /// Stopped by the user (Ctrl-C) or an export failure before the end time.
     pub interrupted: bool,
+    /// Ended by the optional early stop (`run.early_stop`) before the end time.
     pub stopped_early: bool,
+    /// Why the run failed (e.g. a non-finite state), if it did.
     pub failure: Option<String>,
+    /// What happened to the ball.
     pub projectile: ProjectileSummary,
+    /// Damaged areas at the end (mm²).
     pub damage: DamageAreas,
+    /// Energy budget at the end (J).
     pub energy_j: EnergyBudget,
     /// Delaminated area per interface, bottom first (mm²); empty for isotropic plates.
     pub delamination_mm2: Vec<f64>,

@@ -98,11 +98,17 @@ pub struct EnergyBudget {
 pub struct DamageAreas {
     /// φ_c used for the counts.
     pub threshold: f64,
+    /// Top-face nodes with φ ≥ φ_c, times a² (mm²).
     pub top_area_mm2: f64,
+    /// Bottom-face nodes with φ ≥ φ_c, times a² (mm²).
     pub bottom_area_mm2: f64,
+    /// The part of `top_area_mm2` in the centre region r < R − 2δ (docs/MODEL.md [D12]).
     pub top_centre_area_mm2: f64,
+    /// The part of `top_area_mm2` in the edge region r ≥ R − 2δ, next to the clamp.
     pub top_edge_area_mm2: f64,
+    /// The part of `bottom_area_mm2` in the centre region r < R − 2δ.
     pub bottom_centre_area_mm2: f64,
+    /// The part of `bottom_area_mm2` in the edge region r ≥ R − 2δ.
     pub bottom_edge_area_mm2: f64,
     /// Cells of the unrolled edge slice at or above the threshold, times a².
     pub edge_area_mm2: f64,
@@ -117,9 +123,13 @@ pub struct DamageAreas {
 /// One row of the time series (`timeseries.csv`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Sample {
+    /// Simulated time (s).
     pub t_s: f64,
+    /// The ball's state.
     pub projectile: ProjectileSample,
+    /// Damaged areas (mm²).
     pub damage: DamageAreas,
+    /// Energy budget (J).
     pub energy: EnergyBudget,
 }
 

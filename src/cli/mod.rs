@@ -21,6 +21,9 @@ use crate::sim::SimError;
 #[derive(Debug, Parser)]
 #[command(name = "pdimpact", version, about, long_about = None)]
 pub struct Cli {
+    // The command to run; none opens the terminal explorer. No doc comment: clap would turn it into
+    // help text and change `pdimpact --help`.
+    #[allow(missing_docs)]
     #[command(subcommand)]
     pub command: Option<Command>,
 }

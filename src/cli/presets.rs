@@ -10,6 +10,8 @@ use crate::sim::SimError;
 /// Arguments of `pdimpact presets`.
 #[derive(Debug, clap::Args)]
 pub struct PresetsArgs {
+    // What to do; none lists the presets. No doc comment: clap would turn it into help text.
+    #[allow(missing_docs)]
     #[command(subcommand)]
     pub action: Option<PresetsAction>,
 }

@@ -13,16 +13,22 @@ pub struct PresetFile {
     /// One line shown by `pdimpact presets`.
     #[serde(default)]
     pub description: String,
+    /// `[geometry]`: the body's shape and lattice.
     #[serde(default)]
     pub geometry: GeometrySpec,
+    /// `[material]`: isotropic or laminate constants.
     #[serde(default)]
     pub material: MaterialSpec,
+    /// `[model]`: constitutive law, damping, partial volumes, node contact.
     #[serde(default)]
     pub model: ModelSpec,
+    /// `[projectile]`: the rigid ball.
     #[serde(default)]
     pub projectile: ProjectileSpec,
+    /// `[run]`: time step, end time, sampling, early stop.
     #[serde(default)]
     pub run: RunSpec,
+    /// `[output]`: damage threshold and what is written.
     #[serde(default)]
     pub output: OutputSpec,
 }
@@ -41,14 +47,17 @@ pub enum GeometryKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GeometrySpec {
+    /// Plate (the paper's case) or block (verification).
     pub kind: GeometryKind,
     /// Plate radius R (m).
     pub radius_m: f64,
     /// Plate thickness h = n_z·a (m).
     pub thickness_m: f64,
-    /// Block edge lengths (m).
+    /// Block edge length along x (m), a whole number of spacings.
     pub lx_m: f64,
+    /// Block edge length along y (m), a whole number of spacings.
     pub ly_m: f64,
+    /// Block edge length along z (m), a whole number of spacings.
     pub lz_m: f64,
     /// Block periodicity per axis (minimum-image bonds).
     pub periodic: [bool; 3],
@@ -81,7 +90,9 @@ impl Default for GeometrySpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum MaterialSpec {
+    /// `kind = "isotropic"`: one PMB bond family (the paper's epoxy).
     Isotropic(IsotropicSpec),
+    /// `kind = "laminate"`: fibre, matrix and interlayer bond families (the paper's carbon/epoxy).
     Laminate(LaminateSpec),
 }
 
@@ -95,6 +106,7 @@ impl Default for MaterialSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IsotropicSpec {
+    /// Mass density ρ (kg/m³); node mass ρ·a³.
     pub density_kg_m3: f64,
     /// Bulk modulus K (Pa); gives c = 18K/(πδ⁴) unless `micromodulus` is set.
     pub bulk_modulus_pa: f64,
@@ -135,27 +147,39 @@ pub enum InPlyBonds {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LaminateSpec {
+    /// Mass density ρ of the laminate (kg/m³); node mass ρ·a³.
     pub density_kg_m3: f64,
+    /// Ply modulus along the fibre E₁ (Pa), Eqs. 16–17.
     pub e1_pa: f64,
+    /// Ply modulus across the fibre E₂ (Pa, ≤ E₁), Eqs. 16–17.
     pub e2_pa: f64,
+    /// In-plane Poisson's ratio ν₁₂ (0 to 0.5).
     pub nu12: f64,
     /// κ of Eq. 16.
     pub fiber_volume_fraction: f64,
     /// Em of Eq. 22 (interlayer bonds).
     pub matrix_modulus_pa: f64,
+    /// Fracture energy G of the fibre family (J/m²), gives its critical stretch.
     pub fiber_fracture_energy_j_m2: f64,
+    /// Fracture energy G of the matrix and interlayer families (J/m²), gives their critical stretches.
     pub matrix_fracture_energy_j_m2: f64,
     /// Stacking sequence, bottom to top, one ply per lattice layer, e.g. "[+45/-45/0]s".
     pub layup: String,
+    /// How in-ply bonds get their stiffness (fibre line or angular blend).
     pub in_ply_bonds: InPlyBonds,
     /// α of Eq. 6 applied to each family's critical stretch (0 = constant, the default [D6]).
     pub alpha: f64,
-    /// Direct overrides of the derived constants (N/m⁶ and dimensionless stretches).
+    /// Fibre micromodulus c_f (N/m⁶); `None` derives it (Eq. 16).
     pub fiber_micromodulus: Option<f64>,
+    /// Matrix micromodulus c_m (N/m⁶); `None` derives it (Eq. 17).
     pub matrix_micromodulus: Option<f64>,
+    /// Interlayer micromodulus c_in (N/m⁶); `None` derives it (Eq. 22).
     pub interlayer_micromodulus: Option<f64>,
+    /// Fibre critical stretch s₀ (dimensionless); `None` derives it from the fibre fracture energy.
     pub fiber_critical_stretch: Option<f64>,
+    /// Matrix critical stretch s₀ (dimensionless); `None` derives it from the matrix fracture energy.
     pub matrix_critical_stretch: Option<f64>,
+    /// Interlayer critical stretch s₀ (dimensionless); `None` derives it from the matrix fracture energy.
     pub interlayer_critical_stretch: Option<f64>,
 }
 
@@ -197,7 +221,9 @@ pub enum Constitutive {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PartialVolume {
+    /// ν = 1 on every bond: the paper's calibrations (Eqs. 5, 16, 22) are exact only so (the default).
     None,
+    /// LAMMPS's linear ramp ν = (δ + a/2 − ‖ξ‖)/a within a/2 of the horizon, else 1.
     Lammps,
 }
 
@@ -205,9 +231,11 @@ pub enum PartialVolume {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModelSpec {
+    /// PMB (Eq. 3) or rate-dependent (Eq. 9) bonds.
     pub constitutive: Constitutive,
     /// Viscous coefficient χ (s), used by `rate` only.
     pub damping_s: f64,
+    /// Partial-volume weighting of bonds cut by the horizon [D8].
     pub partial_volume: PartialVolume,
     /// LAMMPS-style short-range repulsion between nodes (docs/MODEL.md [D11]).
     pub short_range_contact: bool,
@@ -248,13 +276,17 @@ pub enum ContactLaw {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ProjectileSpec {
+    /// Ball radius R_p (m).
     pub radius_m: f64,
+    /// Ball density (kg/m³); mass (4/3)πR_p³ρ.
     pub density_kg_m3: f64,
     /// Impact speed (m/s, positive, directed towards the plate).
     pub velocity_m_s: f64,
     /// Gap between the sphere's lowest point and the top face at t = 0 (m).
     pub gap_m: f64,
+    /// Free (momentum exchange) or prescribed constant velocity.
     pub motion: Motion,
+    /// Penalty force or kinematic projection [D10].
     pub contact: ContactLaw,
     /// K_p of the penalty law (N/m²).
     pub penalty_n_m2: f64,

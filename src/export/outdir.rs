@@ -48,13 +48,28 @@ static COUNTER: AtomicU64 = AtomicU64::new(0);
 pub enum OutDirError {
     /// Another run is writing the folder now.
     #[error("{dir} is being written by another pdimpact run (process {pid}); wait for it to end or choose another --out")]
-    Locked { dir: String, pid: String },
+    Locked {
+        /// The folder.
+        dir: String,
+        /// Process id recorded in its lock.
+        pid: String,
+    },
     /// The folder holds files pdimpact did not write.
     #[error("{dir} holds files pdimpact did not write ({names}); a run replaces its folder whole: choose another --out, or add --force to replace it anyway (those files are deleted)")]
-    Foreign { dir: String, names: String },
+    Foreign {
+        /// The folder.
+        dir: String,
+        /// The foreign names, listed for the message.
+        names: String,
+    },
     /// The path cannot be a run folder, or cannot be written.
     #[error("{dir}: {reason}")]
-    Unusable { dir: String, reason: String },
+    Unusable {
+        /// The path.
+        dir: String,
+        /// Why it cannot be used (e.g. the OS's error).
+        reason: String,
+    },
 }
 
 /// An output folder being written: see the module documentation.

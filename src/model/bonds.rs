@@ -60,11 +60,13 @@ pub struct Run {
     pub node: u32,
     /// Neighbour of `node`; node `node + t` is bonded to `nbr + t`.
     pub nbr: u32,
+    /// Bonds in the run (consecutive nodes and neighbours).
     pub len: u32,
     /// Index of the first bond in the per-bond arrays.
     pub bond: u32,
     /// Index into `BondSet::stencils` (always a forward offset).
     pub stencil: u16,
+    /// Index into `BondSet::families`: the run's micromodulus and critical stretch.
     pub family: u8,
     /// Periodic image of the neighbour, in box lengths per axis: y = x_nbr − x_node + wrap·L_box
     /// (all zero except across the faces of a periodic block).
@@ -85,8 +87,11 @@ impl Run {
 /// node its bonds touch lies in `writes`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Group {
+    /// Half-open range of the slab's own nodes (the bonds' stored ends).
     pub nodes: (u32, u32),
+    /// Half-open range of its runs in `BondSet::runs`.
     pub runs: (u32, u32),
+    /// Half-open range of its bonds in the per-bond arrays.
     pub bonds: (u32, u32),
     /// Nodes written by the slab's bonds (its own and the neighbours'), `writes.0 ≤ nodes.0`.
     pub writes: (u32, u32),
@@ -99,8 +104,11 @@ pub struct Group {
 pub struct BondSet {
     /// Every offset inside the horizon (both directions); runs use the forward ones.
     pub stencils: Vec<Stencil>,
+    /// Distinct (micromodulus, critical stretch, kind) families; a run's `family` indexes this.
     pub families: Vec<BondFamily>,
+    /// The bonds as runs, in node order.
     pub runs: Vec<Run>,
+    /// Slabs of rows, the parallel tasks of the kernel, in node order.
     pub groups: Vec<Group>,
     /// Group indices of each colour, in group order.
     pub colours: Vec<Vec<u32>>,
@@ -115,10 +123,17 @@ pub struct BondSet {
 /// Why a bond set cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BondError {
+    /// A run stores its family in a `u8`.
     #[error("more than 255 distinct bond families")]
     TooManyFamilies,
+    /// The bond from `layer` along `d` and the one back along −d got different families.
     #[error("bond families are not symmetric: offset {d:?} from layer {layer}")]
-    Asymmetric { layer: usize, d: [i32; 3] },
+    Asymmetric {
+        /// Layer of the bond's first node.
+        layer: usize,
+        /// Lattice offset of the bond.
+        d: [i32; 3],
+    },
     /// The setup hook asked to stop ([`BondSet::build_with`]).
     #[error("cancelled")]
     Cancelled,

@@ -13,9 +13,13 @@ pub const RADIUS_TOL: f64 = 1e-9;
 /// One row of nodes at fixed (j, k): nodes `first .. first + (i_max - i_min + 1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Row {
+    /// Lattice index along y.
     pub j: i32,
+    /// Lattice index along z (layer, 0 = bottom).
     pub k: i32,
+    /// First lattice index along x in the row.
     pub i_min: i32,
+    /// Last lattice index along x in the row (inclusive).
     pub i_max: i32,
     /// Index of the node at `i_min`.
     pub first: u32,
@@ -38,9 +42,19 @@ impl Row {
 pub enum Shape {
     /// Circular plate of radius `radius_m` centred on the z axis; the outer ring of width
     /// `clamp_width_m` is clamped.
-    Plate { radius_m: f64, clamp_width_m: f64 },
+    Plate {
+        /// Plate radius R (m).
+        radius_m: f64,
+        /// Width w of the clamped outer ring (m); 0 leaves the plate free.
+        clamp_width_m: f64,
+    },
     /// Block of `n` nodes per axis, each axis optionally periodic.
-    Block { n: [usize; 3], periodic: [bool; 3] },
+    Block {
+        /// Nodes along x, y, z.
+        n: [usize; 3],
+        /// Whether each axis wraps around (minimum-image bonds).
+        periodic: [bool; 3],
+    },
 }
 
 /// All nodes of the body with their reference positions and labels.
@@ -48,6 +62,7 @@ pub enum Shape {
 pub struct Lattice {
     /// Lattice spacing a (m).
     pub spacing_m: f64,
+    /// Plate or block, with its dimensions.
     pub shape: Shape,
     /// Number of node layers through the thickness (k = 0 bottom).
     pub n_layers: usize,

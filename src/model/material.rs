@@ -48,6 +48,7 @@ impl FamilyKind {
 /// One row of the bond family table: the kernel looks it up by a per-run index.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct BondFamily {
+    /// Which bonds the family is made of (isotropic, fibre, matrix, interlayer).
     pub kind: FamilyKind,
     /// Micromodulus c (N/m⁶).
     pub micromodulus: f64,
@@ -64,6 +65,7 @@ pub struct IsotropicConstants {
     pub critical_stretch: f64,
     /// α of Eq. 6.
     pub alpha: f64,
+    /// Mass density ρ (kg/m³).
     pub density_kg_m3: f64,
 }
 
@@ -102,7 +104,9 @@ pub struct LaminateConstants {
     pub matrix_critical_stretch: f64,
     /// sin (Eq. 23).
     pub interlayer_critical_stretch: f64,
+    /// α of Eq. 6, applied to each family's critical stretch.
     pub alpha: f64,
+    /// Mass density ρ (kg/m³).
     pub density_kg_m3: f64,
 }
 

@@ -17,7 +17,9 @@ use material::{BondFamily, FamilyKind, IsotropicConstants, LaminateConstants};
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum Constants {
+    /// One PMB family (docs/MODEL.md §3).
     Isotropic(IsotropicConstants),
+    /// Fibre, matrix and interlayer families (docs/MODEL.md §4).
     Laminate(LaminateConstants),
 }
 
@@ -50,10 +52,17 @@ impl Constants {
 /// Why a body cannot be built from a (validated) scenario.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
+    /// The bond set could not be built (or the build was cancelled).
     #[error(transparent)]
     Bonds(#[from] BondError),
+    /// A scenario value the builder cannot use, although validation let it through.
     #[error("{field}: {message}")]
-    Invalid { field: String, message: String },
+    Invalid {
+        /// The preset field, e.g. `material.layup`.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 impl ModelError {
@@ -69,8 +78,11 @@ pub type SetupHook<'a> = dyn FnMut(f64) -> ControlFlow<()> + 'a;
 /// Everything fixed during a run: nodes, bonds, constants.
 #[derive(Debug, Clone)]
 pub struct Body {
+    /// The nodes in lattice order, their rows, layers and clamp flags.
     pub lattice: Lattice,
+    /// The bond runs, slabs and families.
     pub bonds: BondSet,
+    /// The material constants the bonds were built from.
     pub constants: Constants,
     /// Fibre direction (in-plane lattice step) of each layer, empty for isotropic bodies.
     pub ply_steps: Vec<[i32; 2]>,

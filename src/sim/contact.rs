@@ -30,6 +30,7 @@ pub struct NeighbourList {
 /// Geometry of the contact: spacing, skin and the force constant.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactParams {
+    /// Lattice spacing a (m): the contact cap 1.35a and the Verlet skin are multiples of it (docs/MODEL.md [D11]).
     pub spacing_m: f64,
     /// 15·c_S/δ·V (N/m³ per m of overlap).
     pub stiffness: f64,

@@ -17,6 +17,8 @@ pub struct Disjoint<'a, T> {
 // SAFETY: `Disjoint` only gives out `&mut [T]` for ranges that the caller guarantees to be disjoint
 // (see `range`); sending it to other threads is then as safe as sending those sub-slices.
 unsafe impl<T: Send> Send for Disjoint<'_, T> {}
+// SAFETY: sharing `&Disjoint` only allows `range`, whose results the caller keeps disjoint, so no two
+// threads reach the same element; `T: Send` because each element is then used from one other thread.
 unsafe impl<T: Send> Sync for Disjoint<'_, T> {}
 
 impl<'a, T> Disjoint<'a, T> {

@@ -14,8 +14,11 @@ use crate::model::bonds::{BondSet, Group};
 
 /// Read-only inputs of one force evaluation.
 pub struct BondInputs<'a> {
+    /// The bond runs, slabs and families of the body.
     pub bonds: &'a BondSet,
+    /// Current node positions x, y, z (m), one slice per component.
     pub pos: [&'a [f64]; 3],
+    /// Current node velocities (m/s), one slice per component (for the rate term, Eq. 9).
     pub vel: [&'a [f64]; 3],
     /// β of the previous evaluation (see `State::beta`).
     pub beta: &'a [f64],
@@ -31,10 +34,13 @@ pub struct BondInputs<'a> {
 /// are indexed from `writes.0`, `intact` covers its bonds and is indexed from `bonds.0`. The node
 /// arrays must be zeroed (`min_stretch` set to +∞) before the first slab of an evaluation.
 pub struct BondOutputs<'a> {
+    /// Bond force density summed per node (N/m³), one slice per component.
     pub force: [&'a mut [f64]; 3],
     /// Minimum stretch over the bonds intact at the start of the evaluation (becomes β).
     pub min_stretch: &'a mut [f64],
+    /// 1 for an intact bond, 0 once broken (irreversible, Eq. 7), per bond.
     pub intact: &'a mut [u8],
+    /// Intact directed bonds per node (numerator of the damage, Eq. 8).
     pub intact_count: &'a mut [u32],
     /// Damping power of each bond, booked to the bond's first node (W).
     pub damping_power: &'a mut [f64],

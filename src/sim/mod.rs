@@ -27,6 +27,7 @@ use state::State;
 /// Why a run cannot start or go on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
+    /// The body could not be built from the scenario.
     #[error(transparent)]
     Model(#[from] ModelError),
     /// Δt above 0.8·Δt_crit without `allow_unstable_dt` (docs/MODEL.md §6).
@@ -34,18 +35,32 @@ pub enum SimError {
         "dt_s = {dt_s:e} s exceeds 0.8 × the critical step: Δt_crit = {dt_crit_s:e} s (ω_max = {omega:.4e} rad/s, ζ = {zeta:.4}), Eq. 14 estimate {dt_eq14_s:e} s; allowed dt_s ≤ {limit:e} s, or set run.allow_unstable_dt = true"
     )]
     UnstableStep {
+        /// The requested time step (s).
         dt_s: f64,
+        /// Δt_crit = (2/ω_max)(√(1+ζ²) − ζ) (s).
         dt_crit_s: f64,
+        /// The paper's Eq. 14 estimate (s), for comparison.
         dt_eq14_s: f64,
+        /// ω_max of the linearised lattice (rad/s).
         omega: f64,
+        /// Damping ratio ζ = χ·ω_max/2 at ω_max.
         zeta: f64,
+        /// The largest accepted step, 0.8·Δt_crit (s).
         limit: f64,
     },
     /// A position or velocity became NaN or infinite.
     #[error(
         "non-finite state at step {step} (t = {time_s:e} s), node {node}: the run is unstable"
     )]
-    NonFinite { step: u64, time_s: f64, node: usize },
+    NonFinite {
+        /// Step at which it was found.
+        step: u64,
+        /// Simulated time of that step (s).
+        time_s: f64,
+        /// First node with a non-finite value.
+        node: usize,
+    },
+    /// The rayon pool of `--threads N` could not be created (the OS's message).
     #[error("cannot build a thread pool: {0}")]
     Threads(String),
     /// The setup hook of [`Simulation::new_with`] asked to stop.
@@ -84,19 +99,28 @@ struct GroupPartial {
 /// (penalty forces, or the kinematic projection inside the drift), and the velocity-Verlet updates.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct PhaseTimes {
+    /// The bond kernel (s).
     pub bonds_s: f64,
+    /// Short-range node contact (s).
     pub contact_s: f64,
+    /// The projectile's contact (s).
     pub projectile_s: f64,
+    /// The velocity-Verlet updates (s).
     pub integration_s: f64,
 }
 
 /// A running simulation of one scenario.
 pub struct Simulation {
+    /// Nodes, bonds and constants, fixed for the run (shared with the explorer's snapshots).
     pub body: Arc<Body>,
+    /// Positions, velocities, forces and bond state (structure of arrays).
     pub state: State,
+    /// The projectile, `None` when `projectile.enabled = false`.
     pub sphere: Option<Sphere>,
+    /// The case being run.
     pub scenario: Scenario,
     contact: Option<(ContactParams, NeighbourList)>,
+    /// ω_max and the critical time step the run was checked against.
     pub stability: Stability,
     dt: f64,
     chi: f64,

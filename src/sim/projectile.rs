@@ -13,7 +13,9 @@ pub struct Sphere {
     pub radius: f64,
     /// Mass ρp·4/3·π·Rp³ (kg).
     pub mass: f64,
+    /// Free (momentum exchange) or prescribed constant velocity.
     pub motion: Motion,
+    /// Penalty force or kinematic projection (docs/MODEL.md [D10]).
     pub contact: ContactLaw,
     /// K_p of the penalty law (N/m²).
     pub penalty: f64,

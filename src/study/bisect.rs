@@ -26,7 +26,12 @@ pub enum Next {
     /// Run a probe at this velocity (m/s).
     Probe(f64),
     /// The bracket `[lo, hi]` (m/s) is final.
-    Done { lo: f64, hi: f64 },
+    Done {
+        /// Highest velocity that did not perforate (m/s).
+        lo: f64,
+        /// Lowest velocity that perforated (m/s).
+        hi: f64,
+    },
 }
 
 /// Why the range cannot bracket the limit.

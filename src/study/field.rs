@@ -17,6 +17,7 @@ const RADIUS_TOL: f64 = 1e-9;
 pub struct Node {
     /// In-plane lattice coordinates (x = i·a, y = j·a; the plate axis at i = j = 0).
     pub i: i32,
+    /// In-plane lattice index along y (see `i`).
     pub j: i32,
     /// Layer k (0 = bottom face).
     pub layer: usize,

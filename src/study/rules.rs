@@ -70,8 +70,11 @@ pub enum Bonds {
 /// One case: plate, bond model, impact velocity (m/s, integral).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct Case {
+    /// Which plate of the paper.
     pub plate: Plate,
+    /// Rate-dependent or PMB bonds.
     pub bonds: Bonds,
+    /// Impact velocity (m/s).
     pub velocity_m_s: u32,
 }
 
@@ -97,8 +100,11 @@ impl Case {
 /// Onset times (s) of damage ≥ [`A_MIN`] in a run's time series (top, bottom, edge slice).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Onset {
+    /// First time the edge slice's damaged area reaches `A_MIN` (s); `None` if never.
     pub edge_s: Option<f64>,
+    /// The same for the bottom face (s).
     pub bottom_s: Option<f64>,
+    /// The same for the top face (s).
     pub top_s: Option<f64>,
 }
 
@@ -137,7 +143,9 @@ pub struct Outcome {
 /// every probe perforated) and the lowest that did (∞ when none did).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Limit {
+    /// Highest velocity that did not perforate (m/s; 0 when every probe perforated).
     pub lo_m_s: f64,
+    /// Lowest velocity that perforated (m/s; ∞ when none did).
     pub hi_m_s: f64,
 }
 

@@ -161,9 +161,13 @@ pub struct PoolReport {
 
 /// What a worker reports back for one point.
 enum Outcome {
+    /// The point ran to its end: its summary and the wall time (s).
     Ran(Box<SummaryRecord>, f64),
+    /// Ctrl-C (or an abort of the pool) stopped it.
     Interrupted,
+    /// The run failed (e.g. an unstable state): the reason.
     Failed(String),
+    /// The point's case is invalid: the message; the whole sweep stops with exit status 2.
     BadInput(String),
 }
 
