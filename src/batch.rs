@@ -24,7 +24,7 @@ pub struct BatchResult {
 
 /// Whether the step just taken is one to record a [`Sample`] of: every `run.sample_every_steps`
 /// steps, and the last step of the run, so that a history always ends at the final state. The one
-/// copy of the rule, shared by headless runs here and the explorer's [`crate::runner`], so both
+/// copy of the rule, shared by headless runs here and the explorer's simulation thread (`runner`), so both
 /// record the same time series.
 pub fn sample_due(sim: &Simulation) -> bool {
     let every = sim.scenario.spec.run.sample_every_steps.max(1);
