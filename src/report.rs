@@ -2,13 +2,14 @@
 //! Building them is pure; `write_*` functions write atomically.
 
 use std::collections::BTreeMap;
+use std::fmt;
 use std::io::{self, Write};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::atomic::write_atomic_with;
 use crate::batch::BatchResult;
-use crate::export::atomic::write_atomic_with;
 use crate::sim::{observe, Simulation};
 use crate::snapshot::{DamageAreas, EnergyBudget, Sample};
 
@@ -22,7 +23,9 @@ pub struct ProjectileSummary {
     pub v_final_m_s: f64,
     /// Largest contact force over the run (N).
     pub max_force_n: f64,
+    /// The ball's centre passed below the bottom face (docs/MODEL.md §7).
     pub perforated: bool,
+    /// The ball ended moving up, out of contact (docs/MODEL.md §7).
     pub rebounded: bool,
 }
 
@@ -52,28 +55,45 @@ pub fn balance_error_percent(e: &EnergyBudget) -> Option<f64> {
 /// `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// Preset name (or file stem) of the run.
     pub preset: String,
+    /// Lattice nodes.
     pub nodes: usize,
     /// Bonds, each counted once.
     pub bonds: usize,
+    /// Nodes held fixed by the clamp ring.
     pub clamped_nodes: usize,
+    /// Time step Δt used (s).
     pub dt_s: f64,
+    /// Critical time step Δt_crit = (2/ω_max)(√(1+ζ²) − ζ) the run was checked against (s).
     pub dt_crit_s: f64,
+    /// The paper's Eq. 14 estimate of the critical step, for comparison (s).
     pub dt_eq14_s: f64,
+    /// Largest angular frequency of the linearised lattice (rad/s).
     pub omega_max_rad_s: f64,
+    /// Steps taken.
     pub steps: u64,
+    /// End time the run was set to reach (s).
     pub end_time_s: f64,
     /// Simulated time actually reached (s).
     pub time_s: f64,
+    /// Worker threads of the force kernel.
     pub threads: usize,
+    /// Wall-clock time of the stepping (s), setup excluded.
     pub wall_time_s: f64,
     /// Directed bond evaluations per second of wall time over the whole run.
     pub bond_updates_per_s: f64,
+    /// Stopped by the user (Ctrl-C) or an export failure before the end time.
     pub interrupted: bool,
+    /// Ended by the optional early stop (`run.early_stop`) before the end time.
     pub stopped_early: bool,
+    /// Why the run failed (e.g. a non-finite state), if it did.
     pub failure: Option<String>,
+    /// What happened to the ball.
     pub projectile: ProjectileSummary,
+    /// Damaged areas at the end (mm²).
     pub damage: DamageAreas,
+    /// Energy budget at the end (J).
     pub energy_j: EnergyBudget,
     /// Delaminated area per interface, bottom first (mm²); empty for isotropic plates.
     pub delamination_mm2: Vec<f64>,
@@ -129,15 +149,18 @@ impl Summary {
                 .collect(),
         }
     }
+}
 
-    /// A short human-readable report.
-    pub fn text(&self) -> String {
+/// The short human-readable report that `pdimpact run` prints: mesh and step, wall time and rate,
+/// projectile, damaged areas, delamination, energy budget, failure.
+impl fmt::Display for Summary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let p = &self.projectile;
         let d = &self.damage;
         let e = &self.energy_j;
-        let mut s = String::new();
-        s += &format!(
-            "{}: {} nodes, {} bonds ({} clamped nodes), dt {:.3e} s (critical {:.3e} s), {} steps to {:.1} µs{}\n",
+        writeln!(
+            f,
+            "{}: {} nodes, {} bonds ({} clamped nodes), dt {:.3e} s (critical {:.3e} s), {} steps to {:.1} µs{}",
             self.preset,
             self.nodes,
             self.bonds,
@@ -147,23 +170,26 @@ impl Summary {
             self.steps,
             self.time_s * 1e6,
             if self.interrupted { " — INTERRUPTED" } else if self.stopped_early { " (early stop)" } else { "" }
-        );
-        s += &format!(
-            "  wall time {:.2} s on {} threads: {:.3e} bond updates/s ({:.3e} per thread)\n",
+        )?;
+        writeln!(
+            f,
+            "  wall time {:.2} s on {} threads: {:.3e} bond updates/s ({:.3e} per thread)",
             self.wall_time_s,
             self.threads,
             self.bond_updates_per_s,
             self.bond_updates_per_s / self.threads as f64
-        );
-        s += &format!(
-            "  projectile: {:.2} → {:.2} m/s, max force {:.0} N, {}\n",
+        )?;
+        writeln!(
+            f,
+            "  projectile: {:.2} → {:.2} m/s, max force {:.0} N, {}",
             p.v0_m_s,
             p.v_final_m_s,
             p.max_force_n,
             p.status()
-        );
-        s += &format!(
-            "  damaged area (φ ≥ {}): top {:.2} mm² (centre {:.2}, edge {:.2}), bottom {:.2} mm² (centre {:.2}, edge {:.2}), edge slice {:.2} mm²; broken bonds {:.4}%\n",
+        )?;
+        writeln!(
+            f,
+            "  damaged area (φ ≥ {}): top {:.2} mm² (centre {:.2}, edge {:.2}), bottom {:.2} mm² (centre {:.2}, edge {:.2}), edge slice {:.2} mm²; broken bonds {:.4}%",
             d.threshold,
             d.top_area_mm2,
             d.top_centre_area_mm2,
@@ -173,20 +199,22 @@ impl Summary {
             d.bottom_edge_area_mm2,
             d.edge_area_mm2,
             100.0 * d.broken_bond_fraction
-        );
+        )?;
         if !self.delamination_mm2.is_empty() {
             let list: Vec<String> = self
                 .delamination_mm2
                 .iter()
                 .map(|a| format!("{a:.2}"))
                 .collect();
-            s += &format!(
-                "  delamination per interface (mm², bottom first): {}\n",
+            writeln!(
+                f,
+                "  delamination per interface (mm², bottom first): {}",
                 list.join(", ")
-            );
+            )?;
         }
-        s += &format!(
-            "  energy (J): initial {:.4}, projectile {:.4}, plate kinetic {:.4}, strain {:.4}, broken bonds {:.4}, damping {:.4}, contact {:.4}, balance error {:.2e} ({})\n",
+        writeln!(
+            f,
+            "  energy (J): initial {:.4}, projectile {:.4}, plate kinetic {:.4}, strain {:.4}, broken bonds {:.4}, damping {:.4}, contact {:.4}, balance error {:.2e} ({})",
             e.projectile_kinetic_initial,
             e.projectile_kinetic,
             e.plate_kinetic,
@@ -196,18 +224,18 @@ impl Summary {
             e.contact,
             e.balance_error,
             balance_error_percent(e).map_or("no initial energy: no relative figure".to_string(), |p| format!("{p:.3}%"))
-        );
-        if let Some(f) = &self.failure {
-            s += &format!("  FAILED: {f}\n");
+        )?;
+        if let Some(failure) = &self.failure {
+            writeln!(f, "  FAILED: {failure}")?;
         }
-        s
+        Ok(())
     }
 }
 
 /// Write `summary.json` atomically.
 pub fn write_summary(path: &Path, summary: &Summary) -> io::Result<()> {
     let json = serde_json::to_vec_pretty(summary).map_err(io::Error::other)?;
-    crate::export::atomic::write_atomic(path, &json)
+    crate::atomic::write_atomic(path, &json)
 }
 
 /// Header of `timeseries.csv`.

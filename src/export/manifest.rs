@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::atomic::write_atomic;
+use crate::atomic::write_atomic;
 use crate::config::{self, ConfigError, PresetFile, Scenario};
 pub use crate::model::lattice::NODE_ORDER;
 use crate::model::Constants;

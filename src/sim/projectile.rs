@@ -15,9 +15,9 @@ pub struct Sphere {
     pub radius: f64,
     /// Mass ρp·4/3·π·Rp³ (kg).
     pub mass: f64,
-    /// Free (integrated with its mass) or prescribed (constant velocity).
+    /// Free (momentum exchange) or prescribed constant velocity.
     pub motion: Motion,
-    /// Penalty or kinematic contact with the nodes.
+    /// Penalty force or kinematic projection (docs/MODEL.md [D10]).
     pub contact: ContactLaw,
     /// K_p of the penalty law (N/m²).
     pub penalty: f64,

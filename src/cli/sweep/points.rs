@@ -35,8 +35,7 @@ impl Point {
     /// Steps the point's run takes (without an early stop).
     pub(super) fn total_steps(&self) -> u64 {
         let run = &self.scenario.spec.run;
-        let end = run.end_time_s.unwrap_or(0.0);
-        (end / run.dt_s - 1e-9).ceil().max(0.0) as u64
+        crate::sim::total_steps(run.end_time_s.unwrap_or(0.0), run.dt_s)
     }
 }
 
@@ -170,9 +169,13 @@ pub struct PoolReport {
 
 /// What a worker reports back for one point.
 enum Outcome {
+    /// The point ran to its end: its summary and the wall time (s).
     Ran(Box<SummaryRecord>, f64),
+    /// Ctrl-C (or an abort of the pool) stopped it.
     Interrupted,
+    /// The run failed (e.g. an unstable state): the reason.
     Failed(String),
+    /// The point's case is invalid: the message; the whole sweep stops with exit status 2.
     BadInput(String),
 }
 
@@ -198,30 +201,7 @@ pub fn run_points(
         results: vec![None; points.len()],
         ..PoolReport::default()
     };
-    let mut todo = Vec::new();
-    for (i, p) in points.iter().enumerate() {
-        match status(p) {
-            Status::Done(s) => {
-                log(format!(
-                    "{}: complete in {}, skipped",
-                    p.label,
-                    p.dir.display()
-                ));
-                report.results[i] = Some(*s);
-                report.skipped += 1;
-            }
-            Status::Todo(reason) => {
-                if let Some(r) = reason {
-                    log(format!(
-                        "{}: re-running: {} ({r})",
-                        p.label,
-                        p.dir.display()
-                    ));
-                }
-                todo.push(i);
-            }
-        }
-    }
+    let todo = triage(points, &mut report, &log);
     if report.skipped > 0 {
         on_change(&report.results)?;
     }
@@ -232,11 +212,7 @@ pub fn run_points(
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = opts.threads.unwrap_or((cores / jobs).max(1));
     let total_steps: u64 = todo.iter().map(|&i| points[i].total_steps()).sum();
-    let overall = multi.add(ProgressBar::new(total_steps));
-    overall.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}  ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let overall = overall_bar(&multi, total_steps);
     let done_points = AtomicUsize::new(0);
     let point_message = |done: usize| format!("{done}/{} points to run", todo.len());
     overall.set_message(point_message(0));
@@ -299,6 +275,46 @@ pub fn run_points(
     }
     report.interrupted |= interrupt.load(Ordering::SeqCst);
     Ok(report)
+}
+
+/// Sorts the points into complete ones (their summaries go into `report`, counted as skipped) and
+/// ones to run (returned, in order), logging why a point with stale results runs again.
+fn triage(points: &[Point], report: &mut PoolReport, log: &dyn Fn(String)) -> Vec<usize> {
+    let mut todo = Vec::new();
+    for (i, p) in points.iter().enumerate() {
+        match status(p) {
+            Status::Done(s) => {
+                log(format!(
+                    "{}: complete in {}, skipped",
+                    p.label,
+                    p.dir.display()
+                ));
+                report.results[i] = Some(*s);
+                report.skipped += 1;
+            }
+            Status::Todo(reason) => {
+                if let Some(r) = reason {
+                    log(format!(
+                        "{}: re-running: {} ({r})",
+                        p.label,
+                        p.dir.display()
+                    ));
+                }
+                todo.push(i);
+            }
+        }
+    }
+    todo
+}
+
+/// The overall progress bar of a pool: `total_steps` steps over every point to run.
+fn overall_bar(multi: &MultiProgress, total_steps: u64) -> ProgressBar {
+    let overall = multi.add(ProgressBar::new(total_steps));
+    overall.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}  ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    overall
 }
 
 /// Runs one point with its own progress bar; reads its summary back from disk.
