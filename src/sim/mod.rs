@@ -547,41 +547,60 @@ impl Simulation {
         }
     }
 
-    /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force.
-    /// Three passes: zero the per-node outputs (each slab its own nodes), the bond kernel colour by
-    /// colour (slabs of one colour write disjoint nodes), then per slab β, the sums, short-range contact
-    /// and the penalty projectile on its own nodes.
+    /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force,
+    /// as a list of stages: zero the per-node outputs (each slab its own nodes), the bond kernel colour
+    /// by colour (slabs of one colour write disjoint nodes), then per slab β and the sums, short-range
+    /// contact and the penalty projectile on its own nodes, and last the per-slab partials.
     fn compute_forces(&mut self) {
         let t_bonds = Instant::now();
+        self.zero_node_outputs();
+        self.bond_pass();
+        self.finish_bond_pass();
+        let t_contact = Instant::now();
+        self.short_range_pass();
+        let t_projectile = Instant::now();
+        self.penalty_pass();
+        let t_end = Instant::now();
+        self.phases.bonds_s += (t_contact - t_bonds).as_secs_f64();
+        self.phases.contact_s += (t_projectile - t_contact).as_secs_f64();
+        self.phases.projectile_s += (t_end - t_projectile).as_secs_f64();
+        std::mem::swap(&mut self.state.beta, &mut self.state.beta_next);
+        self.gather_partials();
+    }
+
+    /// Forces, damping power and broken-bond energy to 0, and the next β to +∞, each slab its own nodes.
+    fn zero_node_outputs(&mut self) {
+        let st = &mut self.state;
+        let [f0, f1, f2] = &mut st.force;
+        let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
+        let beta_next = Disjoint::new(&mut st.beta_next);
+        let power = Disjoint::new(&mut st.damping_power);
+        let broken = Disjoint::new(&mut st.broken_energy);
+        self.body.bonds.groups.par_iter().for_each(|g| {
+            let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
+            // SAFETY: the node ranges of distinct groups are disjoint (one range per array here).
+            let zero = unsafe {
+                [
+                    f0.range(n0, n1),
+                    f1.range(n0, n1),
+                    f2.range(n0, n1),
+                    power.range(n0, n1),
+                    broken.range(n0, n1),
+                ]
+            };
+            for a in zero {
+                a.fill(0.0);
+            }
+            // SAFETY: as above, the group's own node range of `beta_next`.
+            unsafe { beta_next.range(n0, n1) }.fill(f64::INFINITY);
+        });
+    }
+
+    /// The bond kernel (Eqs. 2–4, 6, 9–10), colour after colour, slabs of one colour in parallel.
+    fn bond_pass(&mut self) {
         let body = &self.body;
         let groups = &body.bonds.groups;
         let st = &mut self.state;
-        let alpha = body.constants.alpha();
-        {
-            let [f0, f1, f2] = &mut st.force;
-            let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
-            let beta_next = Disjoint::new(&mut st.beta_next);
-            let power = Disjoint::new(&mut st.damping_power);
-            let broken = Disjoint::new(&mut st.broken_energy);
-            groups.par_iter().for_each(|g| {
-                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-                // SAFETY: the node ranges of distinct groups are disjoint (one range per array here).
-                let zero = unsafe {
-                    [
-                        f0.range(n0, n1),
-                        f1.range(n0, n1),
-                        f2.range(n0, n1),
-                        power.range(n0, n1),
-                        broken.range(n0, n1),
-                    ]
-                };
-                for a in zero {
-                    a.fill(0.0);
-                }
-                // SAFETY: as above, the group's own node range of `beta_next`.
-                unsafe { beta_next.range(n0, n1) }.fill(f64::INFINITY);
-            });
-        }
         let inputs = BondInputs {
             bonds: &body.bonds,
             pos: [&st.pos[0], &st.pos[1], &st.pos[2]],
@@ -622,7 +641,19 @@ impl Simulation {
                 part.broken_bonds = 2 * pairs_broken;
             });
         }
-        groups
+    }
+
+    /// Per slab: β = −α·min s for the next evaluation (Eq. 6) and the slab's damping power and
+    /// broken-bond energy.
+    fn finish_bond_pass(&mut self) {
+        let alpha = self.body.constants.alpha();
+        let st = &mut self.state;
+        let beta_next = Disjoint::new(&mut st.beta_next);
+        let power = Disjoint::new(&mut st.damping_power);
+        let broken = Disjoint::new(&mut st.broken_energy);
+        self.body
+            .bonds
+            .groups
             .par_iter()
             .zip(self.partials.par_iter_mut())
             .for_each(|(g, part)| {
@@ -637,27 +668,47 @@ impl Simulation {
                         f64::INFINITY
                     };
                 }
+                // SAFETY: as above, one range per array.
+                let pw = unsafe { power.range(n0, n1) };
                 // SAFETY: as above.
-                let (pw, eb) = unsafe { (power.range(n0, n1), broken.range(n0, n1)) };
+                let eb = unsafe { broken.range(n0, n1) };
                 part.damping_power = pw.iter().sum::<f64>();
                 part.broken_energy = eb.iter().sum::<f64>();
             });
-        let t_contact = Instant::now();
-        if let Some((params, list)) = self.contact.as_ref() {
-            groups.par_iter().for_each(|g| {
-                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-                // SAFETY: the node ranges of distinct groups are disjoint, one range per component.
-                let [a, b, c] = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
-                list.add_forces(params, inputs.pos, n0, [a, b, c]);
-            });
-        }
-        let t_projectile = Instant::now();
+    }
+
+    /// Short-range repulsion between nodes (docs/MODEL.md §5 [D11]), each slab its own nodes.
+    fn short_range_pass(&mut self) {
+        let Some((params, list)) = self.contact.as_ref() else {
+            return;
+        };
+        let st = &mut self.state;
+        let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
+        let [f0, f1, f2] = &mut st.force;
+        let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
+        self.body.bonds.groups.par_iter().for_each(|g| {
+            let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
+            // SAFETY: the node ranges of distinct groups are disjoint, one range per component.
+            let [a, b, c] = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
+            list.add_forces(params, pos, n0, [a, b, c]);
+        });
+    }
+
+    /// The projectile's penalty force on the nodes inside it (docs/MODEL.md §5 [D10]), each slab its own
+    /// nodes, and the opposite sum per slab for the sphere.
+    fn penalty_pass(&mut self) {
         let penalty = self
             .sphere
             .as_ref()
             .filter(|s| s.contact == ContactLaw::Penalty);
-        let volume = body.node_volume_m3;
-        groups
+        let volume = self.body.node_volume_m3;
+        let st = &mut self.state;
+        let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
+        let [f0, f1, f2] = &mut st.force;
+        let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
+        self.body
+            .bonds
+            .groups
             .par_iter()
             .zip(self.partials.par_iter_mut())
             .for_each(|(g, part)| {
@@ -671,7 +722,7 @@ impl Simulation {
                 let f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
                 for t in 0..n1 - n0 {
                     let i = n0 + t;
-                    let p = [inputs.pos[0][i], inputs.pos[1][i], inputs.pos[2][i]];
+                    let p = [pos[0][i], pos[1][i], pos[2][i]];
                     if let Some((fnode, _)) = s.penalty_force(p) {
                         for c in 0..3 {
                             f[c][t] += fnode[c] / volume;
@@ -681,11 +732,11 @@ impl Simulation {
                     }
                 }
             });
-        let t_end = Instant::now();
-        self.phases.bonds_s += (t_contact - t_bonds).as_secs_f64();
-        self.phases.contact_s += (t_projectile - t_contact).as_secs_f64();
-        self.phases.projectile_s += (t_end - t_projectile).as_secs_f64();
-        std::mem::swap(&mut st.beta, &mut st.beta_next);
+    }
+
+    /// Sums the per-slab partials in slab order (the same order for any thread count): the sphere's
+    /// force, damping power, broken-bond energy and count.
+    fn gather_partials(&mut self) {
         let mut sphere_force = [0.0; 3];
         let mut contact_nodes = 0;
         let mut broken_now = 0;
