@@ -74,7 +74,7 @@ pub enum SimError {
 pub enum SetupStage {
     /// Finding the bonds of every node.
     Bonds,
-    /// The power iteration for ω_max and the stable time step (MODEL.md §6).
+    /// The power iteration for ω_max and the stable time step (docs/MODEL.md §6).
     TimeStep,
 }
 

@@ -2,14 +2,14 @@
 //! the measures the statements are decided on: damaged areas at a threshold φ_c, the ring test of the
 //! top face and the 4-fold symmetry of the bottom face.
 //!
-//! The areas follow MODEL.md §7 [D12] exactly as `sim::observe` computes them (centre r < R − 2δ, edge
+//! The areas follow docs/MODEL.md §7 [D12] exactly as `sim::observe` computes them (centre r < R − 2δ, edge
 //! r ≥ R − 2δ, edge slice r > R − 2δ in angular bins of arc length a at R − δ, each cell the maximum
 //! φ of its nodes), but from the stored field, so a run can be scored again at another threshold
 //! without running it again. The end-to-end test checks that both agree at the run's own threshold.
 
 use serde::{Deserialize, Serialize};
 
-/// Relative tolerance of lattice-unit radius comparisons (the lattice's own, MODEL.md §1).
+/// Relative tolerance of lattice-unit radius comparisons (the lattice's own, docs/MODEL.md §1).
 const RADIUS_TOL: f64 = 1e-9;
 
 /// One node of a plate.
@@ -21,7 +21,7 @@ pub struct Node {
     pub j: i32,
     /// Layer k (0 = bottom face).
     pub layer: usize,
-    /// Damage φ (MODEL.md §7).
+    /// Damage φ (docs/MODEL.md §7).
     pub damage: f64,
 }
 
@@ -40,7 +40,7 @@ pub struct Field {
     pub nodes: Vec<Node>,
 }
 
-/// Damaged areas at one threshold (mm²), as in MODEL.md §7.
+/// Damaged areas at one threshold (mm²), as in docs/MODEL.md §7.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Areas {
     /// Threshold φ_c.

@@ -1,4 +1,4 @@
-//! The fifteen statements of the paper (Sun & Huang 2016; MODEL.md §9 and issue 8) and the rule that
+//! The fifteen statements of the paper (Sun & Huang 2016; docs/MODEL.md §9 and issue 8) and the rule that
 //! decides each one from measured numbers. The rules are the same for every hypothesis: a hypothesis
 //! changes the runs, never the rules. docs/PAPER-STUDY.md gives the same rules in prose.
 //!
@@ -6,7 +6,7 @@
 //! - "damaged" means an area of at least [`A_MIN`] = 1 mm² (four lattice cells at a = 0.5 mm), "not
 //!   damaged" less than that;
 //! - "centre" is r < R − 2δ, "edge" the edge slice (the unrolled ring r > R − 2δ), "top" and "bottom"
-//!   the whole top and bottom node layers (MODEL.md §7), all at the scorecard's threshold φ_c;
+//!   the whole top and bottom node layers (docs/MODEL.md §7), all at the scorecard's threshold φ_c;
 //! - a case that is missing (its run failed) makes every statement that needs it "not reproduced".
 
 use std::collections::BTreeMap;
