@@ -2,17 +2,11 @@
 //! through it): the bracket is consistent with its probes, the files are written, a second call reuses
 //! every probe, and bad ranges exit with status 2.
 
+use crate::common::pdimpact;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 const CASE: [&str; 4] = ["--preset", "small-plate", "--set", "run.end_time_s=6e-5"];
-
-fn pdimpact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pdimpact"))
-        .args(args)
-        .output()
-        .expect("run pdimpact")
-}
 
 fn limit(out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![

@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests: building scenarios from TOML snippets and small probes.
 #![allow(clippy::needless_range_loop)]
 
+use std::process::{Command, Output};
+
 use nalgebra::{Matrix3, Vector3};
 use pdimpact::config::{self, Scenario};
 use pdimpact::sim::Simulation;
@@ -131,4 +133,25 @@ pub fn node(sim: &Simulation, ijk: [i32; 3]) -> usize {
         .lattice
         .node_at(ijk[0], ijk[1], ijk[2])
         .expect("node exists")
+}
+
+/// The small-plate case shrunk to a few milliseconds of run time (R 4 mm, a 2 mm ball, 6 µs), for CLI
+/// tests that need real runs but not real physics.
+pub const TINY: [&str; 8] = [
+    "--preset",
+    "small-plate",
+    "--set",
+    "geometry.radius_m=0.004",
+    "--set",
+    "projectile.radius_m=0.002",
+    "--set",
+    "run.end_time_s=6e-6",
+];
+
+/// Runs the `pdimpact` binary built for these tests with `args`.
+pub fn pdimpact(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pdimpact"))
+        .args(args)
+        .output()
+        .expect("run pdimpact")
 }

@@ -5,13 +5,14 @@
 //! 6 µs), so each takes a fraction of a second.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use pdimpact::config::layup::FibreDirection;
 use pdimpact::export::maps::delamination_figure;
 use pdimpact::export::{damage_figure, write_snapshot_pngs, ColorMap, VTU_ARRAYS};
 use pdimpact::snapshot::{Grid, Sample, Snapshot};
 
+use crate::common::pdimpact;
 use crate::vtu_reader;
 use vtu_reader::Vtu;
 
@@ -28,13 +29,6 @@ const TINY: [&str; 10] = [
     "--set",
     "projectile.velocity_m_s=150",
 ];
-
-fn pdimpact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pdimpact"))
-        .args(args)
-        .output()
-        .expect("run pdimpact")
-}
 
 fn run_ok(args: &[&str]) -> Output {
     let out = pdimpact(args);

@@ -3,21 +3,15 @@
 //! ballistic limits, every run reused by a second call and by a hypothesis that only rescores, and
 //! bad hypotheses refused with status 2.
 
+use crate::common::pdimpact;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 const TINY: &str = r#"description = "test: the paper's cases on a 6 mm plate for 10 µs"
 set = ["geometry.radius_m=0.006", "projectile.radius_m=0.002", "run.end_time_s=1e-5"]
 [iso]
 set = ["geometry.thickness_m=0.0015"]
 "#;
-
-fn pdimpact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pdimpact"))
-        .args(args)
-        .output()
-        .expect("run pdimpact")
-}
 
 fn paper(hypothesis: &Path, out: &Path, runs: &Path) -> Output {
     pdimpact(&[

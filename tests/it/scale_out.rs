@@ -5,20 +5,10 @@
 //! names missing points with the command that reruns them.
 #![cfg(unix)]
 
+use crate::common::TINY;
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
 use std::process::{Command, Output};
-
-const TINY: [&str; 8] = [
-    "--preset",
-    "small-plate",
-    "--set",
-    "geometry.radius_m=0.004",
-    "--set",
-    "projectile.radius_m=0.002",
-    "--set",
-    "run.end_time_s=6e-6",
-];
 
 /// Runs each array index of the script as Slurm would: `--array` from the command line or the
 /// `#SBATCH` line, `SLURM_CPUS_PER_TASK` from `--cpus-per-task`, from the current folder (the script

@@ -3,19 +3,9 @@
 //! status 2, `--emit-jobs` + `--collect` give the same table as a local sweep, and `compare` writes its
 //! pictures and tables.
 
+use crate::common::TINY;
 use std::path::Path;
 use std::process::{Command, Output};
-
-const TINY: [&str; 8] = [
-    "--preset",
-    "small-plate",
-    "--set",
-    "geometry.radius_m=0.004",
-    "--set",
-    "projectile.radius_m=0.002",
-    "--set",
-    "run.end_time_s=6e-6",
-];
 
 fn pdimpact_in(dir: Option<&Path>, args: &[&str]) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_pdimpact"));

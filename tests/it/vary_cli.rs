@@ -3,26 +3,9 @@
 //! `--velocities`, which is the short form of `--vary projectile.velocity_m_s=…`), and bad keys,
 //! values and lists exit with status 2 before anything is written.
 
+use crate::common::{pdimpact, TINY};
 use std::path::Path;
-use std::process::{Command, Output};
-
-const TINY: [&str; 8] = [
-    "--preset",
-    "small-plate",
-    "--set",
-    "geometry.radius_m=0.004",
-    "--set",
-    "projectile.radius_m=0.002",
-    "--set",
-    "run.end_time_s=6e-6",
-];
-
-fn pdimpact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pdimpact"))
-        .args(args)
-        .output()
-        .expect("run pdimpact")
-}
+use std::process::Output;
 
 fn sweep(out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
