@@ -242,18 +242,7 @@ pub fn search_all(
             );
             return Err(CliError::Interrupted);
         }
-        if !report.failed.is_empty() {
-            let list: Vec<String> = report
-                .failed
-                .iter()
-                .map(|(l, w)| format!("{l}: {w}"))
-                .collect();
-            return Err(CliError::Runtime(anyhow::anyhow!(
-                "{} probes failed: {}",
-                list.len(),
-                list.join("; ")
-            )));
-        }
+        report.check_failed("probes failed")?;
         for ((i, v), (point, result)) in todo.iter().zip(points.iter().zip(&report.results)) {
             let Some(s) = result else {
                 return Err(CliError::Runtime(anyhow::anyhow!(

@@ -162,18 +162,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), CliError> {
         eprintln!("interrupted: run the same command again to resume");
         return Err(CliError::Interrupted);
     }
-    if !report.failed.is_empty() {
-        let list: Vec<String> = report
-            .failed
-            .iter()
-            .map(|(l, w)| format!("{l}: {w}"))
-            .collect();
-        return Err(CliError::Runtime(anyhow::anyhow!(
-            "{} runs failed: {}",
-            list.len(),
-            list.join("; ")
-        )));
-    }
+    report.check_failed("runs failed")?;
     Ok(())
 }
 

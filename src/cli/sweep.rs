@@ -234,18 +234,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         );
         return Err(CliError::Interrupted);
     }
-    if !report.failed.is_empty() {
-        let list: Vec<String> = report
-            .failed
-            .iter()
-            .map(|(l, w)| format!("{l}: {w}"))
-            .collect();
-        return Err(CliError::Runtime(anyhow::anyhow!(
-            "{} points failed: {}",
-            report.failed.len(),
-            list.join("; ")
-        )));
-    }
+    report.check_failed("points failed")?;
     Ok(())
 }
 

@@ -250,17 +250,6 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         card.wall_time_s,
         d = out.display()
     );
-    if !report.failed.is_empty() {
-        let list: Vec<String> = report
-            .failed
-            .iter()
-            .map(|(l, w)| format!("{l}: {w}"))
-            .collect();
-        return Err(CliError::Runtime(anyhow::anyhow!(
-            "{} runs failed (their statements are scored as not reproduced): {}",
-            list.len(),
-            list.join("; ")
-        )));
-    }
+    report.check_failed("runs failed (their statements are scored as not reproduced)")?;
     Ok(())
 }

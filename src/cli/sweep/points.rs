@@ -167,6 +167,26 @@ pub struct PoolReport {
     pub interrupted: bool,
 }
 
+impl PoolReport {
+    /// `Ok` when no point failed, else one error listing every failed point as `label: reason`, after
+    /// `"N {what}"` (e.g. `points failed`, `probes failed`).
+    pub fn check_failed(&self, what: &str) -> Result<(), CliError> {
+        if self.failed.is_empty() {
+            return Ok(());
+        }
+        let list: Vec<String> = self
+            .failed
+            .iter()
+            .map(|(l, w)| format!("{l}: {w}"))
+            .collect();
+        Err(CliError::Runtime(anyhow::anyhow!(
+            "{} {what}: {}",
+            list.len(),
+            list.join("; ")
+        )))
+    }
+}
+
 /// What a worker reports back for one point.
 enum Outcome {
     /// The point ran to its end: its summary and the wall time (s).
