@@ -24,6 +24,13 @@ const TOP: RGBColor = RGBColor(200, 40, 40);
 /// Colour of the bottom-face series.
 const BOTTOM: RGBColor = RGBColor(30, 90, 200);
 
+/// Writes `STEM.svg` and its rendering `STEM.png` into `dir`, each atomically.
+fn write_svg_and_png(dir: &Path, stem: &str, svg: &str) -> io::Result<()> {
+    let png = svg_to_png(svg).map_err(io::Error::other)?;
+    write_atomic(&dir.join(format!("{stem}.svg")), svg.as_bytes())?;
+    write_atomic(&dir.join(format!("{stem}.png")), &png)
+}
+
 /// The SVG text of the sweep plot. `title` heads it; rows need not be sorted.
 pub fn sweep_svg(title: &str, rows: &[SweepRow]) -> io::Result<String> {
     let mut rows = rows.to_vec();
@@ -83,10 +90,7 @@ pub fn write_vary_plot(
     axes: &[Axis],
     cells: &[(Vec<usize>, SweepRow)],
 ) -> io::Result<()> {
-    let svg = vary_svg(title, axes, cells)?;
-    let png = svg_to_png(&svg).map_err(io::Error::other)?;
-    write_atomic(&dir.join("sweep.svg"), svg.as_bytes())?;
-    write_atomic(&dir.join("sweep.png"), &png)
+    write_svg_and_png(dir, "sweep", &vary_svg(title, axes, cells)?)
 }
 
 /// Heat map of top + bottom damaged area: the first key down the rows (y), the second across (x), one
@@ -159,10 +163,7 @@ fn heat_map(
 
 /// Writes `sweep.svg` and `sweep.png` into `dir`, atomically.
 pub fn write_sweep_plot(dir: &Path, title: &str, rows: &[SweepRow]) -> io::Result<()> {
-    let svg = sweep_svg(title, rows)?;
-    let png = svg_to_png(&svg).map_err(io::Error::other)?;
-    write_atomic(&dir.join("sweep.svg"), svg.as_bytes())?;
-    write_atomic(&dir.join("sweep.png"), &png)
+    write_svg_and_png(dir, "sweep", &sweep_svg(title, rows)?)
 }
 
 /// Axis ranges: x padded by half a step (10 % of |x|, at least 0.5, for one point), areas from 0 to
@@ -311,10 +312,7 @@ pub fn write_limit_plot(
     curve: &[(f64, f64)],
     bracket: Option<[f64; 2]>,
 ) -> io::Result<()> {
-    let svg = limit_svg(title, probes, curve, bracket)?;
-    let png = svg_to_png(&svg).map_err(io::Error::other)?;
-    write_atomic(&dir.join("limit.svg"), svg.as_bytes())?;
-    write_atomic(&dir.join("limit.png"), &png)
+    write_svg_and_png(dir, "limit", &limit_svg(title, probes, curve, bracket)?)
 }
 
 fn draw_limit(
