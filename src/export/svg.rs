@@ -1,6 +1,7 @@
 //! A small SVG writer for the figures: rectangles, lines, text and embedded PNG images in pixel
 //! coordinates, with the embedded font's family on every text element (see [`super::raster`]).
 
+use std::borrow::Cow;
 use std::fmt::Write as _;
 
 use base64::Engine as _;
@@ -142,9 +143,13 @@ pub fn hex([r, g, b]: [u8; 3]) -> String {
     format!("#{r:02x}{g:02x}{b:02x}")
 }
 
-/// Escapes XML special characters.
-pub fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
+/// Escapes XML special characters (text and attribute values of the SVG and VTK files); borrows when
+/// there is nothing to escape.
+pub fn escape(text: &str) -> Cow<'_, str> {
+    if !text.contains(['&', '<', '>', '"', '\'']) {
+        return Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
     for c in text.chars() {
         match c {
             '&' => out.push_str("&amp;"),
@@ -155,7 +160,7 @@ pub fn escape(text: &str) -> String {
             c => out.push(c),
         }
     }
-    out
+    Cow::Owned(out)
 }
 
 #[cfg(test)]

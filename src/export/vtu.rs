@@ -11,7 +11,6 @@
 //!
 //! Each point is its own `VTK_VERTEX` cell, so ParaView shows the nodes without a Glyph filter.
 
-use std::borrow::Cow;
 use std::collections::HashSet;
 use std::fmt::Debug;
 use std::io::{self, Write};
@@ -20,6 +19,7 @@ use std::path::Path;
 use flate2::write::ZlibEncoder;
 use flate2::Compression;
 
+use super::svg::escape;
 use crate::atomic::write_atomic_with;
 
 /// `VTK_VERTEX`: a cell made of one point.
@@ -403,25 +403,6 @@ fn write_values<T: Debug>(
         w.write_all(b"\n")?;
     }
     Ok(())
-}
-
-/// Escapes the XML special characters of an attribute value.
-fn escape(s: &str) -> Cow<'_, str> {
-    if !s.contains(['&', '<', '>', '"', '\'']) {
-        return Cow::Borrowed(s);
-    }
-    let mut out = String::with_capacity(s.len() + 8);
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c => out.push(c),
-        }
-    }
-    Cow::Owned(out)
 }
 
 #[cfg(test)]
