@@ -84,6 +84,10 @@ pub const HYPOTHESES: &[(&str, &str)] = &[
         include_str!("../../../presets/hypotheses/clamp-2delta.toml"),
     ),
     (
+        "clamp-outside",
+        include_str!("../../../presets/hypotheses/clamp-outside.toml"),
+    ),
+    (
         "partial-volume",
         include_str!("../../../presets/hypotheses/partial-volume.toml"),
     ),
