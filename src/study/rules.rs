@@ -178,42 +178,93 @@ pub struct Statement {
     pub missing: Option<String>,
 }
 
-/// The statements' texts, by id − 1.
-pub const TEXTS: [&str; 15] = [
-    "Table 1 (60 m/s): the isotropic plate is damaged at the edge, the top and the bottom.",
-    "Table 1: its bottom damage is a cross-star with the lattice's 4-fold symmetry.",
-    "Table 1: (0)6 is damaged at the edge and the bottom only.",
-    "Table 1: (±45/0)s is damaged only at the edge.",
-    "Tables 1–3: no plate is perforated at 60 or 100 m/s.",
-    "Table 2: every damaged area grows from 60 to 100 m/s.",
-    "Table 2: bottom-centre damage exceeds top-centre damage (all three plates).",
-    "Table 2: top damage is a ring around the contact zone.",
-    "Table 3: all three plates are perforated at 200 m/s.",
-    "Table 3: less edge damage at 200 than at 100 m/s.",
-    "Fig. 9 ((±45/0)s, 30–200 m/s): total damaged area rises to a peak near 170 m/s, then falls.",
-    "Fig. 9: top total above bottom total from 30 to 160 m/s, below from 170 m/s.",
-    "Table 4: PMB gives more damage than the rate-dependent model at 60, 100 and 140 m/s.",
-    "Text: in the isotropic plate at 60 m/s damage appears first at the edge, then the bottom, then the top (onset times from the time series).",
-    "Text: strength order (±45/0)s > (0)6 > isotropic (by ballistic limit).",
-];
+/// One statement of the paper: its text, the rule written for it and the code that applies the rule.
+struct Rule {
+    /// The statement as the paper makes it.
+    text: &'static str,
+    /// The rule in words (the same text goes into every scorecard).
+    rule: &'static str,
+    /// Applies the rule: `Some(reproduced)`, or `None` when a case it needs is missing.
+    decide: fn(&mut Ctx) -> Option<bool>,
+}
 
-/// The rules, by id − 1 (the same text goes into every scorecard).
-pub const RULES: [&str; 15] = [
-    "iso-60: edge slice ≥ 1 mm², top-centre ≥ 1 mm² and bottom-centre ≥ 1 mm²",
-    "iso-60: bottom-centre damage (φ ≥ φ_c, r < R − 2δ) ≥ 1 mm², its smallest Jaccard overlap with its images under the 7 non-identity symmetries of the square ≥ 0.8, and its largest/smallest radial reach over 16 angular sectors ≥ 1.5 (arms, not a disc)",
-    "lam0-60: edge slice ≥ 1 mm², bottom-centre ≥ 1 mm², top-centre < 1 mm²",
-    "lam45-60: edge slice ≥ 1 mm², top-centre < 1 mm², bottom-centre < 1 mm²",
-    "iso, lam0, lam45 at 60 and 100 m/s: none perforated (ball centre never below the bottom face)",
-    "each plate, each of top, bottom and edge slice that is ≥ 1 mm² at 60 or 100 m/s: area(100) > area(60)",
-    "each plate at 100 m/s: bottom-centre > top-centre",
-    "each plate at 100 m/s: mean φ of top-face nodes with r < Rp/2 (the contact patch) < mean φ of top-face nodes with Rp/2 ≤ r < Rp (the annulus around it)",
-    "iso, lam0, lam45 at 200 m/s: all perforated",
-    "each plate: edge slice at 200 m/s < edge slice at 100 m/s",
-    "lam45 (rate) at the Fig. 9 velocities, total T = top + bottom: the velocity of the largest T lies in 160–180 m/s, T there exceeds T at the lowest velocity and T at the highest velocity is lower",
-    "lam45 (rate) at the Fig. 9 velocities: top > bottom at every velocity ≤ 160 m/s and top < bottom at every velocity ≥ 170 m/s",
-    "lam45 at 60, 100, 140 m/s: top + bottom of PMB > top + bottom of the rate-dependent model at each",
-    "iso-60 time series at the run's own φ_c (onset = first sample with area ≥ 1 mm²): t(edge slice) < t(bottom) < t(top), all three present",
-    "ballistic-limit brackets [highest not perforating, lowest perforating]: lo(lam45) ≥ hi(lam0) and lo(lam0) ≥ hi(iso)",
+/// The fifteen statements, by id − 1.
+const STATEMENTS: [Rule; 15] = [
+    Rule {
+        text: "Table 1 (60 m/s): the isotropic plate is damaged at the edge, the top and the bottom.",
+        rule: "iso-60: edge slice ≥ 1 mm², top-centre ≥ 1 mm² and bottom-centre ≥ 1 mm²",
+        decide: iso_damaged_everywhere,
+    },
+    Rule {
+        text: "Table 1: its bottom damage is a cross-star with the lattice's 4-fold symmetry.",
+        rule: "iso-60: bottom-centre damage (φ ≥ φ_c, r < R − 2δ) ≥ 1 mm², its smallest Jaccard overlap with its images under the 7 non-identity symmetries of the square ≥ 0.8, and its largest/smallest radial reach over 16 angular sectors ≥ 1.5 (arms, not a disc)",
+        decide: iso_bottom_cross_star,
+    },
+    Rule {
+        text: "Table 1: (0)6 is damaged at the edge and the bottom only.",
+        rule: "lam0-60: edge slice ≥ 1 mm², bottom-centre ≥ 1 mm², top-centre < 1 mm²",
+        decide: lam0_edge_and_bottom_only,
+    },
+    Rule {
+        text: "Table 1: (±45/0)s is damaged only at the edge.",
+        rule: "lam45-60: edge slice ≥ 1 mm², top-centre < 1 mm², bottom-centre < 1 mm²",
+        decide: lam45_edge_only,
+    },
+    Rule {
+        text: "Tables 1–3: no plate is perforated at 60 or 100 m/s.",
+        rule: "iso, lam0, lam45 at 60 and 100 m/s: none perforated (ball centre never below the bottom face)",
+        decide: none_perforated_below_200,
+    },
+    Rule {
+        text: "Table 2: every damaged area grows from 60 to 100 m/s.",
+        rule: "each plate, each of top, bottom and edge slice that is ≥ 1 mm² at 60 or 100 m/s: area(100) > area(60)",
+        decide: damage_grows_60_to_100,
+    },
+    Rule {
+        text: "Table 2: bottom-centre damage exceeds top-centre damage (all three plates).",
+        rule: "each plate at 100 m/s: bottom-centre > top-centre",
+        decide: bottom_centre_above_top_centre,
+    },
+    Rule {
+        text: "Table 2: top damage is a ring around the contact zone.",
+        rule: "each plate at 100 m/s: mean φ of top-face nodes with r < Rp/2 (the contact patch) < mean φ of top-face nodes with Rp/2 ≤ r < Rp (the annulus around it)",
+        decide: top_ring,
+    },
+    Rule {
+        text: "Table 3: all three plates are perforated at 200 m/s.",
+        rule: "iso, lam0, lam45 at 200 m/s: all perforated",
+        decide: all_perforated_at_200,
+    },
+    Rule {
+        text: "Table 3: less edge damage at 200 than at 100 m/s.",
+        rule: "each plate: edge slice at 200 m/s < edge slice at 100 m/s",
+        decide: less_edge_at_200,
+    },
+    Rule {
+        text: "Fig. 9 ((±45/0)s, 30–200 m/s): total damaged area rises to a peak near 170 m/s, then falls.",
+        rule: "lam45 (rate) at the Fig. 9 velocities, total T = top + bottom: the velocity of the largest T lies in 160–180 m/s, T there exceeds T at the lowest velocity and T at the highest velocity is lower",
+        decide: fig9_peak_near_170,
+    },
+    Rule {
+        text: "Fig. 9: top total above bottom total from 30 to 160 m/s, below from 170 m/s.",
+        rule: "lam45 (rate) at the Fig. 9 velocities: top > bottom at every velocity ≤ 160 m/s and top < bottom at every velocity ≥ 170 m/s",
+        decide: fig9_top_bottom_cross,
+    },
+    Rule {
+        text: "Table 4: PMB gives more damage than the rate-dependent model at 60, 100 and 140 m/s.",
+        rule: "lam45 at 60, 100, 140 m/s: top + bottom of PMB > top + bottom of the rate-dependent model at each",
+        decide: pmb_above_rate,
+    },
+    Rule {
+        text: "Text: in the isotropic plate at 60 m/s damage appears first at the edge, then the bottom, then the top (onset times from the time series).",
+        rule: "iso-60 time series at the run's own φ_c (onset = first sample with area ≥ 1 mm²): t(edge slice) < t(bottom) < t(top), all three present",
+        decide: onset_edge_bottom_top,
+    },
+    Rule {
+        text: "Text: strength order (±45/0)s > (0)6 > isotropic (by ballistic limit).",
+        rule: "ballistic-limit brackets [highest not perforating, lowest perforating]: lo(lam45) ≥ hi(lam0) and lo(lam0) ≥ hi(iso)",
+        decide: strength_order,
+    },
 ];
 
 /// Collects numbers and the missing cases while a rule runs.
@@ -250,19 +301,20 @@ pub fn score(ev: &Evidence) -> Vec<Statement> {
 }
 
 fn decide(ev: &Evidence, id: u32) -> Statement {
+    let statement = &STATEMENTS[id as usize - 1];
     let mut c = Ctx {
         ev,
         numbers: BTreeMap::new(),
         missing: Vec::new(),
     };
-    let rep = rule(&mut c, id).unwrap_or(false);
+    let rep = (statement.decide)(&mut c).unwrap_or(false);
     c.missing.sort();
     c.missing.dedup();
     Statement {
         id,
-        text: TEXTS[id as usize - 1].into(),
+        text: statement.text.into(),
         reproduced: rep && c.missing.is_empty(),
-        rule: RULES[id as usize - 1].into(),
+        rule: statement.rule.into(),
         numbers: c.numbers,
         missing: (!c.missing.is_empty()).then(|| format!("no result for {}", c.missing.join(", "))),
     }
@@ -274,197 +326,241 @@ fn each_plate(c: &mut Ctx, mut f: impl FnMut(&mut Ctx, Plate) -> Option<bool>) -
     v.into_iter().try_fold(true, |acc, x| Some(acc & x?))
 }
 
-fn rule(c: &mut Ctx, id: u32) -> Option<bool> {
-    use Plate::*;
-    let top = |a: &Areas| a.top_mm2;
-    let bottom = |a: &Areas| a.bottom_mm2;
-    let top_c = |a: &Areas| a.top_centre_mm2;
-    let bottom_c = |a: &Areas| a.bottom_centre_mm2;
-    let edge = |a: &Areas| a.edge_mm2;
-    match id {
-        1 => {
-            let k = Case::rate(Iso, 60);
-            let (e, t, b) = (
-                c.area(k, "edge", edge),
-                c.area(k, "top-centre", top_c),
-                c.area(k, "bottom-centre", bottom_c),
-            );
-            Some(e? >= A_MIN && t? >= A_MIN && b? >= A_MIN)
+/// `acc && ok`, or `None` once any part is missing (every part is still evaluated, so its numbers
+/// are noted).
+fn and(acc: Option<bool>, ok: Option<bool>) -> Option<bool> {
+    Some(acc? && ok?)
+}
+
+fn top(a: &Areas) -> f64 {
+    a.top_mm2
+}
+fn bottom(a: &Areas) -> f64 {
+    a.bottom_mm2
+}
+fn top_centre(a: &Areas) -> f64 {
+    a.top_centre_mm2
+}
+fn bottom_centre(a: &Areas) -> f64 {
+    a.bottom_centre_mm2
+}
+fn edge(a: &Areas) -> f64 {
+    a.edge_mm2
+}
+fn top_plus_bottom(a: &Areas) -> f64 {
+    a.top_mm2 + a.bottom_mm2
+}
+
+/// (edge slice, top-centre, bottom-centre) of a case, each noted.
+fn edge_top_bottom(c: &mut Ctx, k: Case) -> (Option<f64>, Option<f64>, Option<f64>) {
+    (
+        c.area(k, "edge", edge),
+        c.area(k, "top-centre", top_centre),
+        c.area(k, "bottom-centre", bottom_centre),
+    )
+}
+
+/// Statement 1.
+fn iso_damaged_everywhere(c: &mut Ctx) -> Option<bool> {
+    let (e, t, b) = edge_top_bottom(c, Case::rate(Plate::Iso, 60));
+    Some(e? >= A_MIN && t? >= A_MIN && b? >= A_MIN)
+}
+
+/// Statement 2.
+fn iso_bottom_cross_star(c: &mut Ctx) -> Option<bool> {
+    let k = Case::rate(Plate::Iso, 60);
+    let b = c.area(k, "bottom-centre", bottom_centre)?;
+    let s = c.get(k)?.symmetry;
+    c.note("iso-60 bottom-centre min D4 Jaccard", s.min_jaccard);
+    c.note("iso-60 bottom-centre reach ratio", s.reach_ratio);
+    Some(b >= A_MIN && s.min_jaccard >= SYMMETRY_MIN && s.reach_ratio >= STAR_MIN)
+}
+
+/// Statement 3.
+fn lam0_edge_and_bottom_only(c: &mut Ctx) -> Option<bool> {
+    let (e, t, b) = edge_top_bottom(c, Case::rate(Plate::Lam0, 60));
+    Some(e? >= A_MIN && b? >= A_MIN && t? < A_MIN)
+}
+
+/// Statement 4.
+fn lam45_edge_only(c: &mut Ctx) -> Option<bool> {
+    let (e, t, b) = edge_top_bottom(c, Case::rate(Plate::Lam45, 60));
+    Some(e? >= A_MIN && t? < A_MIN && b? < A_MIN)
+}
+
+/// Every plate at each of `speeds` perforated (`want`) or not, with the numbers noted.
+fn perforation_at(c: &mut Ctx, speeds: &[u32], want: bool) -> Option<bool> {
+    let mut all = Some(true);
+    for p in Plate::ALL {
+        for &v in speeds {
+            let k = Case::rate(p, v);
+            let ok = c
+                .get(k)
+                .map(|o| (o.perforated, o.residual_m_s))
+                .map(|(perf, vr)| {
+                    c.note(
+                        format!("{} perforated", k.label()),
+                        f64::from(u8::from(perf)),
+                    );
+                    c.note(format!("{} residual velocity", k.label()), vr);
+                    perf == want
+                });
+            all = and(all, ok);
         }
-        2 => {
-            let k = Case::rate(Iso, 60);
-            let b = c.area(k, "bottom-centre", bottom_c)?;
-            let s = c.get(k)?.symmetry;
-            c.note("iso-60 bottom-centre min D4 Jaccard", s.min_jaccard);
-            c.note("iso-60 bottom-centre reach ratio", s.reach_ratio);
-            Some(b >= A_MIN && s.min_jaccard >= SYMMETRY_MIN && s.reach_ratio >= STAR_MIN)
-        }
-        3 => {
-            let k = Case::rate(Lam0, 60);
-            let (e, b, t) = (
-                c.area(k, "edge", edge),
-                c.area(k, "bottom-centre", bottom_c),
-                c.area(k, "top-centre", top_c),
-            );
-            Some(e? >= A_MIN && b? >= A_MIN && t? < A_MIN)
-        }
-        4 => {
-            let k = Case::rate(Lam45, 60);
-            let (e, t, b) = (
-                c.area(k, "edge", edge),
-                c.area(k, "top-centre", top_c),
-                c.area(k, "bottom-centre", bottom_c),
-            );
-            Some(e? >= A_MIN && t? < A_MIN && b? < A_MIN)
-        }
-        5 | 9 => {
-            let speeds: &[u32] = if id == 5 { &[60, 100] } else { &[200] };
-            let mut all = Some(true);
-            for p in Plate::ALL {
-                for &v in speeds {
-                    let k = Case::rate(p, v);
-                    let r = c.get(k).map(|o| (o.perforated, o.residual_m_s));
-                    all = match (all, r) {
-                        (Some(acc), Some((perf, vr))) => {
-                            c.note(
-                                format!("{} perforated", k.label()),
-                                f64::from(u8::from(perf)),
-                            );
-                            c.note(format!("{} residual velocity", k.label()), vr);
-                            Some(acc && perf == (id == 9))
-                        }
-                        _ => None,
-                    };
-                }
-            }
-            all
-        }
-        6 => each_plate(c, |c, p| {
-            let mut ok = Some(true);
-            for (name, pick) in [
-                ("top", top as fn(&Areas) -> f64),
-                ("bottom", bottom),
-                ("edge", edge),
-            ] {
-                let lo = c.area(Case::rate(p, 60), name, pick);
-                let hi = c.area(Case::rate(p, 100), name, pick);
-                ok = match (ok, lo, hi) {
-                    (Some(acc), Some(lo), Some(hi)) => Some(acc && (lo.max(hi) < A_MIN || hi > lo)),
-                    _ => None,
-                };
-            }
-            ok
-        }),
-        7 => each_plate(c, |c, p| {
-            let k = Case::rate(p, 100);
-            let (b, t) = (
-                c.area(k, "bottom-centre", bottom_c),
-                c.area(k, "top-centre", top_c),
-            );
-            Some(b? > t?)
-        }),
-        8 => each_plate(c, |c, p| {
-            let k = Case::rate(p, 100);
-            let r = c.get(k)?.ring;
-            c.note(format!("{} top patch mean φ", k.label()), r.patch_mean);
-            c.note(format!("{} top annulus mean φ", k.label()), r.annulus_mean);
-            Some(r.patch_mean < r.annulus_mean)
-        }),
-        10 => each_plate(c, |c, p| {
-            let (hi, lo) = (
-                c.area(Case::rate(p, 200), "edge", edge),
-                c.area(Case::rate(p, 100), "edge", edge),
-            );
-            Some(hi? < lo?)
-        }),
-        11 | 12 => {
-            let vs = c.ev.fig9_velocities.clone();
-            let mut series = Vec::new();
-            for &v in &vs {
-                let k = Case::rate(Lam45, v);
-                let (t, b) = (c.area(k, "top", top), c.area(k, "bottom", bottom));
-                if let (Some(t), Some(b)) = (t, b) {
-                    series.push((v, t, b));
-                }
-            }
-            if series.len() != vs.len() || series.is_empty() {
-                return None;
-            }
-            if id == 11 {
-                let (mut best, mut vbest) = (f64::NEG_INFINITY, 0);
-                for &(v, t, b) in &series {
-                    if t + b > best {
-                        (best, vbest) = (t + b, v);
-                    }
-                }
-                c.note("peak velocity", f64::from(vbest));
-                c.note("peak total", best);
-                let first = series[0].1 + series[0].2;
-                let last = series[series.len() - 1].1 + series[series.len() - 1].2;
-                Some((160..=180).contains(&vbest) && best > first && last < best)
-            } else {
-                Some(series.iter().all(|&(v, t, b)| {
-                    if v <= 160 {
-                        t > b
-                    } else if v >= 170 {
-                        t < b
-                    } else {
-                        true
-                    }
-                }))
-            }
-        }
-        13 => {
-            let mut ok = Some(true);
-            for v in [60, 100, 140] {
-                let rate = Case::rate(Lam45, v);
-                let pmb = Case {
-                    bonds: Bonds::Pmb,
-                    ..rate
-                };
-                let total = |a: &Areas| a.top_mm2 + a.bottom_mm2;
-                let (r, p) = (
-                    c.area(rate, "top+bottom", total),
-                    c.area(pmb, "top+bottom", total),
-                );
-                ok = match (ok, r, p) {
-                    (Some(acc), Some(r), Some(p)) => Some(acc && p > r),
-                    _ => None,
-                };
-            }
-            ok
-        }
-        14 => {
-            let o = c.get(Case::rate(Iso, 60))?.onset;
-            let us = |t: Option<f64>| t.map_or(f64::NAN, |t| t * 1e6);
-            c.note("iso-60 onset edge (µs)", us(o.edge_s));
-            c.note("iso-60 onset bottom (µs)", us(o.bottom_s));
-            c.note("iso-60 onset top (µs)", us(o.top_s));
-            match (o.edge_s, o.bottom_s, o.top_s) {
-                (Some(e), Some(b), Some(t)) => Some(e < b && b < t),
-                _ => Some(false),
-            }
-        }
-        15 => {
-            let mut get = |p: Plate| {
-                let l = c.ev.limits.get(&p).copied();
-                match l {
-                    Some(l) => {
-                        c.note(format!("{} limit bracket lo", p.name()), l.lo_m_s);
-                        c.note(format!("{} limit bracket hi", p.name()), l.hi_m_s);
-                        Some(l)
-                    }
-                    None => {
-                        c.missing.push(format!("{} ballistic limit", p.name()));
-                        None
-                    }
-                }
-            };
-            let (i, l0, l45) = (get(Iso), get(Lam0), get(Lam45));
-            Some(l45?.lo_m_s >= l0?.hi_m_s && l0?.lo_m_s >= i?.hi_m_s)
-        }
-        _ => None,
     }
+    all
+}
+
+/// Statement 5.
+fn none_perforated_below_200(c: &mut Ctx) -> Option<bool> {
+    perforation_at(c, &[60, 100], false)
+}
+
+/// Statement 9.
+fn all_perforated_at_200(c: &mut Ctx) -> Option<bool> {
+    perforation_at(c, &[200], true)
+}
+
+/// Statement 6.
+fn damage_grows_60_to_100(c: &mut Ctx) -> Option<bool> {
+    each_plate(c, |c, p| {
+        let mut ok = Some(true);
+        for (name, pick) in [
+            ("top", top as fn(&Areas) -> f64),
+            ("bottom", bottom),
+            ("edge", edge),
+        ] {
+            let lo = c.area(Case::rate(p, 60), name, pick);
+            let hi = c.area(Case::rate(p, 100), name, pick);
+            let grows = lo.zip(hi).map(|(lo, hi)| lo.max(hi) < A_MIN || hi > lo);
+            ok = and(ok, grows);
+        }
+        ok
+    })
+}
+
+/// Statement 7.
+fn bottom_centre_above_top_centre(c: &mut Ctx) -> Option<bool> {
+    each_plate(c, |c, p| {
+        let k = Case::rate(p, 100);
+        let (b, t) = (
+            c.area(k, "bottom-centre", bottom_centre),
+            c.area(k, "top-centre", top_centre),
+        );
+        Some(b? > t?)
+    })
+}
+
+/// Statement 8.
+fn top_ring(c: &mut Ctx) -> Option<bool> {
+    each_plate(c, |c, p| {
+        let k = Case::rate(p, 100);
+        let r = c.get(k)?.ring;
+        c.note(format!("{} top patch mean φ", k.label()), r.patch_mean);
+        c.note(format!("{} top annulus mean φ", k.label()), r.annulus_mean);
+        Some(r.patch_mean < r.annulus_mean)
+    })
+}
+
+/// Statement 10.
+fn less_edge_at_200(c: &mut Ctx) -> Option<bool> {
+    each_plate(c, |c, p| {
+        let (hi, lo) = (
+            c.area(Case::rate(p, 200), "edge", edge),
+            c.area(Case::rate(p, 100), "edge", edge),
+        );
+        Some(hi? < lo?)
+    })
+}
+
+/// The Fig. 9 series `(velocity, top, bottom)` of (±45/0)s, every area noted; `None` unless every
+/// velocity has a result.
+fn fig9_series(c: &mut Ctx) -> Option<Vec<(u32, f64, f64)>> {
+    let vs = c.ev.fig9_velocities.clone();
+    let mut series = Vec::new();
+    for &v in &vs {
+        let k = Case::rate(Plate::Lam45, v);
+        let (t, b) = (c.area(k, "top", top), c.area(k, "bottom", bottom));
+        if let (Some(t), Some(b)) = (t, b) {
+            series.push((v, t, b));
+        }
+    }
+    (series.len() == vs.len() && !series.is_empty()).then_some(series)
+}
+
+/// Statement 11.
+fn fig9_peak_near_170(c: &mut Ctx) -> Option<bool> {
+    let series = fig9_series(c)?;
+    let (mut best, mut vbest) = (f64::NEG_INFINITY, 0);
+    for &(v, t, b) in &series {
+        if t + b > best {
+            (best, vbest) = (t + b, v);
+        }
+    }
+    c.note("peak velocity", f64::from(vbest));
+    c.note("peak total", best);
+    let total = |i: usize| series[i].1 + series[i].2;
+    let (first, last) = (total(0), total(series.len() - 1));
+    Some((160..=180).contains(&vbest) && best > first && last < best)
+}
+
+/// Statement 12.
+fn fig9_top_bottom_cross(c: &mut Ctx) -> Option<bool> {
+    let series = fig9_series(c)?;
+    Some(series.iter().all(|&(v, t, b)| match v {
+        ..=160 => t > b,
+        170.. => t < b,
+        _ => true,
+    }))
+}
+
+/// Statement 13.
+fn pmb_above_rate(c: &mut Ctx) -> Option<bool> {
+    let mut ok = Some(true);
+    for v in [60, 100, 140] {
+        let rate = Case::rate(Plate::Lam45, v);
+        let pmb = Case {
+            bonds: Bonds::Pmb,
+            ..rate
+        };
+        let r = c.area(rate, "top+bottom", top_plus_bottom);
+        let p = c.area(pmb, "top+bottom", top_plus_bottom);
+        ok = and(ok, r.zip(p).map(|(r, p)| p > r));
+    }
+    ok
+}
+
+/// Statement 14.
+fn onset_edge_bottom_top(c: &mut Ctx) -> Option<bool> {
+    let o = c.get(Case::rate(Plate::Iso, 60))?.onset;
+    let us = |t: Option<f64>| t.map_or(f64::NAN, |t| t * 1e6);
+    c.note("iso-60 onset edge (µs)", us(o.edge_s));
+    c.note("iso-60 onset bottom (µs)", us(o.bottom_s));
+    c.note("iso-60 onset top (µs)", us(o.top_s));
+    match (o.edge_s, o.bottom_s, o.top_s) {
+        (Some(e), Some(b), Some(t)) => Some(e < b && b < t),
+        _ => Some(false),
+    }
+}
+
+/// Statement 15.
+fn strength_order(c: &mut Ctx) -> Option<bool> {
+    let mut get = |p: Plate| {
+        let l = c.ev.limits.get(&p).copied();
+        match l {
+            Some(l) => {
+                c.note(format!("{} limit bracket lo", p.name()), l.lo_m_s);
+                c.note(format!("{} limit bracket hi", p.name()), l.hi_m_s);
+                Some(l)
+            }
+            None => {
+                c.missing.push(format!("{} ballistic limit", p.name()));
+                None
+            }
+        }
+    };
+    let (i, l0, l45) = (get(Plate::Iso), get(Plate::Lam0), get(Plate::Lam45));
+    Some(l45?.lo_m_s >= l0?.hi_m_s && l0?.lo_m_s >= i?.hi_m_s)
 }
 
 #[cfg(test)]
