@@ -18,6 +18,7 @@ use super::ballistic::{self, record, search_all, ProbeRecord, Search, Store};
 use super::sweep::{emit_jobs, run_points, Point, PoolOptions};
 use super::CliError;
 use crate::config;
+use crate::export::tables::SummaryRecord;
 use crate::study::rules::{Bonds, Case, Plate};
 use hypothesis::Hypothesis;
 
@@ -157,31 +158,7 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         .map(|&c| store.point(&c.label(), load_case(&h, c, &args.overrides)?))
         .collect::<Result<_, CliError>>()?;
     if let Some(dir) = &args.emit_jobs {
-        // Each job runs into the store folder the scorecard will look in.
-        let named: Vec<Point> = points
-            .iter()
-            .map(|p| Point {
-                label: p
-                    .dir
-                    .file_name()
-                    .map_or(p.label.clone(), |n| n.to_string_lossy().into_owned()),
-                ..p.clone()
-            })
-            .collect();
-        emit_jobs(
-            dir,
-            &format!("paper --hypothesis {}", h.name),
-            &args.overrides,
-            &named,
-            args.threads.map(|t| t as usize),
-        )?;
-        println!(
-            "  then:         pdimpact paper --hypothesis {}{} --runs {} --out OUT   (reuses these runs, runs the ballistic-limit probes)",
-            args.hypothesis,
-            if args.quick { " --quick" } else { "" },
-            dir.display()
-        );
-        return Ok(());
+        return emit(args, &h, dir, &points);
     }
     let opts = PoolOptions {
         jobs: args.jobs as usize,
@@ -194,38 +171,14 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         eprintln!("interrupted: run the same command again to resume (finished runs are reused)");
         return Err(CliError::Interrupted);
     }
-    let mut ran_now = report.ran;
     let mut results = BTreeMap::new();
     for ((case, point), result) in cases.iter().zip(&points).zip(&report.results) {
         if let Some(s) = result {
             results.insert(*case, (point.clone(), s.clone()));
         }
     }
-    // Ballistic limits, seeded with the plate's rate-dependent cases.
-    let tol = if args.quick { LIMIT_TOL.1 } else { LIMIT_TOL.0 };
-    let searches: Vec<Search> = Plate::ALL
-        .iter()
-        .map(|&p| Search {
-            name: p.name().into(),
-            preset: base_preset(p, Bonds::Rate).into(),
-            overrides: overrides(&h, p, &args.overrides),
-            lo: LIMIT_RANGE.0,
-            hi: LIMIT_RANGE.1,
-            tol,
-        })
-        .collect();
-    let seeds: Vec<Vec<ProbeRecord>> = Plate::ALL
-        .iter()
-        .map(|&p| {
-            results
-                .iter()
-                .filter(|(c, _)| c.plate == p && c.bonds == Bonds::Rate)
-                .map(|(c, (pt, s))| record(f64::from(c.velocity_m_s), s, &pt.dir))
-                .collect()
-        })
-        .collect();
-    let (limits, probes_ran) = search_all(&searches, &seeds, &store, &opts)?;
-    ran_now += probes_ran;
+    let (limits, probes_ran) = limits(args, &h, &results, &store, &opts)?;
+    let ran_now = report.ran + probes_ran;
     std::fs::create_dir_all(&out)
         .map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot create {}: {e}", out.display())))?;
     for (p, l) in Plate::ALL.iter().zip(&limits) {
@@ -252,4 +205,72 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
     );
     report.check_failed("runs failed (their statements are scored as not reproduced)")?;
     Ok(())
+}
+
+/// `--emit-jobs DIR`: the cases as cluster jobs, each running into the store folder the scorecard
+/// will look in.
+fn emit(
+    args: &PaperArgs,
+    h: &Hypothesis,
+    dir: &std::path::Path,
+    points: &[Point],
+) -> Result<(), CliError> {
+    let named: Vec<Point> = points
+        .iter()
+        .map(|p| Point {
+            label: p
+                .dir
+                .file_name()
+                .map_or(p.label.clone(), |n| n.to_string_lossy().into_owned()),
+            ..p.clone()
+        })
+        .collect();
+    emit_jobs(
+        dir,
+        &format!("paper --hypothesis {}", h.name),
+        &args.overrides,
+        &named,
+        args.threads.map(|t| t as usize),
+    )?;
+    println!(
+        "  then:         pdimpact paper --hypothesis {}{} --runs {} --out OUT   (reuses these runs, runs the ballistic-limit probes)",
+        args.hypothesis,
+        if args.quick { " --quick" } else { "" },
+        dir.display()
+    );
+    Ok(())
+}
+
+/// The ballistic limits of the three plates, each search seeded with the plate's rate-dependent
+/// cases; also how many probes were run now.
+fn limits(
+    args: &PaperArgs,
+    h: &Hypothesis,
+    results: &BTreeMap<Case, (Point, SummaryRecord)>,
+    store: &Store,
+    opts: &PoolOptions,
+) -> Result<(Vec<ballistic::Limit>, usize), CliError> {
+    let tol = if args.quick { LIMIT_TOL.1 } else { LIMIT_TOL.0 };
+    let searches: Vec<Search> = Plate::ALL
+        .iter()
+        .map(|&p| Search {
+            name: p.name().into(),
+            preset: base_preset(p, Bonds::Rate).into(),
+            overrides: overrides(h, p, &args.overrides),
+            lo: LIMIT_RANGE.0,
+            hi: LIMIT_RANGE.1,
+            tol,
+        })
+        .collect();
+    let seeds: Vec<Vec<ProbeRecord>> = Plate::ALL
+        .iter()
+        .map(|&p| {
+            results
+                .iter()
+                .filter(|(c, _)| c.plate == p && c.bonds == Bonds::Rate)
+                .map(|(c, (pt, s))| record(f64::from(c.velocity_m_s), s, &pt.dir))
+                .collect()
+        })
+        .collect();
+    search_all(&searches, &seeds, store, opts)
 }
