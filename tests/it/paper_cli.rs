@@ -85,6 +85,61 @@ fn a_quick_scorecard_decides_every_statement_and_reuses_its_runs() {
 }
 
 #[test]
+fn a_screen_runs_the_table_1_cases_and_a_later_scorecard_reuses_them() {
+    let dir = tempfile::tempdir().expect("dir");
+    let hyp = dir.path().join("tiny.toml");
+    std::fs::write(&hyp, TINY).expect("write");
+    let (out, runs) = (dir.path().join("screen"), dir.path().join("runs"));
+    let arg = |p: &Path| p.to_str().expect("utf-8").to_string();
+    let r = pdimpact(&[
+        "paper",
+        "--screen",
+        "-q",
+        "--hypothesis",
+        &arg(&hyp),
+        "--runs",
+        &arg(&runs),
+        "--out",
+        &arg(&out),
+    ]);
+    let stdout = String::from_utf8_lossy(&r.stdout).into_owned();
+    assert!(
+        r.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(stdout.contains(", 3 run now,"), "{stdout}");
+    let card: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("scorecard.json")).expect("json"))
+            .expect("parse");
+    assert_eq!(card["screen"], true);
+    let ids: Vec<u64> = card["statements"]
+        .as_array()
+        .expect("statements")
+        .iter()
+        .map(|s| s["id"].as_u64().expect("id"))
+        .collect();
+    assert_eq!(ids, [1, 2, 3, 4]);
+    assert!(card["limits"].as_object().expect("limits").is_empty());
+    let md = std::fs::read_to_string(out.join("scorecard.md")).expect("md");
+    assert!(
+        md.contains("SCREEN") && md.contains("of 4 statements reproduced"),
+        "{md}"
+    );
+    assert!(!md.contains("## Ballistic limits"));
+    // The three runs are the ones a quick scorecard needs first: it runs the other cases only.
+    let full = paper(&hyp, &dir.path().join("card"), &runs);
+    let text = String::from_utf8_lossy(&full.stdout).into_owned();
+    assert!(full.status.success(), "{text}");
+    let card: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("card").join("scorecard.json")).expect("json"),
+    )
+    .expect("parse");
+    let total = card["runs"].as_array().expect("runs").len() as u64;
+    assert_eq!(card["runs_run_now"].as_u64(), Some(total - 3), "{text}");
+}
+
+#[test]
 fn emitted_jobs_are_the_cases_in_store_folders() {
     let dir = tempfile::tempdir().expect("dir");
     let hyp = dir.path().join("tiny.toml");

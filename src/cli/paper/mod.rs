@@ -45,6 +45,10 @@ pub struct PaperArgs {
     /// Fewer runs: Fig. 9 at 30, 60, 100, 130, 170, 200 m/s, ballistic limits to ±5 m/s.
     #[arg(long)]
     pub quick: bool,
+    /// A first look: only the Table 1 cases (the three plates at 60 m/s, rate-dependent bonds) and
+    /// statements 1–4, no ballistic limits. Its runs are reused by a later scorecard.
+    #[arg(long, conflicts_with = "quick")]
+    pub screen: bool,
     /// List the embedded hypotheses and exit.
     #[arg(long)]
     pub list: bool,
@@ -94,8 +98,14 @@ fn overrides(h: &Hypothesis, plate: Plate, extra: &[String]) -> Vec<String> {
     h.set.iter().chain(group).chain(extra).cloned().collect()
 }
 
-/// Every case the statements need.
-pub fn cases(quick: bool) -> BTreeSet<Case> {
+/// Statements a `--screen` decides: those of Table 1.
+pub const SCREEN_STATEMENTS: std::ops::RangeInclusive<u32> = 1..=4;
+
+/// Every case the statements need; with `screen`, only the Table 1 cases.
+pub fn cases(quick: bool, screen: bool) -> BTreeSet<Case> {
+    if screen {
+        return Plate::ALL.iter().map(|&p| Case::rate(p, 60)).collect();
+    }
     let mut set = BTreeSet::new();
     for p in Plate::ALL {
         for v in [60, 100, 200] {
@@ -152,7 +162,7 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         hashed: true,
     };
     // Plan every case first: bad input stops here, before anything runs.
-    let cases: Vec<Case> = cases(args.quick).into_iter().collect();
+    let cases: Vec<Case> = cases(args.quick, args.screen).into_iter().collect();
     let points: Vec<Point> = cases
         .iter()
         .map(|&c| store.point(&c.label(), load_case(&h, c, &args.overrides)?))
@@ -177,7 +187,11 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
             results.insert(*case, (point.clone(), s.clone()));
         }
     }
-    let (limits, probes_ran) = limits(args, &h, &results, &store, &opts)?;
+    let (limits, probes_ran) = if args.screen {
+        (Vec::new(), 0)
+    } else {
+        limits(args, &h, &results, &store, &opts)?
+    };
     let ran_now = report.ran + probes_ran;
     std::fs::create_dir_all(&out)
         .map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot create {}: {e}", out.display())))?;
@@ -194,10 +208,17 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
     )?;
     score::write(&out, &card)?;
     println!(
-        "{}: {}/15 statements reproduced{} ({} runs, {} run now, {:.0} s) → {d}/scorecard.md, {d}/scorecard.json",
+        "{}: {}/{} statements reproduced{} ({} runs, {} run now, {:.0} s) → {d}/scorecard.md, {d}/scorecard.json",
         h.name,
         card.score,
-        if args.quick { " (quick)" } else { "" },
+        card.statements.len(),
+        if args.quick {
+            " (quick)"
+        } else if args.screen {
+            " (screen: Table 1 only)"
+        } else {
+            ""
+        },
         card.runs.len(),
         ran_now,
         card.wall_time_s,

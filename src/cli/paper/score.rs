@@ -73,9 +73,11 @@ pub struct Scorecard {
     pub damage_threshold: f64,
     /// Scored on the `--quick` set of runs.
     pub quick: bool,
+    /// A `--screen`: the Table 1 cases and statements 1–4 only, no ballistic limits.
+    pub screen: bool,
     /// Fig. 9 velocities used (m/s).
     pub fig9_velocities_m_s: Vec<u32>,
-    /// Statements reproduced (of 15).
+    /// Statements reproduced (of 15, or of 4 in a screen).
     pub score: usize,
     pub statements: Vec<Statement>,
     /// Ballistic limits by plate.
@@ -215,7 +217,10 @@ pub fn scorecard(
             },
         );
     }
-    let statements = rules::score(&ev);
+    let mut statements = rules::score(&ev);
+    if args.screen {
+        statements.retain(|s| super::SCREEN_STATEMENTS.contains(&s.id));
+    }
     let mut runs: BTreeMap<String, RunCost> = BTreeMap::new();
     for (case, (point, s)) in results {
         runs.insert(
@@ -268,7 +273,8 @@ pub fn scorecard(
         },
         damage_threshold: phi_c,
         quick: args.quick,
-        fig9_velocities_m_s: fig9,
+        screen: args.screen,
+        fig9_velocities_m_s: if args.screen { Vec::new() } else { fig9 },
         score: statements.iter().filter(|s| s.reproduced).count(),
         statements,
         limits: limit_table,
@@ -297,7 +303,7 @@ fn num(v: f64) -> String {
 /// `scorecard.md`.
 pub fn markdown(c: &Scorecard) -> String {
     let mut md = format!(
-        "# Scorecard: {}\n\n{}\n\n- basis: {}\n- overrides: all {:?}, isotropic {:?}, laminates {:?}\n- damage threshold φ_c = {}\n- {}\n- **{} of 15 statements reproduced**\n- {} runs ({} run now), wall time of this invocation {:.0} s; written by {}\n\n",
+        "# Scorecard: {}\n\n{}\n\n- basis: {}\n- overrides: all {:?}, isotropic {:?}, laminates {:?}\n- damage threshold φ_c = {}\n- {}\n- **{} of {} statements reproduced**\n- {} runs ({} run now), wall time of this invocation {:.0} s; written by {}\n\n",
         c.hypothesis,
         c.description,
         if c.basis.is_empty() { "–" } else { &c.basis },
@@ -305,12 +311,15 @@ pub fn markdown(c: &Scorecard) -> String {
         c.overrides.iso,
         c.overrides.laminate,
         c.damage_threshold,
-        if c.quick {
+        if c.screen {
+            "SCREEN: the Table 1 cases (60 m/s) and statements 1–4 only, no ballistic limits".to_string()
+        } else if c.quick {
             format!("QUICK scorecard: Fig. 9 at {:?} m/s only, ballistic limits to ±{} m/s", c.fig9_velocities_m_s, super::LIMIT_TOL.1)
         } else {
             format!("full scorecard: Fig. 9 at {:?} m/s, ballistic limits to ±{} m/s", c.fig9_velocities_m_s, super::LIMIT_TOL.0)
         },
         c.score,
+        c.statements.len(),
         c.runs.len(),
         c.runs_run_now,
         c.wall_time_s,
@@ -335,21 +344,23 @@ pub fn markdown(c: &Scorecard) -> String {
             s.rule
         ));
     }
-    md.push_str("\n## Ballistic limits\n\n| plate | bracket (m/s) | Lambert–Jonas v_bl (m/s) | a | p | probes |\n|---|---|---|---|---|---|\n");
-    for (name, l) in &c.limits {
-        let f = l.lambert_jonas;
-        md.push_str(&format!(
-            "| {name} | {} – {}{} | {} | {} | {} | {} |\n",
-            num(l.bracket_m_s[0]),
-            num(l.bracket_m_s[1]),
-            l.range_error
-                .as_ref()
-                .map_or(String::new(), |e| format!(" ({e})")),
-            f.map_or("–".into(), |f| num(f.v_bl_m_s)),
-            f.map_or("–".into(), |f| num(f.a)),
-            f.map_or("–".into(), |f| num(f.p)),
-            l.probes
-        ));
+    if !c.limits.is_empty() {
+        md.push_str("\n## Ballistic limits\n\n| plate | bracket (m/s) | Lambert–Jonas v_bl (m/s) | a | p | probes |\n|---|---|---|---|---|---|\n");
+        for (name, l) in &c.limits {
+            let f = l.lambert_jonas;
+            md.push_str(&format!(
+                "| {name} | {} – {}{} | {} | {} | {} | {} |\n",
+                num(l.bracket_m_s[0]),
+                num(l.bracket_m_s[1]),
+                l.range_error
+                    .as_ref()
+                    .map_or(String::new(), |e| format!(" ({e})")),
+                f.map_or("–".into(), |f| num(f.v_bl_m_s)),
+                f.map_or("–".into(), |f| num(f.a)),
+                f.map_or("–".into(), |f| num(f.p)),
+                l.probes
+            ));
+        }
     }
     md.push_str("\n## Runs\n\n| run | steps | wall time (s) |\n|---|---|---|\n");
     for r in &c.runs {
