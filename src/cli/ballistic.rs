@@ -52,6 +52,9 @@ pub struct BallisticArgs {
     /// Do not write each probe's final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
+    /// Do not write each probe's frames.bin (the maps of every sample step, for `pdimpact view`).
+    #[arg(long)]
+    pub no_frames: bool,
     /// No progress bars.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -406,6 +409,7 @@ pub fn ballistic_limit(args: &BallisticArgs) -> Result<(), CliError> {
         jobs: args.jobs as usize,
         threads: args.threads.map(|t| t as usize),
         vtu: !args.no_vtu,
+        frames: !args.no_frames,
         quiet: args.quiet,
     };
     let limit = search_all(std::slice::from_ref(&search), &[], &store, &opts)?

@@ -44,6 +44,9 @@ pub struct CompareArgs {
     /// Do not write each run's final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
+    /// Do not write each run's frames.bin (the maps of every sample step, for `pdimpact view`).
+    #[arg(long)]
+    pub no_frames: bool,
     /// No progress bars.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -129,6 +132,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), CliError> {
         jobs: args.jobs as usize,
         threads: args.threads.map(|t| t as usize),
         vtu: !args.no_vtu,
+        frames: !args.no_frames,
         quiet: args.quiet,
     };
     let report = run_points(&points, &opts, &mut |_| Ok(()))?;

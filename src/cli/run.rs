@@ -13,6 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::batch::{self, BatchResult};
 use crate::config::Scenario;
+use crate::export::frames::{self, FramesWriter};
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
 use crate::export::{self, OutDir, VtuFormat, VtuSeries};
 use crate::report::{self, Summary};
@@ -38,7 +39,7 @@ pub struct RunArgs {
     /// Re-run the case recorded in DIR/manifest.json, bit for bit (`--set` makes a variation of it).
     #[arg(long, value_name = "DIR")]
     pub from: Option<PathBuf>,
-    /// Folder for summary.json, timeseries.csv, damage.csv, damage.png, final.vtu and manifest.json
+    /// Folder for summary.json, timeseries.csv, damage.csv, damage.png, final.vtu, frames.bin and manifest.json
     /// (created if missing; nothing is written unless the run starts). The run replaces the folder
     /// whole when it ends: it is built beside it as .NAME.pdimpact-PID-N and swapped in.
     #[arg(long)]
@@ -52,6 +53,9 @@ pub struct RunArgs {
     /// Do not write final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
+    /// Do not write frames.bin (the damage maps of every sample step, for `pdimpact view` and scrubbing).
+    #[arg(long)]
+    pub no_frames: bool,
     /// Encoding of final.vtu and the frames: zlib-compressed binary, or ASCII text.
     #[arg(long, value_enum, default_value_t = VtuFormat::Binary)]
     pub vtu_format: VtuFormat,
@@ -75,6 +79,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let outputs = Outputs {
         dir: args.out.as_deref(),
         vtu: !args.no_vtu,
+        frames: !args.no_frames,
         vtu_format: args.vtu_format,
         export_every_us: args.export_every_us,
     };
@@ -173,6 +178,8 @@ pub(super) struct Outputs<'a> {
     pub dir: Option<&'a Path>,
     /// Write `final.vtu`.
     pub vtu: bool,
+    /// Write `frames.bin` (the maps of every sample step).
+    pub frames: bool,
     /// Encoding of the `.vtu` files.
     pub vtu_format: VtuFormat,
     /// Write a VTU frame every this many µs of simulated time.
@@ -281,19 +288,37 @@ fn execute_case(
         );
     }
     let mut export_error = None;
-    let result = batch::run_to_end_with(&mut sim, stop, progress, &mut |s| match series
-        .as_mut()
-        .map(|v| v.observe(s))
-    {
-        Some(Err(e)) => {
-            export_error = Some(e);
-            ControlFlow::Break(())
+    // The maps of every sample step (the steps `batch` samples), compressed as they come.
+    let mut frames = (folder.is_some() && out.frames).then(FramesWriter::new);
+    let mut frames_error = None;
+    let result = batch::run_to_end_with(&mut sim, stop, progress, &mut |s| {
+        if let Some(w) = frames.as_mut().filter(|_| batch::sample_due(s)) {
+            if let Err(e) = w.push_sim(s) {
+                frames_error = Some(e);
+                return ControlFlow::Break(());
+            }
         }
-        _ => ControlFlow::Continue(()),
+        match series.as_mut().map(|v| v.observe(s)) {
+            Some(Err(e)) => {
+                export_error = Some(e);
+                ControlFlow::Break(())
+            }
+            _ => ControlFlow::Continue(()),
+        }
     });
+    // An interrupted or failed run ends with a sample of a step that was not due: add its maps too.
+    if let Some(w) = frames.as_mut() {
+        let last = result.history.last().map(|s| s.t_s.to_bits());
+        if frames_error.is_none() && last.is_some() && last != w.last_time_s().map(f64::to_bits) {
+            frames_error = w.push_sim(&sim).err();
+        }
+    }
     let summary = Summary::new(&sim, &result);
-    let mut write_error =
-        export_error.map(|e| anyhow::Error::new(e).context("cannot write a VTU frame"));
+    let mut write_error = export_error
+        .map(|e| anyhow::Error::new(e).context("cannot write a VTU frame"))
+        .or_else(|| {
+            frames_error.map(|e| anyhow::Error::new(e).context("cannot record the frames"))
+        });
     if write_error.is_none() {
         if let Some(v) = series.as_mut() {
             write_error = v
@@ -310,8 +335,8 @@ fn execute_case(
             &result,
             &summary,
             out.vtu.then_some(out.vtu_format),
-            started,
-            started_unix_s,
+            frames.as_ref(),
+            (started, started_unix_s),
         )
         .and_then(|f| {
             folder
@@ -345,15 +370,16 @@ fn frame_interval(t_us: f64, dt_s: f64) -> Result<u64, CliError> {
     Ok(((t_us / dt_us).round() as u64).max(1))
 }
 
-/// Writes the result files; returns their names in writing order (`summary.json` last).
+/// Writes the result files; returns their names in writing order (`summary.json` last). `started`:
+/// when the command started, as an instant and in Unix seconds.
 fn write_results(
     dir: &Path,
     sim: &Simulation,
     result: &BatchResult,
     summary: &Summary,
     vtu: Option<VtuFormat>,
-    started: Instant,
-    started_unix_s: u64,
+    frames: Option<&FramesWriter>,
+    (started, started_unix_s): (Instant, u64),
 ) -> anyhow::Result<Vec<String>> {
     let mut files = Vec::new();
     let mut done = |name: &str| files.push(name.to_string());
@@ -386,6 +412,13 @@ fn write_results(
         export::write_vtu_for(&dir.join("final.vtu"), sim, format)
             .context("cannot write final.vtu")?;
         done("final.vtu");
+    }
+    if let Some(w) = frames {
+        let bytes = w
+            .finish(&result.history, sim.end_time_s(), sim.dt_s())
+            .context("cannot assemble frames.bin")?;
+        frames::write_frames(dir, &bytes).context("cannot write frames.bin")?;
+        done(frames::FRAMES_FILE);
     }
     done(manifest::MANIFEST);
     done("summary.json");

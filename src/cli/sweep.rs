@@ -74,6 +74,9 @@ pub struct SweepArgs {
     /// Do not write each point's final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
+    /// Do not write each point's frames.bin (the maps of every sample step, for `pdimpact view`).
+    #[arg(long)]
+    pub no_frames: bool,
     /// No progress bars.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -206,6 +209,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         jobs: args.jobs as usize,
         threads: args.threads.map(|t| t as usize),
         vtu: !args.no_vtu,
+        frames: !args.no_frames,
         quiet: args.quiet,
     };
     let report = run_points(&points, &opts, &mut |results| {

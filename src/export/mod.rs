@@ -26,6 +26,7 @@
 pub mod colormap;
 pub mod fields;
 pub mod figure;
+pub mod frames;
 pub mod labels;
 pub mod manifest;
 pub mod maps;
@@ -42,6 +43,7 @@ pub mod vtu;
 pub use self::colormap::{normalize, ColorMap};
 pub use self::fields::{write_vtu_for, NodeFields, VTU_ARRAYS};
 pub use self::figure::{Figure, FigureSvg};
+pub use self::frames::{Frames, FramesError, FramesWriter, FRAMES_FILE};
 pub use self::manifest::{read_manifest, write_manifest, Manifest, Program};
 pub use self::maps::{comparison_figure, damage_figure, write_snapshot_pngs};
 pub use self::outdir::{OutDir, OutDirError};

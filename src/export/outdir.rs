@@ -25,7 +25,7 @@ use super::series::{COLLECTION, FRAMES_DIR};
 use crate::atomic::{process_is_gone, remove_orphan_temporaries, temporary_owner};
 
 /// The names a run writes into its folder (besides hidden temporaries).
-pub const RUN_FILES: [&str; 9] = [
+pub const RUN_FILES: [&str; 10] = [
     "summary.json",
     "timeseries.csv",
     "damage.csv",
@@ -35,6 +35,7 @@ pub const RUN_FILES: [&str; 9] = [
     MANIFEST,
     COLLECTION,
     FRAMES_DIR,
+    super::frames::FRAMES_FILE,
 ];
 
 /// Marks build and retired folders beside the target: `.NAME.pdimpact-PID-N` / `.NAME.pdimpact-old-PID-N`.

@@ -10,6 +10,7 @@ mod ballistic_cli;
 mod cli;
 mod engine;
 mod export_files;
+mod frames;
 mod paper_cli;
 mod reliability;
 mod scale_out;

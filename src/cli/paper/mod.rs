@@ -67,6 +67,9 @@ pub struct PaperArgs {
     /// Write each run's final.vtu (off by default: the scorecard does not need it).
     #[arg(long)]
     pub vtu: bool,
+    /// Do not write each run's frames.bin (the maps of every sample step, for `pdimpact view`).
+    #[arg(long)]
+    pub no_frames: bool,
     /// No progress bars.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -187,6 +190,7 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         jobs: args.jobs as usize,
         threads: args.threads.map(|t| t as usize),
         vtu: args.vtu,
+        frames: !args.no_frames,
         quiet: args.quiet,
     };
     let report = run_points(&points, &opts, &mut |_| Ok(()))?;

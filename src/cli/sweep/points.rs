@@ -148,6 +148,8 @@ pub struct PoolOptions {
     pub threads: Option<usize>,
     /// Write each point's `final.vtu`.
     pub vtu: bool,
+    /// Write each point's `frames.bin`.
+    pub frames: bool,
     /// No progress bars.
     pub quiet: bool,
 }
@@ -356,6 +358,7 @@ fn run_one(
     let outputs = Outputs {
         dir: Some(&point.dir),
         vtu: opts.vtu,
+        frames: opts.frames,
         vtu_format: crate::export::VtuFormat::Binary,
         export_every_us: None,
     };

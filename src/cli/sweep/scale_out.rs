@@ -316,6 +316,7 @@ pub fn run_point(path: &Path, threads: Option<usize>, quiet: bool) -> Result<(),
         jobs: 1,
         threads,
         vtu,
+        frames: true,
         quiet,
     };
     let report = run_points(std::slice::from_ref(&point), &opts, &mut |_| Ok(()))?;

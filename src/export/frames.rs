@@ -1,0 +1,772 @@
+//! `frames.bin`: the damage maps of every sample step of a run, so that a finished run can be viewed and
+//! scrubbed through time without the simulation (docs/FRAMES.md has the byte layout).
+//!
+//! # API (stable: `pdimpact view` and the explorer's run view call it)
+//!
+//! - [`Frames::open`]`(run_dir) -> Result<Frames, FramesError>`: read and check `run_dir/frames.bin`
+//!   whole (magic, version, every frame's zlib checksum, the end marker); every error names the file.
+//! - [`Frames::len`], [`Frames::is_empty`], [`Frames::times_s`] (simulated time of each frame, s),
+//!   [`Frames::steps`], [`Frames::samples`] (the time-series row of each frame).
+//! - [`Frames::snapshot`]`(i) -> Snapshot`: a full [`Snapshot`] of frame `i` (grids, sample, and
+//!   `history` = the samples of frames `0..=i`), drawn by the explorer's panels unchanged.
+//! - Writing: [`FramesWriter::push_sim`] (headless runs, every sample step) or
+//!   [`FramesWriter::push_snapshot`], then [`FramesWriter::finish`] with the run's samples, and
+//!   [`write_frames`] (atomic).
+//!
+//! # Format, and why
+//!
+//! A small binary file of our own rather than a container format (HDF5, NetCDF, npz): the data are a
+//! handful of fixed-size f32 grids per frame, a reader is 60 lines of Rust or Python (numpy only), and no
+//! new dependency is pulled. Grids are stored **losslessly** as the bits of their f32 values (`NaN`
+//! included, so a round trip is bit-identical). Damage only grows, so consecutive frames are nearly equal:
+//! each frame stores its cells' bits XOR the previous frame's (every [`KEY_EVERY`]-th frame is a key frame
+//! XOR zero, so reading frame `i` inflates at most `KEY_EVERY` frames), byte-planed (all first bytes, then
+//! all second bytes, …) and zlib-compressed; unchanged cells become runs of zero bytes that deflate to
+//! almost nothing. Quantising to u8/u16 was rejected: φ = broken/initial bonds is not a multiple of 1/255,
+//! so it would not be bit-identical.
+
+use std::io::{Read, Write};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use flate2::read::ZlibDecoder;
+use flate2::write::ZlibEncoder;
+use flate2::Compression;
+use serde::{Deserialize, Serialize};
+
+use crate::sim::{observe, Simulation};
+use crate::snapshot::{DamageAreas, EnergyBudget, Grid, ProjectileSample, Sample, Snapshot};
+
+/// The file's name in a run folder.
+pub const FRAMES_FILE: &str = "frames.bin";
+/// First 8 bytes of the file.
+pub const MAGIC: [u8; 8] = *b"PDIFRAME";
+/// Last 8 bytes of a complete file.
+pub const END: [u8; 8] = *b"PDIFEND.";
+/// The format version this build writes and reads.
+pub const VERSION: u32 = 1;
+/// Every this many frames (0, K, 2K, …) is stored without reference to the one before.
+pub const KEY_EVERY: usize = 16;
+
+/// The columns of a frame's sample, in file order (booleans as 0.0 / 1.0).
+pub const SAMPLE_COLUMNS: [&str; 26] = [
+    "t_s",
+    "projectile.z_m",
+    "projectile.vz_m_s",
+    "projectile.contact_force_n",
+    "projectile.in_contact",
+    "projectile.perforated",
+    "projectile.rebounded",
+    "damage.threshold",
+    "damage.top_area_mm2",
+    "damage.bottom_area_mm2",
+    "damage.top_centre_area_mm2",
+    "damage.top_edge_area_mm2",
+    "damage.bottom_centre_area_mm2",
+    "damage.bottom_edge_area_mm2",
+    "damage.edge_area_mm2",
+    "damage.top_damage_sum_mm2",
+    "damage.bottom_damage_sum_mm2",
+    "damage.broken_bond_fraction",
+    "energy.projectile_kinetic_initial",
+    "energy.projectile_kinetic",
+    "energy.plate_kinetic",
+    "energy.strain",
+    "energy.broken_bonds",
+    "energy.damping",
+    "energy.contact",
+    "energy.balance_error",
+];
+
+/// Bytes of one row of the frame table: step, time, finished, record offset and length; plus
+/// `8 × (delamination grids + sample columns)`.
+const ROW_FIXED: usize = 8 + 8 + 1 + 8 + 4;
+
+/// Why a frames file cannot be read or written. Every message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum FramesError {
+    /// The file cannot be opened, read or written.
+    #[error("{file}: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The OS's error.
+        source: std::io::Error,
+    },
+    /// The file is not a frames file of this version, or it is damaged or incomplete.
+    #[error("{file}: {reason}")]
+    Format {
+        /// The file.
+        file: String,
+        /// What is wrong, for the user.
+        reason: String,
+    },
+}
+
+/// The size and placement of one grid, the same in every frame (`Grid` without its values).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridLayout {
+    /// `top`, `bottom`, `edge`, `cross_section`, or `delamination_K` (interface K|K+1, bottom first).
+    pub name: String,
+    /// Cells per row.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// See [`Grid::cell_width_m`].
+    pub cell_width_m: f64,
+    /// See [`Grid::cell_height_m`].
+    pub cell_height_m: f64,
+    /// See [`Grid::origin_x`].
+    pub origin_x: f64,
+    /// See [`Grid::origin_y`].
+    pub origin_y: f64,
+}
+
+impl GridLayout {
+    fn of(name: String, g: &Grid) -> GridLayout {
+        GridLayout {
+            name,
+            width: g.width,
+            height: g.height,
+            cell_width_m: g.cell_width_m,
+            cell_height_m: g.cell_height_m,
+            origin_x: g.origin_x,
+            origin_y: g.origin_y,
+        }
+    }
+
+    fn cells(&self) -> usize {
+        self.width * self.height
+    }
+
+    fn grid(&self, values: Vec<f32>) -> Grid {
+        Grid {
+            width: self.width,
+            height: self.height,
+            cell_width_m: self.cell_width_m,
+            cell_height_m: self.cell_height_m,
+            origin_x: self.origin_x,
+            origin_y: self.origin_y,
+            values,
+        }
+    }
+}
+
+/// The JSON header after the magic, version and length.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Header {
+    /// Frames in the file.
+    frames: usize,
+    /// See [`KEY_EVERY`].
+    key_every: usize,
+    /// Planned end time of the run (s).
+    end_time_s: f64,
+    /// Time step (s).
+    dt_s: f64,
+    /// The grids of every frame, in storage order.
+    grids: Vec<GridLayout>,
+    /// [`SAMPLE_COLUMNS`].
+    sample_columns: Vec<String>,
+}
+
+/// The per-frame facts kept beside the compressed grids.
+#[derive(Debug, Clone)]
+struct FrameMeta {
+    step: u64,
+    time_s: f64,
+    finished: bool,
+    delamination_mm2: Vec<f64>,
+}
+
+/// Collects the frames of one run, compressing each as it comes (the grids are not kept).
+#[derive(Debug, Default)]
+pub struct FramesWriter {
+    layouts: Vec<GridLayout>,
+    meta: Vec<FrameMeta>,
+    records: Vec<Vec<u8>>,
+    /// Cell bits of the last frame, all grids concatenated in layout order.
+    previous: Vec<u32>,
+}
+
+impl FramesWriter {
+    /// An empty writer.
+    pub fn new() -> FramesWriter {
+        FramesWriter::default()
+    }
+
+    /// Frames pushed so far.
+    pub fn len(&self) -> usize {
+        self.meta.len()
+    }
+
+    /// No frame pushed yet.
+    pub fn is_empty(&self) -> bool {
+        self.meta.is_empty()
+    }
+
+    /// Simulated time of the last frame pushed (s).
+    pub fn last_time_s(&self) -> Option<f64> {
+        self.meta.last().map(|m| m.time_s)
+    }
+
+    /// Compressed bytes held so far.
+    pub fn compressed_bytes(&self) -> usize {
+        self.records.iter().map(Vec::len).sum()
+    }
+
+    /// Add the maps of the simulation's current state, built exactly as `observe::snapshot` builds
+    /// them (without computing a sample: the run's sample of the same step is given to [`finish`](Self::finish)).
+    pub fn push_sim(&mut self, sim: &Simulation) -> Result<(), FramesError> {
+        let body = &sim.body;
+        let phi = observe::damage(sim);
+        let (delamination, delamination_mm2) =
+            observe::delamination_maps(sim, sim.scenario.spec.output.damage_threshold);
+        let top = observe::layer_grid(body, &phi, body.lattice.n_layers - 1);
+        let bottom = observe::layer_grid(body, &phi, 0);
+        let edge = observe::edge_slice(body, &phi);
+        let cross = observe::cross_section(body, &phi);
+        let mut grids = vec![&top, &bottom, &edge, &cross];
+        grids.extend(delamination.iter());
+        self.push_parts(
+            FrameMeta {
+                step: sim.step_count(),
+                time_s: sim.time_s(),
+                finished: sim.is_finished(),
+                delamination_mm2,
+            },
+            &grids,
+        )
+    }
+
+    /// Add the maps of a snapshot (its sample is given to [`finish`](Self::finish) with the others).
+    pub fn push_snapshot(&mut self, s: &Snapshot) -> Result<(), FramesError> {
+        let mut grids = vec![&s.top, &s.bottom, &s.edge, &s.cross_section];
+        grids.extend(s.delamination.iter());
+        self.push_parts(
+            FrameMeta {
+                step: s.step,
+                time_s: s.time_s,
+                finished: s.finished,
+                delamination_mm2: s.delamination_mm2.clone(),
+            },
+            &grids,
+        )
+    }
+
+    fn push_parts(&mut self, meta: FrameMeta, grids: &[&Grid]) -> Result<(), FramesError> {
+        let layouts: Vec<GridLayout> = grids
+            .iter()
+            .enumerate()
+            .map(|(k, g)| GridLayout::of(grid_name(k), g))
+            .collect();
+        if self.layouts.is_empty() {
+            self.layouts = layouts;
+        } else if self.layouts != layouts {
+            return Err(FramesError::Format {
+                file: FRAMES_FILE.into(),
+                reason: format!(
+                    "frame {} has other grid sizes than frame 0 (a run's maps never change size)",
+                    self.meta.len()
+                ),
+            });
+        }
+        let bits: Vec<u32> = grids
+            .iter()
+            .flat_map(|g| g.values.iter().map(|v| v.to_bits()))
+            .collect();
+        let key = self.meta.len().is_multiple_of(KEY_EVERY);
+        let coded: Vec<u32> = if key {
+            bits.clone()
+        } else {
+            bits.iter()
+                .zip(&self.previous)
+                .map(|(a, b)| a ^ b)
+                .collect()
+        };
+        self.records.push(compress(&byte_planes(&coded)));
+        self.previous = bits;
+        self.meta.push(meta);
+        Ok(())
+    }
+
+    /// The whole file: `samples` are the run's time-series rows, one per frame in the same order (same
+    /// times); `end_time_s` and `dt_s` the run's.
+    pub fn finish(
+        &self,
+        samples: &[Sample],
+        end_time_s: f64,
+        dt_s: f64,
+    ) -> Result<Vec<u8>, FramesError> {
+        let mismatch = |reason: String| FramesError::Format {
+            file: FRAMES_FILE.into(),
+            reason,
+        };
+        if samples.len() != self.meta.len() {
+            return Err(mismatch(format!(
+                "{} samples for {} frames",
+                samples.len(),
+                self.meta.len()
+            )));
+        }
+        if let Some((i, (m, s))) = self
+            .meta
+            .iter()
+            .zip(samples)
+            .enumerate()
+            .find(|(_, (m, s))| m.time_s.to_bits() != s.t_s.to_bits())
+        {
+            return Err(mismatch(format!(
+                "frame {i} is at t = {} s but its sample at t = {} s",
+                m.time_s, s.t_s
+            )));
+        }
+        let header = Header {
+            frames: self.meta.len(),
+            key_every: KEY_EVERY,
+            end_time_s,
+            dt_s,
+            grids: self.layouts.clone(),
+            sample_columns: SAMPLE_COLUMNS.iter().map(|s| s.to_string()).collect(),
+        };
+        let json = serde_json::to_vec(&header).map_err(|e| mismatch(e.to_string()))?;
+        let delams = self.layouts.len().saturating_sub(4);
+        let row = ROW_FIXED + 8 * (delams + SAMPLE_COLUMNS.len());
+        let table_end = 16 + json.len() + row * self.meta.len();
+        let mut out = Vec::with_capacity(table_end + self.compressed_bytes() + END.len());
+        out.extend_from_slice(&MAGIC);
+        out.extend_from_slice(&VERSION.to_le_bytes());
+        out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+        out.extend_from_slice(&json);
+        let mut offset = table_end as u64;
+        for ((m, s), rec) in self.meta.iter().zip(samples).zip(&self.records) {
+            out.extend_from_slice(&m.step.to_le_bytes());
+            out.extend_from_slice(&m.time_s.to_le_bytes());
+            out.push(u8::from(m.finished));
+            for k in 0..delams {
+                let v = m.delamination_mm2.get(k).copied().unwrap_or(f64::NAN);
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+            for v in sample_values(s) {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+            out.extend_from_slice(&offset.to_le_bytes());
+            out.extend_from_slice(&(rec.len() as u32).to_le_bytes());
+            offset += rec.len() as u64;
+        }
+        for rec in &self.records {
+            out.extend_from_slice(rec);
+        }
+        out.extend_from_slice(&END);
+        Ok(out)
+    }
+}
+
+/// Write a finished file (from [`FramesWriter::finish`]) atomically as `dir/frames.bin`.
+pub fn write_frames(dir: &Path, bytes: &[u8]) -> Result<(), FramesError> {
+    let path = dir.join(FRAMES_FILE);
+    crate::atomic::write_atomic(&path, bytes).map_err(|source| FramesError::Io {
+        file: path.display().to_string(),
+        source,
+    })
+}
+
+fn grid_name(k: usize) -> String {
+    match k {
+        0 => "top".into(),
+        1 => "bottom".into(),
+        2 => "edge".into(),
+        3 => "cross_section".into(),
+        k => format!("delamination_{}", k - 4),
+    }
+}
+
+/// All first bytes (little-endian) of the words, then all second bytes, …
+fn byte_planes(words: &[u32]) -> Vec<u8> {
+    let n = words.len();
+    let mut out = vec![0u8; 4 * n];
+    for (i, w) in words.iter().enumerate() {
+        for (b, byte) in w.to_le_bytes().into_iter().enumerate() {
+            out[b * n + i] = byte;
+        }
+    }
+    out
+}
+
+/// The inverse of [`byte_planes`].
+fn words_of_planes(bytes: &[u8]) -> Vec<u32> {
+    let n = bytes.len() / 4;
+    (0..n)
+        .map(|i| u32::from_le_bytes([bytes[i], bytes[n + i], bytes[2 * n + i], bytes[3 * n + i]]))
+        .collect()
+}
+
+fn compress(bytes: &[u8]) -> Vec<u8> {
+    let mut z = ZlibEncoder::new(Vec::with_capacity(bytes.len() / 8), Compression::new(6));
+    // Writing into a Vec cannot fail.
+    z.write_all(bytes).expect("zlib into memory");
+    z.finish().expect("zlib into memory")
+}
+
+/// The 26 values of a sample in [`SAMPLE_COLUMNS`] order.
+fn sample_values(s: &Sample) -> [f64; 26] {
+    let p = &s.projectile;
+    let d = &s.damage;
+    let e = &s.energy;
+    let b = |x: bool| if x { 1.0 } else { 0.0 };
+    [
+        s.t_s,
+        p.z_m,
+        p.vz_m_s,
+        p.contact_force_n,
+        b(p.in_contact),
+        b(p.perforated),
+        b(p.rebounded),
+        d.threshold,
+        d.top_area_mm2,
+        d.bottom_area_mm2,
+        d.top_centre_area_mm2,
+        d.top_edge_area_mm2,
+        d.bottom_centre_area_mm2,
+        d.bottom_edge_area_mm2,
+        d.edge_area_mm2,
+        d.top_damage_sum_mm2,
+        d.bottom_damage_sum_mm2,
+        d.broken_bond_fraction,
+        e.projectile_kinetic_initial,
+        e.projectile_kinetic,
+        e.plate_kinetic,
+        e.strain,
+        e.broken_bonds,
+        e.damping,
+        e.contact,
+        e.balance_error,
+    ]
+}
+
+/// The inverse of [`sample_values`].
+fn sample_of(v: &[f64; 26]) -> Sample {
+    Sample {
+        t_s: v[0],
+        projectile: ProjectileSample {
+            z_m: v[1],
+            vz_m_s: v[2],
+            contact_force_n: v[3],
+            in_contact: v[4] != 0.0,
+            perforated: v[5] != 0.0,
+            rebounded: v[6] != 0.0,
+        },
+        damage: DamageAreas {
+            threshold: v[7],
+            top_area_mm2: v[8],
+            bottom_area_mm2: v[9],
+            top_centre_area_mm2: v[10],
+            top_edge_area_mm2: v[11],
+            bottom_centre_area_mm2: v[12],
+            bottom_edge_area_mm2: v[13],
+            edge_area_mm2: v[14],
+            top_damage_sum_mm2: v[15],
+            bottom_damage_sum_mm2: v[16],
+            broken_bond_fraction: v[17],
+        },
+        energy: EnergyBudget {
+            projectile_kinetic_initial: v[18],
+            projectile_kinetic: v[19],
+            plate_kinetic: v[20],
+            strain: v[21],
+            broken_bonds: v[22],
+            damping: v[23],
+            contact: v[24],
+            balance_error: v[25],
+        },
+    }
+}
+
+/// A frames file read into memory and checked: see the module documentation.
+#[derive(Debug, Clone)]
+pub struct Frames {
+    path: PathBuf,
+    header: Header,
+    meta: Vec<FrameMeta>,
+    times: Vec<f64>,
+    samples: Vec<Sample>,
+    records: Vec<Range<usize>>,
+    data: Vec<u8>,
+}
+
+impl Frames {
+    /// Read `run_dir/frames.bin`, checking all of it (so that [`snapshot`](Self::snapshot) cannot fail).
+    pub fn open(run_dir: &Path) -> Result<Frames, FramesError> {
+        let path = run_dir.join(FRAMES_FILE);
+        let data = std::fs::read(&path).map_err(|source| FramesError::Io {
+            file: path.display().to_string(),
+            source,
+        })?;
+        Frames::from_bytes(&path, data)
+    }
+
+    /// Parse and check the bytes of a frames file; `path` is used in messages.
+    pub fn from_bytes(path: &Path, data: Vec<u8>) -> Result<Frames, FramesError> {
+        let file = path.display().to_string();
+        let bad = |reason: String| FramesError::Format {
+            file: file.clone(),
+            reason,
+        };
+        let truncated = || {
+            bad("the file is truncated (the run writing it was cut short, or it was copied in part)".into())
+        };
+        if data.len() < 16 || data[..8] != MAGIC {
+            return Err(bad(format!(
+                "not a pdimpact frames file (it does not start with {:?})",
+                String::from_utf8_lossy(&MAGIC)
+            )));
+        }
+        let version = u32::from_le_bytes(slice4(&data, 8));
+        if version != VERSION {
+            return Err(bad(format!(
+                "frames format version {version}; this pdimpact reads version {VERSION} (re-run the case, or use the pdimpact that wrote it)"
+            )));
+        }
+        let h = u32::from_le_bytes(slice4(&data, 12)) as usize;
+        let json = data.get(16..16 + h).ok_or_else(truncated)?;
+        let header: Header = serde_json::from_slice(json)
+            .map_err(|e| bad(format!("the header is damaged ({e})")))?;
+        if header.grids.len() < 4
+            || header.key_every == 0
+            || header.sample_columns != SAMPLE_COLUMNS
+        {
+            return Err(bad(
+                "the header does not describe this version's frames".into()
+            ));
+        }
+        let delams = header.grids.len() - 4;
+        let row = ROW_FIXED + 8 * (delams + SAMPLE_COLUMNS.len());
+        let table = 16 + h;
+        let table_end = header
+            .frames
+            .checked_mul(row)
+            .and_then(|n| n.checked_add(table))
+            .ok_or_else(|| bad("the header is damaged (frame count)".into()))?;
+        if data.len() < table_end + END.len() {
+            return Err(truncated());
+        }
+        if data[data.len() - END.len()..] != END {
+            return Err(truncated());
+        }
+        let body_end = data.len() - END.len();
+        let mut meta = Vec::with_capacity(header.frames);
+        let mut samples = Vec::with_capacity(header.frames);
+        let mut records = Vec::with_capacity(header.frames);
+        for i in 0..header.frames {
+            let mut at = table + i * row;
+            let f64_at = |at: &mut usize| {
+                let v = f64::from_le_bytes(slice8(&data, *at));
+                *at += 8;
+                v
+            };
+            let step = u64::from_le_bytes(slice8(&data, at));
+            at += 8;
+            let time_s = f64_at(&mut at);
+            let finished = data[at] != 0;
+            at += 1;
+            let delamination_mm2: Vec<f64> = (0..delams).map(|_| f64_at(&mut at)).collect();
+            let mut v = [0.0; 26];
+            for x in &mut v {
+                *x = f64_at(&mut at);
+            }
+            let offset = u64::from_le_bytes(slice8(&data, at)) as usize;
+            let len = u32::from_le_bytes(slice4(&data, at + 8)) as usize;
+            if offset < table_end || offset.checked_add(len).is_none_or(|e| e > body_end) {
+                return Err(bad(format!("frame {i} points outside the file (damaged)")));
+            }
+            meta.push(FrameMeta {
+                step,
+                time_s,
+                finished,
+                delamination_mm2,
+            });
+            samples.push(sample_of(&v));
+            records.push(offset..offset + len);
+        }
+        let times = meta.iter().map(|m| m.time_s).collect();
+        let frames = Frames {
+            path: path.to_path_buf(),
+            header,
+            meta,
+            times,
+            samples,
+            records,
+            data,
+        };
+        // Inflate every frame once, so that a damaged one is found here rather than while viewing.
+        let cells: usize = frames.header.grids.iter().map(GridLayout::cells).sum();
+        for i in 0..frames.len() {
+            let bytes = frames
+                .inflate(i)
+                .map_err(|reason| bad(format!("frame {i} is damaged ({reason})")))?;
+            if bytes.len() != 4 * cells {
+                return Err(bad(format!(
+                    "frame {i} is damaged ({} bytes of grids, {} expected)",
+                    bytes.len(),
+                    4 * cells
+                )));
+            }
+        }
+        Ok(frames)
+    }
+
+    /// The file it was read from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.meta.len()
+    }
+
+    /// Whether the file holds no frame.
+    pub fn is_empty(&self) -> bool {
+        self.meta.is_empty()
+    }
+
+    /// Simulated time of every frame (s), oldest first.
+    pub fn times_s(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Step count of every frame.
+    pub fn steps(&self) -> Vec<u64> {
+        self.meta.iter().map(|m| m.step).collect()
+    }
+
+    /// The time-series row of every frame.
+    pub fn samples(&self) -> &[Sample] {
+        &self.samples
+    }
+
+    /// Planned end time of the run (s).
+    pub fn end_time_s(&self) -> f64 {
+        self.header.end_time_s
+    }
+
+    /// Time step of the run (s).
+    pub fn dt_s(&self) -> f64 {
+        self.header.dt_s
+    }
+
+    /// The grid layouts, in storage order.
+    pub fn layouts(&self) -> &[GridLayout] {
+        &self.header.grids
+    }
+
+    /// Index of the last frame at or before `t_s` (0 when `t_s` is before the first).
+    pub fn index_at(&self, t_s: f64) -> usize {
+        self.times.partition_point(|&t| t <= t_s).saturating_sub(1)
+    }
+
+    fn inflate(&self, i: usize) -> Result<Vec<u8>, String> {
+        let mut out = Vec::new();
+        ZlibDecoder::new(&self.data[self.records[i].clone()])
+            .read_to_end(&mut out)
+            .map_err(|e| e.to_string())?;
+        Ok(out)
+    }
+
+    /// The cell bits of frame `i`, all grids concatenated.
+    fn bits(&self, i: usize) -> Vec<u32> {
+        let key = i - i % self.header.key_every;
+        // Every frame was inflated and size-checked in `from_bytes`.
+        let word = |k: usize| words_of_planes(&self.inflate(k).expect("checked on open"));
+        let mut bits = word(key);
+        for k in key + 1..=i {
+            for (b, d) in bits.iter_mut().zip(word(k)) {
+                *b ^= d;
+            }
+        }
+        bits
+    }
+
+    /// A full snapshot of frame `i` (`i < len()`): its grids, its sample as `current`, and the samples of
+    /// frames `0..=i` as `history`; `run_id` 0. Panics when `i` is out of range.
+    pub fn snapshot(&self, i: usize) -> Snapshot {
+        let bits = self.bits(i);
+        let mut at = 0;
+        let mut grids: Vec<Grid> = self
+            .header
+            .grids
+            .iter()
+            .map(|l| {
+                let n = l.cells();
+                let g = l.grid(
+                    bits[at..at + n]
+                        .iter()
+                        .map(|&b| f32::from_bits(b))
+                        .collect(),
+                );
+                at += n;
+                g
+            })
+            .collect();
+        let delamination = grids.split_off(4);
+        let mut four = grids.into_iter();
+        let mut next = || four.next().expect("four grids checked on open");
+        let (top, bottom, edge, cross_section) = (next(), next(), next(), next());
+        let m = &self.meta[i];
+        Snapshot {
+            run_id: 0,
+            step: m.step,
+            time_s: m.time_s,
+            end_time_s: self.header.end_time_s,
+            dt_s: self.header.dt_s,
+            finished: m.finished,
+            current: self.samples[i],
+            history: self.samples[..=i].to_vec(),
+            top,
+            bottom,
+            edge,
+            cross_section,
+            delamination,
+            delamination_mm2: m.delamination_mm2.clone(),
+        }
+    }
+}
+
+fn slice4(d: &[u8], at: usize) -> [u8; 4] {
+    let mut b = [0; 4];
+    b.copy_from_slice(&d[at..at + 4]);
+    b
+}
+
+fn slice8(d: &[u8], at: usize) -> [u8; 8] {
+    let mut b = [0; 8];
+    b.copy_from_slice(&d[at..at + 8]);
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn byte_planes_round_trip() {
+        let w = vec![0x0102_0304, 0xdead_beef, 0, u32::MAX, f32::NAN.to_bits()];
+        assert_eq!(words_of_planes(&byte_planes(&w)), w);
+    }
+
+    #[test]
+    fn sample_values_round_trip() {
+        let mut s = Sample {
+            t_s: 1.5e-6,
+            ..Sample::default()
+        };
+        s.projectile.perforated = true;
+        s.damage.edge_area_mm2 = 3.25;
+        s.energy.balance_error = f64::NAN;
+        let back = sample_of(&sample_values(&s));
+        assert_eq!(back.t_s, s.t_s);
+        assert!(back.projectile.perforated && !back.projectile.rebounded);
+        assert_eq!(back.damage, s.damage);
+        assert!(back.energy.balance_error.is_nan());
+    }
+}
