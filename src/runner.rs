@@ -16,8 +16,13 @@
 //!   reader can drop frames of the old run still in flight.
 //!
 //! Every [`Update`] carries the whole status (state, failure, run info), so dropping older updates loses
-//! nothing. Requests that must not be dropped ([`Command::Report`]) are answered on a separate unbounded
-//! channel.
+//! nothing. Requests that must not be dropped ([`Command::Report`], [`Command::ReportState`]) are
+//! answered on a separate unbounded channel.
+//!
+//! Besides, every sample step's maps go out on a third, unbounded channel ([`Runner::frames`]): one
+//! [`Snapshot`] per time-series sample whose `history` holds only that sample, for the explorer's ring
+//! of past frames (scrubbing). Building one costs about as much as the sample itself and is counted in
+//! [`RunStats::publishing_s`]; the channel never blocks the simulation.
 
 use std::collections::VecDeque;
 use std::ops::ControlFlow;
@@ -61,6 +66,47 @@ pub enum Command {
     Stop,
     /// Answer with a [`Report`] of the current state on [`Runner::reports`] (for exporting results).
     Report,
+    /// [`Command::Report`], plus the full node state captured by the given encoder from the runner's
+    /// own simulation between two steps (a copy of the node arrays: the run is held for far less than
+    /// a step); the encoding into a file's bytes happens later, on the reader's thread.
+    ReportState(StateEncoder),
+}
+
+/// The second half of a state export: encodes what was captured into a file's bytes.
+pub type EncodeState = Box<dyn FnOnce() -> std::io::Result<Vec<u8>> + Send>;
+
+/// Captures the runner's simulation for a file of its full node state (the explorer passes the VTU
+/// writer of `export`, a layer above this one, so the runner knows no file format).
+#[derive(Clone)]
+pub struct StateEncoder(pub Arc<dyn Fn(&Simulation) -> EncodeState + Send + Sync>);
+
+impl std::fmt::Debug for StateEncoder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("StateEncoder")
+    }
+}
+
+/// A node state captured by a [`StateEncoder`], encoded once on demand.
+#[derive(Clone)]
+pub struct CapturedState(Arc<std::sync::Mutex<Option<EncodeState>>>);
+
+impl CapturedState {
+    /// Encode the captured state (the first call only; later calls are an error).
+    pub fn encode(&self) -> std::io::Result<Vec<u8>> {
+        let taken = self.0.lock().ok().and_then(|mut slot| slot.take());
+        match taken {
+            Some(encode) => encode(),
+            None => Err(std::io::Error::other(
+                "the captured state was already written",
+            )),
+        }
+    }
+}
+
+impl std::fmt::Debug for CapturedState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("CapturedState")
+    }
 }
 
 /// Why a run could not start or go on, with the preset field to blame when there is one.
@@ -162,6 +208,8 @@ pub struct Report {
     pub summary: Box<Summary>,
     /// A snapshot taken at the same instant as the summary.
     pub snapshot: Arc<Snapshot>,
+    /// For [`Command::ReportState`]: the node state at the same instant, to encode.
+    pub state: Option<CapturedState>,
 }
 
 /// The answer to [`Command::Report`] when there is nothing to report (no run, or the build failed).
@@ -180,6 +228,7 @@ pub struct Runner {
     commands: Sender<Command>,
     updates: Receiver<Update>,
     reports: Receiver<Result<Report, NoReport>>,
+    frames: Receiver<Arc<Snapshot>>,
     handle: Option<JoinHandle<()>>,
 }
 
@@ -190,6 +239,7 @@ impl Runner {
         let (commands, command_rx) = unbounded();
         let (update_tx, updates) = bounded(1);
         let (report_tx, reports) = unbounded();
+        let (frames_tx, frames) = unbounded();
         let evict = updates.clone();
         let handle = std::thread::Builder::new()
             .name("pdimpact-runner".into())
@@ -201,6 +251,7 @@ impl Runner {
                         evict,
                     },
                     reports: report_tx,
+                    frames: frames_tx,
                     threads,
                     run_id: 0,
                     state: RunState::Idle,
@@ -213,6 +264,7 @@ impl Runner {
             commands,
             updates,
             reports,
+            frames,
             handle: Some(handle),
         })
     }
@@ -243,9 +295,15 @@ impl Runner {
         &self.updates
     }
 
-    /// Answers to [`Command::Report`], in request order.
+    /// Answers to [`Command::Report`] and [`Command::ReportState`], in request order.
     pub fn reports(&self) -> &Receiver<Result<Report, NoReport>> {
         &self.reports
+    }
+
+    /// The maps of every sample step, oldest first: snapshots tagged with their run id whose `history`
+    /// holds only their own sample (never dropped; read them all).
+    pub fn frames(&self) -> &Receiver<Arc<Snapshot>> {
+        &self.frames
     }
 
     /// Whether the thread has ended.
@@ -389,6 +447,7 @@ struct Worker {
     commands: Receiver<Command>,
     publisher: Publisher,
     reports: Sender<Result<Report, NoReport>>,
+    frames: Sender<Arc<Snapshot>>,
     threads: Option<usize>,
     run_id: u64,
     state: RunState,
@@ -446,7 +505,8 @@ impl Worker {
                     }
                 }
             }
-            Command::Report => self.report(),
+            Command::Report => self.report(None),
+            Command::ReportState(encoder) => self.report(Some(&encoder)),
             Command::Stop => {}
         }
     }
@@ -529,6 +589,9 @@ impl Worker {
             cost_at_sample: Duration::ZERO,
             cost_between: Duration::ZERO,
         });
+        if let Some(run) = self.run.as_mut() {
+            send_frame(run, run_id, &self.frames);
+        }
         self.state = if self.run.as_ref().is_some_and(|r| r.sim.is_finished()) {
             RunState::Finished
         } else {
@@ -572,6 +635,7 @@ impl Worker {
             let t = Instant::now();
             run.history.push(observe::sample(&run.sim));
             run.stats.sampling_s += t.elapsed().as_secs_f64();
+            send_frame(run, self.run_id, &self.frames);
         }
         if finished {
             self.state = RunState::Finished;
@@ -614,17 +678,27 @@ impl Worker {
         });
     }
 
-    fn report(&mut self) {
+    fn report(&mut self, encoder: Option<&StateEncoder>) {
         let run_id = self.run_id;
         let answer = match self.run.as_mut() {
             Some(run) => {
                 let summary = Summary::new(&run.sim, &run.batch_result());
                 let snapshot = Arc::new(observe::snapshot(&run.sim, run_id, &run.history));
+                let state = encoder.map(|e| {
+                    let encode =
+                        catch_unwind(AssertUnwindSafe(|| (e.0)(&run.sim))).unwrap_or_else(|p| {
+                            let why =
+                                format!("capturing the state panicked: {}", panic_message(&p));
+                            Box::new(move || Err(std::io::Error::other(why)))
+                        });
+                    CapturedState(Arc::new(std::sync::Mutex::new(Some(encode))))
+                });
                 Ok(Report {
                     run_id,
                     scenario: Box::new(run.sim.scenario.clone()),
                     summary: Box::new(summary),
                     snapshot,
+                    state,
                 })
             }
             None => Err(NoReport {
@@ -637,6 +711,15 @@ impl Worker {
         };
         let _ = self.reports.send(answer);
     }
+}
+
+/// Send the maps of the sample `run` just took on the frames channel.
+fn send_frame(run: &mut Run, run_id: u64, frames: &Sender<Arc<Snapshot>>) {
+    let t = Instant::now();
+    let last = run.history.len().saturating_sub(1);
+    let frame = observe::snapshot(&run.sim, run_id, &run.history[last..]);
+    run.stats.publishing_s += t.elapsed().as_secs_f64();
+    let _ = frames.send(Arc::new(frame));
 }
 
 /// A simulation error as a [`RunFailure`], blaming the preset field where one is at fault (the same

@@ -30,6 +30,10 @@ pub struct TuiArgs {
     /// Most frames per second (the screen is redrawn only when something changed).
     #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..=120))]
     pub fps: u32,
+    /// Memory for the live run's past frames (MB), scrubbed with ← → Home End; the oldest go first.
+    #[arg(long, value_name = "MB", default_value_t = crate::tui::history::DEFAULT_CAP_MB,
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_048_576))]
+    pub history_mb: usize,
 }
 
 impl Default for TuiArgs {
@@ -41,6 +45,7 @@ impl Default for TuiArgs {
             color: ColorChoice::Auto,
             glyphs: GlyphChoice::Auto,
             fps: 15,
+            history_mb: crate::tui::history::DEFAULT_CAP_MB,
         }
     }
 }
@@ -74,6 +79,7 @@ pub fn tui(args: &TuiArgs) -> Result<(), CliError> {
         depth: args.color.resolve(&env),
         glyphs: args.glyphs.resolve(&env),
         fps: args.fps,
+        history_mb: args.history_mb,
     };
     tui::run(options, scenario).map_err(CliError::Runtime)
 }

@@ -12,12 +12,15 @@ use ratatui::layout::{Position, Rect};
 
 use super::form::{FieldId, Form, InputRequest, Problem};
 use super::heatmap::Heatmap;
-pub use super::keymap::View;
+use super::history::{FrameRing, Timeline, DEFAULT_CAP_MB};
 use super::keymap::{self, Action, Context};
+pub use super::keymap::{ScrubMove, View};
 use super::theme::Theme;
 use crate::config::{presets, Scenario};
 use crate::export::maps::difference;
-use crate::runner::{Command, NoReport, Report, RunFailure, RunInfo, RunState, RunStats, Update};
+use crate::runner::{
+    Command, NoReport, Report, RunFailure, RunInfo, RunState, RunStats, StateEncoder, Update,
+};
 use crate::snapshot::{Grid, Snapshot};
 
 /// A window over the main screen.
@@ -57,13 +60,48 @@ pub enum Effect {
     WriteExport(ExportJob),
 }
 
-/// What to export: one report (or two in compare mode) and a folder name stem.
+/// What to export: one report (or two in compare mode) and a folder name stem; or a past frame.
 #[derive(Debug, Clone)]
 pub struct ExportJob {
     /// Folder name stem, e.g. the preset name (a timestamp is appended).
     pub name: String,
-    /// `(label, report)`: one part with an empty label, or `pmb` and `rate` in compare mode.
+    /// `(label, report)`: one part with an empty label, or `pmb` and `rate` in compare mode. Reports
+    /// asked with [`Command::ReportState`] carry the node state for `state.vtu`.
     pub parts: Vec<(String, Report)>,
+    /// A past frame (scrubbed back, or a recorded run): only its maps and time series up to it are
+    /// written (no summary, no `state.vtu`: the full state of a past instant is not kept).
+    pub past: Option<PastFrame>,
+}
+
+/// A past frame to export: the scenario of its run and the frame.
+#[derive(Debug, Clone)]
+pub struct PastFrame {
+    /// The run's scenario (for `preset.toml` and the ply labels).
+    pub scenario: Box<Scenario>,
+    /// The frame shown.
+    pub snapshot: Arc<Snapshot>,
+}
+
+/// The frame shown instead of the present (scrubbing).
+#[derive(Debug, Clone)]
+pub struct Scrub {
+    /// Its index in the [`Timeline`] (sample number).
+    pub index: usize,
+    /// The full snapshot of that frame.
+    pub snapshot: Arc<Snapshot>,
+}
+
+/// What the app shows when it is a recorded run (`pdimpact view RUN_DIR`) rather than a live one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recorded {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// Size of its `frames.bin` (bytes).
+    pub frames_bytes: u64,
+    /// The run was stopped before its end.
+    pub interrupted: bool,
+    /// Why the run failed, if it did.
+    pub failure: Option<String>,
 }
 
 /// Steps per second measured from the step counts of snapshots and the wall time they arrived at.
@@ -295,10 +333,18 @@ pub struct App {
     pub dirty: bool,
     /// Set when the user asked to quit.
     pub quit: bool,
+    /// The past frames of the main run (the live ring, or a recorded run's frames).
+    pub timeline: Timeline,
+    /// The past frame shown, when scrubbed away from the present.
+    pub scrub: Option<Scrub>,
+    /// A recorded run's folder: the app only views it (no runner).
+    pub recorded: Option<Recorded>,
     next_run_id: u64,
     pending_export: Option<PendingExport>,
     /// Simulated time (µs) of the export being written, for the notice when it is done.
     export_time_us: Option<f64>,
+    /// The export being written is of a past frame (maps only).
+    export_past: bool,
 }
 
 impl App {
@@ -318,14 +364,27 @@ impl App {
             hitboxes: Hitboxes::default(),
             dirty: true,
             quit: false,
+            timeline: Timeline::Live(FrameRing::new(DEFAULT_CAP_MB << 20)),
+            scrub: None,
+            recorded: None,
             next_run_id: 2,
             pending_export: None,
             export_time_us: None,
+            export_past: false,
         }
     }
 
-    /// The effects that start the main run.
+    /// The same app with a live frame ring of at most `mb` MB (default [`DEFAULT_CAP_MB`]).
+    pub fn with_history_cap_mb(mut self, mb: usize) -> App {
+        self.timeline = Timeline::Live(FrameRing::new(mb << 20));
+        self
+    }
+
+    /// The effects that start the main run (none for a recorded run).
     pub fn start(&self) -> Vec<Effect> {
+        if self.recorded.is_some() {
+            return Vec::new();
+        }
         vec![Effect::Send(
             Target::Main,
             Command::Restart(Box::new(self.main.scenario.clone()), self.main.run_id),
@@ -408,6 +467,90 @@ impl App {
         self.apply(action)
     }
 
+    /// The main run's snapshot on screen: the scrubbed-to frame, or the present.
+    pub fn shown(&self) -> Option<&Arc<Snapshot>> {
+        self.scrub
+            .as_ref()
+            .map(|s| &s.snapshot)
+            .or(self.main.snapshot.as_ref())
+    }
+
+    /// Simulated time computed so far by the main run (s): its newest snapshot's.
+    pub fn computed_time_s(&self) -> Option<f64> {
+        self.main.snapshot.as_ref().map(|s| s.time_s)
+    }
+
+    /// A frame of the main run's sample steps from its runner: kept in the live ring (frames of other
+    /// runs, of compare runs, or of a recorded app are dropped).
+    pub fn on_frame(&mut self, target: Target, frame: Arc<Snapshot>) {
+        if target != Target::Main || frame.run_id != self.main.run_id {
+            return;
+        }
+        if let Timeline::Live(ring) = &mut self.timeline {
+            ring.push(frame);
+            self.dirty = true;
+        }
+    }
+
+    /// Move through the past frames: see [`ScrubMove`]. The simulation is not touched; the present
+    /// goes on being computed (and shown again with End or by stepping forward past the last frame).
+    fn scrub(&mut self, m: ScrubMove) {
+        if self.compare.is_some() {
+            self.say(
+                "scrubbing shows the main run: c leaves compare mode first",
+                false,
+            );
+            return;
+        }
+        let range = self.timeline.range();
+        if range.is_empty() {
+            self.say("no samples recorded yet", false);
+            return;
+        }
+        let last = range.end - 1;
+        // The present is the last frame when they are the same instant, else one position after it.
+        let present_is_last = match self.computed_time_s() {
+            Some(t) => self.timeline.time_s(last).map(f64::to_bits) == Some(t.to_bits()),
+            None => true,
+        };
+        let present = if present_is_last { last } else { last + 1 };
+        let pos = self.scrub.as_ref().map_or(present, |s| s.index);
+        let target = match m {
+            ScrubMove::Back(n) => pos.saturating_sub(n).max(range.start),
+            ScrubMove::Forward(n) => pos.saturating_add(n).min(present),
+            ScrubMove::Start => range.start,
+            ScrubMove::End => present,
+        };
+        self.hover = None;
+        if target == present {
+            self.scrub = None;
+            return;
+        }
+        if self.scrub.as_ref().is_some_and(|s| s.index == target) {
+            return;
+        }
+        let latest = self.main.snapshot.as_deref();
+        if let Some(snapshot) = self.timeline.snapshot(target, latest) {
+            self.scrub = Some(Scrub {
+                index: target,
+                snapshot: Arc::new(snapshot),
+            });
+        }
+    }
+
+    /// The notice for a run key pressed in a recorded run.
+    fn recorded_only(&mut self) -> Vec<Effect> {
+        let dir = self
+            .recorded
+            .as_ref()
+            .map_or(String::new(), |r| r.dir.display().to_string());
+        self.say(
+            format!("a recorded run: to run it again, pdimpact run --from {dir} (or pdimpact tui)"),
+            false,
+        );
+        Vec::new()
+    }
+
     /// Carry out an action (what a key is bound to): the run keys answer with effects, the keys that
     /// only change what is shown or edited do not.
     pub fn apply(&mut self, action: Action) -> Vec<Effect> {
@@ -416,11 +559,20 @@ impl App {
                 self.quit = true;
                 Vec::new()
             }
+            Action::TogglePause | Action::Step | Action::Restart | Action::ToggleCompare
+                if self.recorded.is_some() =>
+            {
+                self.recorded_only()
+            }
             Action::TogglePause => self.toggle_pause(),
             Action::Step => self.step(),
             Action::Restart => self.restart(),
             Action::ToggleCompare => self.toggle_compare(),
             Action::Export => self.export(),
+            Action::Scrub(m) => {
+                self.scrub(m);
+                Vec::new()
+            }
             Action::ToggleHelp
             | Action::NextView
             | Action::ShowView(_)
@@ -697,6 +849,7 @@ impl App {
         }
         let id = self.new_run_id();
         self.main = RunView::new(id, scenario.clone());
+        self.scrub = None;
         vec![Effect::Send(
             Target::Main,
             Command::Restart(Box::new(scenario), id),
@@ -740,6 +893,7 @@ impl App {
                     }
                 };
                 let mut effects = Vec::new();
+                self.scrub = None;
                 let resume = self.main.wants_running
                     && matches!(self.main.state, RunState::Running | RunState::Building);
                 if resume {
@@ -760,6 +914,7 @@ impl App {
                     // The case was edited and restarted in compare mode: run it.
                     let id = self.new_run_id();
                     self.main = RunView::new(id, self.applied.clone());
+                    self.scrub = None;
                     effects.push(Effect::Send(
                         Target::Main,
                         Command::Restart(Box::new(self.applied.clone()), id),
@@ -778,6 +933,28 @@ impl App {
             self.say("an export is already being written", false);
             return Vec::new();
         }
+        let past = match (&self.scrub, &self.recorded) {
+            (Some(s), _) => Some(s.snapshot.clone()),
+            (None, Some(_)) => self.main.snapshot.clone(),
+            (None, None) => None,
+        };
+        if let (Some(snapshot), None) = (past, &self.compare) {
+            let t = snapshot.time_s * 1e6;
+            self.export_time_us = Some(t);
+            self.export_past = true;
+            self.say(
+                format!("t = {t:.2} µs is a past frame: only its maps and time series can be exported (state.vtu needs the live run's present: End)"),
+                false,
+            );
+            return vec![Effect::WriteExport(ExportJob {
+                name: export_stem(self.form.applied_value(FieldId::Preset)),
+                parts: Vec::new(),
+                past: Some(PastFrame {
+                    scenario: Box::new(self.main.scenario.clone()),
+                    snapshot,
+                }),
+            })];
+        }
         let targets = self.active_targets();
         let mut waiting = Vec::new();
         for &t in &targets {
@@ -794,9 +971,10 @@ impl App {
             parts: Vec::new(),
         });
         self.say("exporting…", false);
+        let encoder = state_vtu_encoder();
         targets
             .into_iter()
-            .map(|t| Effect::Send(t, Command::Report))
+            .map(|t| Effect::Send(t, Command::ReportState(encoder.clone())))
             .collect()
     }
 
@@ -835,6 +1013,7 @@ impl App {
             return Vec::new();
         };
         self.export_time_us = done.parts.first().map(|(_, r)| r.snapshot.time_s * 1e6);
+        self.export_past = false;
         let name = export_stem(self.form.applied_value(FieldId::Preset));
         let name = if done.parts.len() > 1 {
             format!("{name}-compare")
@@ -844,6 +1023,7 @@ impl App {
         vec![Effect::WriteExport(ExportJob {
             name,
             parts: done.parts,
+            past: None,
         })]
     }
 
@@ -855,7 +1035,12 @@ impl App {
                 let at = self
                     .export_time_us
                     .map_or(String::new(), |t| format!(" (t = {t:.1} µs)"));
-                self.say(format!("exported{at} to {}/", dir.display()), false);
+                let what = if self.export_past {
+                    " (maps only: a past frame)"
+                } else {
+                    " with state.vtu"
+                };
+                self.say(format!("exported{at}{what} to {}/", dir.display()), false);
             }
             Err(e) => self.say(format!("export failed: {e}"), true),
         }
@@ -944,7 +1129,7 @@ impl App {
     /// The snapshot a source shows (`None` for the difference, which is computed).
     pub fn snapshot(&self, source: Source) -> Option<&Arc<Snapshot>> {
         match source {
-            Source::Main => self.main.snapshot.as_ref(),
+            Source::Main => self.shown(),
             Source::Pmb => self.compare.as_ref()?.pmb.snapshot.as_ref(),
             Source::Rate => self.compare.as_ref()?.rate.snapshot.as_ref(),
             Source::Difference => None,
@@ -960,6 +1145,20 @@ impl App {
         }
         layer_grid(self.snapshot(map.source)?, map.layer).cloned()
     }
+}
+
+/// The encoder of `state.vtu` for [`Command::ReportState`]: the runner copies its node arrays
+/// ([`NodeFields`](crate::export::NodeFields)), the export thread writes them as a binary VTU.
+pub fn state_vtu_encoder() -> StateEncoder {
+    use crate::export::{write_vtu_to, NodeFields, VtuFormat};
+    StateEncoder(Arc::new(|sim| {
+        let fields = NodeFields::of(sim);
+        Box::new(move || {
+            let mut bytes = Vec::new();
+            write_vtu_to(&mut bytes, &fields.point_cloud(), VtuFormat::Binary)?;
+            Ok(bytes)
+        })
+    }))
 }
 
 /// The line-editor request of a key bound while typing a value (the editing itself is `tui-input`'s).

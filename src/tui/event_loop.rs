@@ -33,6 +33,8 @@ pub struct Options {
     pub glyphs: super::theme::Glyphs,
     /// Most frames per second.
     pub fps: u32,
+    /// Memory cap of the live run's ring of past frames (MB).
+    pub history_mb: usize,
 }
 
 /// How often the speed goes to the log.
@@ -174,6 +176,10 @@ fn poll_runners(app: &mut App, runners: &Runners) -> Vec<Effect> {
         while let Ok(report) = runner.reports().try_recv() {
             effects.extend(app.on_report(target, report));
         }
+        // Every frame, so that none is lost (the app keeps the main run's, within its cap).
+        while let Ok(frame) = runner.frames().try_recv() {
+            app.on_frame(target, frame);
+        }
     }
     effects
 }
@@ -186,6 +192,19 @@ pub fn run(options: Options, scenario: Scenario) -> anyhow::Result<()> {
         "pdimpact tui: preset {} overrides {:?} threads {:?} depth {:?} fps {}",
         options.preset, options.overrides, options.threads, options.depth, options.fps
     ));
+    let app = App::new(
+        Theme::new(options.depth).with_glyphs(options.glyphs),
+        &options.preset,
+        &options.overrides,
+        scenario,
+    )
+    .with_history_cap_mb(options.history_mb);
+    drive(&options, app)
+}
+
+/// Drive `app` (a live one, or a recorded run's from [`super::replay::open_run`], which sends no
+/// command) until the user quits: start its run, poll input and runners, draw.
+pub fn drive(options: &Options, mut app: App) -> anyhow::Result<()> {
     let mut runners = Runners {
         main: Runner::spawn(options.threads)?,
         pmb: None,
@@ -193,12 +212,6 @@ pub fn run(options: Options, scenario: Scenario) -> anyhow::Result<()> {
         threads: options.threads,
     };
     let (export_tx, export_rx): (_, Receiver<Result<std::path::PathBuf, String>>) = unbounded();
-    let mut app = App::new(
-        Theme::new(options.depth).with_glyphs(options.glyphs),
-        &options.preset,
-        &options.overrides,
-        scenario,
-    );
     execute(app.start(), &mut runners, &export_tx)?;
     let result = {
         let mut guard = TerminalGuard::new()?;

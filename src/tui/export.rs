@@ -4,13 +4,19 @@
 //! The folder is assembled under a hidden temporary name next to its final place and renamed when
 //! complete, so `exports/<preset>-<timestamp>/` appears whole or not at all; each file inside is also
 //! written atomically. In compare mode the two runs go to `pmb/` and `rate/` with a `difference.png`.
+//!
+//! At the live run's present the folder also holds `state.vtu`, the full node state (the runner's
+//! capture, [`crate::runner::Command::ReportState`]). A past frame (scrubbed back, or a recorded run)
+//! has only its maps and time series: the full state of a past instant is not kept, and its summary
+//! would be the present's.
 
 use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use super::app::ExportJob;
+use super::app::{ExportJob, PastFrame};
+use crate::config::Scenario;
 use crate::export::labels;
 use crate::export::maps::{
     cell_scale, delamination_figure, difference, edge_panel, face_panels, thin_stretch,
@@ -18,6 +24,7 @@ use crate::export::maps::{
 use crate::export::{write_atomic, Axes, ColorMap, Figure, MapPanel};
 use crate::report;
 use crate::runner::Report;
+use crate::snapshot::Snapshot;
 
 /// Default folder that export folders are created in (relative to the working directory).
 pub const EXPORT_ROOT: &str = "exports";
@@ -44,10 +51,39 @@ pub fn timestamp(now: SystemTime) -> String {
     )
 }
 
-/// Write one run's files into `dir` (which exists).
+/// Write one run's files into `dir` (which exists): maps, summary, time series, preset, and
+/// `state.vtu` when the report carries the node state.
 fn write_part(dir: &Path, report: &Report) -> io::Result<Vec<String>> {
-    let s = &report.snapshot;
-    let plies = labels::plies(&report.scenario.spec.material);
+    let mut files = write_maps(dir, &report.snapshot, &report.scenario)?;
+    report::write_summary(&dir.join("summary.json"), &report.summary)?;
+    files.push("summary.json".to_string());
+    files.extend(write_series_and_preset(
+        dir,
+        &report.snapshot,
+        &report.scenario,
+    )?);
+    if let Some(state) = &report.state {
+        let bytes = state.encode()?;
+        write_atomic(&dir.join("state.vtu"), &bytes)?;
+        files.push("state.vtu".to_string());
+    }
+    Ok(files)
+}
+
+/// Write a past frame's files into `dir`: maps, time series up to it, preset.
+fn write_past(dir: &Path, past: &PastFrame) -> io::Result<Vec<String>> {
+    let mut files = write_maps(dir, &past.snapshot, &past.scenario)?;
+    files.extend(write_series_and_preset(
+        dir,
+        &past.snapshot,
+        &past.scenario,
+    )?);
+    Ok(files)
+}
+
+/// The map PNGs of a snapshot.
+fn write_maps(dir: &Path, s: &Snapshot, scenario: &Scenario) -> io::Result<Vec<String>> {
+    let plies = labels::plies(&scenario.spec.material);
     let laminate = !plies.is_empty();
     let mut files = Vec::new();
     let scale = cell_scale(s.top.width.max(s.bottom.width));
@@ -74,19 +110,27 @@ fn write_part(dir: &Path, report: &Report) -> io::Result<Vec<String>> {
             .write_png(&dir.join("cross-section.png"))?;
         files.push("cross-section.png".to_string());
     }
-    if let Some(figure) = delamination_figure(s, &report.scenario.source.label, &plies) {
+    if let Some(figure) = delamination_figure(s, &scenario.source.label, &plies) {
         figure.write_png(&dir.join("delamination.png"))?;
         files.push("delamination.png".to_string());
     }
-    report::write_summary(&dir.join("summary.json"), &report.summary)?;
-    files.push("summary.json".to_string());
+    Ok(files)
+}
+
+/// `timeseries.csv` up to the snapshot and the `preset.toml` that reproduces the run.
+fn write_series_and_preset(
+    dir: &Path,
+    s: &Snapshot,
+    scenario: &Scenario,
+) -> io::Result<Vec<String>> {
+    let mut files = Vec::new();
     report::write_timeseries(&dir.join("timeseries.csv"), &s.history)?;
     files.push("timeseries.csv".to_string());
-    let toml = toml::to_string(&report.scenario.spec).map_err(io::Error::other)?;
+    let toml = toml::to_string(&scenario.spec).map_err(io::Error::other)?;
     let header = format!(
         "# Exported by the pdimpact explorer from {} at t = {:.2} µs (step {}).\n\
          # Reproduce with: pdimpact run --preset preset.toml\n\n",
-        report.scenario.source.label,
+        scenario.source.label,
         s.time_s * 1e6,
         s.step
     );
@@ -145,6 +189,9 @@ pub fn write_export(root: &Path, job: &ExportJob, now: SystemTime) -> io::Result
             };
             fs::create_dir_all(&dir)?;
             write_part(&dir, report)?;
+        }
+        if let Some(past) = &job.past {
+            write_past(&partial, past)?;
         }
         if let [(_, pmb), (_, rate)] = job.parts.as_slice() {
             write_difference(&partial, pmb, rate)?;

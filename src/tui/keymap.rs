@@ -35,6 +35,19 @@ impl View {
     }
 }
 
+/// A move through the past frames (scrubbing).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ScrubMove {
+    /// This many samples back.
+    Back(usize),
+    /// This many samples forward (up to the present).
+    Forward(usize),
+    /// The oldest frame held.
+    Start,
+    /// The present (the live run's latest state, or a recorded run's last frame).
+    End,
+}
+
 /// Where a binding applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Context {
@@ -78,6 +91,8 @@ pub enum Action {
     ToggleCompare,
     /// Export heat maps, summary and preset.
     Export,
+    /// Show another sample of the run (scrubbing).
+    Scrub(ScrubMove),
     /// Open or close the help overlay.
     ToggleHelp,
     /// Show the next extra view.
@@ -128,30 +143,47 @@ pub enum Action {
     EditClear,
 }
 
-/// A key, possibly with Ctrl. Shift is ignored for characters (it is already in the character).
+/// A key, possibly with Ctrl or Shift. Shift is ignored for characters (it is already in the
+/// character); a key without `shift` also matches with Shift held (so bindings with Shift come first).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Key {
     /// The key.
     pub code: KeyCode,
     /// Whether Ctrl must be held.
     pub ctrl: bool,
+    /// Whether Shift must be held (keys other than characters only).
+    pub shift: bool,
 }
 
 const fn ch(c: char) -> Key {
     Key {
         code: KeyCode::Char(c),
         ctrl: false,
+        shift: false,
     }
 }
 
 const fn code(code: KeyCode) -> Key {
-    Key { code, ctrl: false }
+    Key {
+        code,
+        ctrl: false,
+        shift: false,
+    }
+}
+
+const fn shift(code: KeyCode) -> Key {
+    Key {
+        code,
+        ctrl: false,
+        shift: true,
+    }
 }
 
 const fn ctrl(c: char) -> Key {
     Key {
         code: KeyCode::Char(c),
         ctrl: true,
+        shift: false,
     }
 }
 
@@ -224,6 +256,54 @@ pub const KEYMAP: &[Binding] = &[
     },
     Binding {
         context: Context::Main,
+        keys: &[shift(KeyCode::Left), code(KeyCode::PageUp)],
+        label: "S-← PgUp",
+        action: Action::Scrub(ScrubMove::Back(10)),
+        help: "ten samples back / forward",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[shift(KeyCode::Right), code(KeyCode::PageDown)],
+        label: "S-→ PgDn",
+        action: Action::Scrub(ScrubMove::Forward(10)),
+        help: "",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::Left)],
+        label: "← →",
+        action: Action::Scrub(ScrubMove::Back(1)),
+        help: "one sample back / forward",
+        hint: Some("time"),
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::Right)],
+        label: "→",
+        action: Action::Scrub(ScrubMove::Forward(1)),
+        help: "",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::Home)],
+        label: "Home End",
+        action: Action::Scrub(ScrubMove::Start),
+        help: "first sample / the present",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[code(KeyCode::End)],
+        label: "End",
+        action: Action::Scrub(ScrubMove::End),
+        help: "",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
         keys: &[ch('v')],
         label: "v",
         action: Action::NextView,
@@ -272,16 +352,16 @@ pub const KEYMAP: &[Binding] = &[
     },
     Binding {
         context: Context::Main,
-        keys: &[code(KeyCode::Right), ch('l'), ch('+'), ch('=')],
-        label: "→ l +",
+        keys: &[ch('l'), ch('+'), ch('=')],
+        label: "l +",
         action: Action::Increase,
         help: "increase the value",
         hint: None,
     },
     Binding {
         context: Context::Main,
-        keys: &[code(KeyCode::Left), ch('h'), ch('-')],
-        label: "← h -",
+        keys: &[ch('h'), ch('-')],
+        label: "h -",
         action: Action::Decrease,
         help: "decrease the value",
         hint: None,
@@ -452,8 +532,9 @@ pub const KEYMAP: &[Binding] = &[
 fn matches(binding: &Binding, key: &KeyEvent) -> bool {
     let ctrl_held = key.modifiers.contains(KeyModifiers::CONTROL);
     let alt_held = key.modifiers.contains(KeyModifiers::ALT);
+    let shift_held = key.modifiers.contains(KeyModifiers::SHIFT);
     binding.keys.iter().any(|k| {
-        if alt_held || k.ctrl != ctrl_held {
+        if alt_held || k.ctrl != ctrl_held || (k.shift && !shift_held) {
             return false;
         }
         match (k.code, key.code) {
@@ -546,6 +627,30 @@ mod tests {
     fn shifted_characters_match() {
         let key = press(KeyCode::Char('?'), KeyModifiers::SHIFT);
         assert_eq!(lookup(Context::Main, &key), Some(Action::ToggleHelp));
+    }
+
+    #[test]
+    fn arrows_scrub_one_sample_and_with_shift_ten() {
+        let left = press(KeyCode::Left, KeyModifiers::NONE);
+        let s_left = press(KeyCode::Left, KeyModifiers::SHIFT);
+        let s_right = press(KeyCode::Right, KeyModifiers::SHIFT);
+        let scrub = |m| Some(Action::Scrub(m));
+        assert_eq!(lookup(Context::Main, &left), scrub(ScrubMove::Back(1)));
+        assert_eq!(lookup(Context::Main, &s_left), scrub(ScrubMove::Back(10)));
+        assert_eq!(
+            lookup(Context::Main, &s_right),
+            scrub(ScrubMove::Forward(10))
+        );
+        let page_up = press(KeyCode::PageUp, KeyModifiers::NONE);
+        assert_eq!(lookup(Context::Main, &page_up), scrub(ScrubMove::Back(10)));
+        let home = press(KeyCode::Home, KeyModifiers::NONE);
+        assert_eq!(lookup(Context::Main, &home), scrub(ScrubMove::Start));
+        let end = press(KeyCode::End, KeyModifiers::NONE);
+        assert_eq!(lookup(Context::Main, &end), scrub(ScrubMove::End));
+        // Typing a value, the arrows still move the cursor.
+        assert_eq!(lookup(Context::Editing, &left), Some(Action::EditLeft));
+        let l = press(KeyCode::Char('l'), KeyModifiers::NONE);
+        assert_eq!(lookup(Context::Main, &l), Some(Action::Increase));
     }
 
     #[test]

@@ -242,7 +242,7 @@ fn square_panel(width: u16, height: u16, columns: u16) -> (u16, u16) {
 /// Faces view: top and bottom face maps side by side with a shared colour bar, the edge slice under
 /// them, and (large layout) the cross-section under that.
 pub fn render_faces(frame: &mut Frame, area: Rect, app: &App, tier: Tier, hits: &mut Hitboxes) {
-    let snapshot = app.main.snapshot.as_deref();
+    let snapshot = app.shown().map(|s| &**s);
     let layers = snapshot.map_or(6, |s| s.edge.height.max(1)) as u16;
     let (edge_min, cross_min) = match tier {
         Tier::Compact => (4, 0),
@@ -355,7 +355,7 @@ fn face_panel(
 /// The cross-section y = 0 with layer labels on the left and x labels under it.
 pub fn render_cross_section(frame: &mut Frame, area: Rect, app: &App, hits: &mut Hitboxes) {
     let theme = &app.theme;
-    let snapshot = app.main.snapshot.as_deref();
+    let snapshot = app.shown().map(|s| &**s);
     let id = MapId {
         source: Source::Main,
         layer: Layer::Cross,
@@ -470,7 +470,7 @@ pub fn render_cross_section_view(frame: &mut Frame, area: Rect, app: &App, hits:
 /// Delamination view: one map per interface (bottom first), or why there is none.
 pub fn render_delamination(frame: &mut Frame, area: Rect, app: &App, hits: &mut Hitboxes) {
     let theme = &app.theme;
-    let Some(s) = app.main.snapshot.as_deref() else {
+    let Some(s) = app.shown().map(|s| &**s) else {
         let panel = block(theme, titled(app, "Delamination", None));
         frame.render_widget(panel, area);
         return;

@@ -10,6 +10,7 @@ use ratatui::Frame;
 
 use super::app::{App, Hitboxes, RunView};
 use super::form::{format_number, FieldId, Problem};
+use super::history::Timeline;
 use super::style::{block, edited_style, fg, palette, Tier};
 use super::theme::Theme;
 use crate::snapshot::{Sample, Snapshot};
@@ -158,10 +159,10 @@ pub fn render_params(frame: &mut Frame, area: Rect, app: &App, hits: &mut Hitbox
         "Enter accepts · Esc cancels".to_string()
     } else {
         match form.focus {
-            FieldId::Preset => "Enter/p: list · ←→ cycle".to_string(),
-            FieldId::Model => "Enter/←→ toggles".to_string(),
+            FieldId::Preset => "Enter/p: list · h l cycle".to_string(),
+            FieldId::Model => "Enter/h/l toggles".to_string(),
             FieldId::Layup => "Enter types, e.g. [0/90]3".to_string(),
-            f => format!("{} · Enter/←→", f.description()),
+            f => format!("{} · Enter/h/l", f.description()),
         }
     };
     lines.push(Line::styled(help, theme.dim));
@@ -237,7 +238,7 @@ fn bar(fraction: f64, width: usize, glyphs: super::theme::Glyphs) -> String {
 /// broken bonds (the paper's "damage versus damping" competition) are compared on the last line.
 pub fn render_energy(frame: &mut Frame, area: Rect, app: &App) {
     let theme = &app.theme;
-    let Some(s) = app.main.snapshot.as_deref() else {
+    let Some(s) = app.shown().map(|s| &**s) else {
         frame.render_widget(block(theme, " Energy budget "), area);
         return;
     };
@@ -314,7 +315,7 @@ fn normalised(
 /// full scale (named in the title in the series' colour).
 pub fn render_chart(frame: &mut Frame, area: Rect, app: &App, tier: Tier) {
     let theme = &app.theme;
-    let Some(s) = app.main.snapshot.as_deref() else {
+    let Some(s) = app.shown().map(|s| &**s) else {
         frame.render_widget(block(theme, " History "), area);
         return;
     };
@@ -411,7 +412,7 @@ pub fn render_info(frame: &mut Frame, area: Rect, app: &App) {
     let inner = panel.inner(area);
     frame.render_widget(panel, area);
     let mut lines = Vec::new();
-    if let (Some(info), Some(s)) = (&app.main.info, app.main.snapshot.as_deref()) {
+    if let (Some(info), Some(s)) = (&app.main.info, app.shown().map(|s| &**s)) {
         lines.push(Line::from(vec![
             Span::raw(format!("{} nodes", info.nodes)),
             Span::styled(" · ", theme.dim),
@@ -440,10 +441,31 @@ pub fn render_info(frame: &mut Frame, area: Rect, app: &App) {
             ),
             theme.dim,
         ));
+        lines.push(Line::styled(frames_line(app), theme.dim));
     } else {
         lines.push(Line::styled("building…", theme.dim));
     }
     frame.render_widget(Paragraph::new(lines), inner);
+}
+
+/// The Run panel's line about the past frames: how many, and the ring's memory against its cap (live)
+/// or the size of `frames.bin` (recorded).
+fn frames_line(app: &App) -> String {
+    let mb = |b: usize| b as f64 / f64::from(1u32 << 20);
+    match (&app.timeline, &app.recorded) {
+        (Timeline::Recorded(f), Some(r)) => format!(
+            "{} frames · frames.bin {:.2} MB",
+            f.len(),
+            r.frames_bytes as f64 / f64::from(1u32 << 20)
+        ),
+        (Timeline::Recorded(f), None) => format!("{} frames", f.len()),
+        (Timeline::Live(ring), _) => format!(
+            "frames {} · {:.1}/{:.0} MB",
+            ring.len(),
+            mb(ring.bytes()),
+            mb(ring.cap_bytes())
+        ),
+    }
 }
 
 /// Compare mode's right column: the parameters, and a table of PMB vs rate.

@@ -262,11 +262,18 @@ fn main_status(app: &App, wide: bool) -> Vec<(u8, Vec<Span<'static>>)> {
             )],
         ),
     ];
-    if let Some(s) = &run.snapshot {
+    if app.recorded.is_some() {
+        items.push((3, vec![Span::styled(" recorded ", theme.dim)]));
+    }
+    if let Some(s) = app.shown() {
         let total = run.info.as_ref().map_or(0, |i| i.total_steps);
         let sep = Span::styled(if wide { " │ " } else { " " }, theme.border);
+        // Scrubbed (or a recorded run): the time shown and the time computed.
+        let computed = app
+            .computed_time_s()
+            .filter(|_| app.scrub.is_some() || app.recorded.is_some());
         items.extend(
-            progress_items(theme, run, s, total, wide)
+            progress_items(theme, run, s, total, wide, computed)
                 .into_iter()
                 .map(|(priority, span)| (priority, vec![sep.clone(), span])),
         );
@@ -290,17 +297,30 @@ fn progress_items(
     s: &Snapshot,
     total: u64,
     wide: bool,
+    computed_s: Option<f64>,
 ) -> Vec<(u8, Span<'static>)> {
     let p = &s.current.projectile;
-    let mut items = vec![
-        (
-            9,
-            Span::raw(format!(
-                "t {:.1}/{:.0} µs",
+    let time = match computed_s {
+        Some(c) if wide => Span::styled(
+            format!(
+                "shown t {:.2} µs · computed {:.2} µs",
                 s.time_s * 1e6,
-                s.end_time_s * 1e6
-            )),
+                c * 1e6
+            ),
+            theme.accent,
         ),
+        Some(c) => Span::styled(
+            format!("t {:.1} µs (computed {:.1})", s.time_s * 1e6, c * 1e6),
+            theme.accent,
+        ),
+        None => Span::raw(format!(
+            "t {:.1}/{:.0} µs",
+            s.time_s * 1e6,
+            s.end_time_s * 1e6
+        )),
+    };
+    let mut items = vec![
+        (9, time),
         (
             8,
             Span::raw(if wide {
@@ -395,6 +415,10 @@ fn render_hints(frame: &mut Frame, area: Rect, app: &App) {
         ));
     }
     for (key, word) in keymap::hints(context) {
+        // A recorded run has no run to pause, step, restart or compare.
+        if app.recorded.is_some() && matches!(word, "pause" | "step" | "restart" | "compare") {
+            continue;
+        }
         // Help and quit are what a lost user looks for; the rest is in the help.
         let priority = match word {
             "help" => 10,

@@ -623,6 +623,7 @@ fn explorer_export_of_a_laminate_writes_every_map_through_the_svg_pipeline() {
     let job = ExportJob {
         name: "lam".to_owned(),
         parts: vec![(String::new(), report)],
+        past: None,
     };
     let folder = write_export(dir.path(), &job, UNIX_EPOCH).expect("export");
     for file in [

@@ -14,6 +14,7 @@ mod frames;
 mod paper_cli;
 mod reliability;
 mod scale_out;
+mod scrub;
 mod sweep_cli;
 mod terminals;
 mod tui_app;

@@ -118,7 +118,7 @@ fn dot_single_steps() {
 fn editing_marks_values_and_r_applies_them_with_a_new_run_id() {
     let mut app = app();
     assert_eq!(app.form.focus, FieldId::Velocity);
-    press(&mut app, &[key(KeyCode::Right), key(KeyCode::Right)]);
+    press(&mut app, &[ch('l'), ch('+')]);
     assert_eq!(app.form.value(FieldId::Velocity), "120");
     assert!(app.form.is_edited(FieldId::Velocity));
     let effects = press(&mut app, &[ch('r')]);
@@ -417,7 +417,7 @@ fn export_asks_the_runner_for_a_report() {
     let effects = press(&mut app, &[ch('e')]);
     assert!(matches!(
         commands(&effects)[..],
-        [(Target::Main, Command::Report)]
+        [(Target::Main, Command::ReportState(_))]
     ));
 }
 
