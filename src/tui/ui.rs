@@ -419,6 +419,10 @@ fn render_hints(frame: &mut Frame, area: Rect, app: &App) {
         if app.recorded.is_some() && matches!(word, "pause" | "step" | "restart" | "compare") {
             continue;
         }
+        // Compare mode shows the present only.
+        if app.compare.is_some() && word == "time" {
+            continue;
+        }
         // Help and quit are what a lost user looks for; the rest is in the help.
         let priority = match word {
             "help" => 10,
