@@ -8,7 +8,9 @@
 //!   [`Frames`]); the app shows the last frame. Nothing is written into `dir`. A folder that is not a
 //!   run folder, or lacks one of the three files, is an error saying what is missing.
 //! - [`run`]`(options, dir)`: [`open_run`], then the explorer's event loop
-//!   ([`super::event_loop::drive`]) until the user quits. The run keys (space, `.`, `r`, `c`) say how
+//!   ([`super::event_loop::drive`]) until the user quits. A command that must exit with status 2 on a
+//!   bad folder calls [`open_run`] itself (before the terminal is taken over), maps the
+//!   [`ReplayError`] to its input error, and then [`super::event_loop::drive`]s the app. The run keys (space, `.`, `r`, `c`) say how
 //!   to run the case again; `e` exports the maps of the frame shown into `exports/`.
 
 use std::path::{Path, PathBuf};
