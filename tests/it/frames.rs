@@ -254,3 +254,56 @@ fn truncated_damaged_and_other_version_files_get_clear_errors() {
     let e = open_bytes(damaged).to_string();
     assert!(e.contains("is damaged"), "{e}");
 }
+
+#[test]
+fn sweep_points_get_frames_unless_no_frames() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let sweep = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "-q",
+            "--jobs",
+            "1",
+            "--velocities",
+            "80,120",
+            "--out",
+            out.to_str().expect("utf-8"),
+            "--preset",
+            "small-plate",
+            "--set",
+            "geometry.radius_m=0.004",
+            "--set",
+            "run.end_time_s=2e-6",
+            "--no-vtu",
+        ];
+        args.extend(extra);
+        let out = pdimpact(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    let with = dir.path().join("with");
+    sweep(&with, &[]);
+    let without = dir.path().join("without");
+    sweep(&without, &["--no-frames"]);
+    let points = |root: &Path| {
+        let mut p: Vec<_> = std::fs::read_dir(root)
+            .expect("ls")
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.join("summary.json").exists())
+            .collect();
+        p.sort();
+        p
+    };
+    assert_eq!(points(&with).len(), 2);
+    for p in points(&with) {
+        let frames = Frames::open(&p).expect("each point has frames");
+        assert!(frames.snapshot(frames.len() - 1).finished);
+    }
+    assert_eq!(points(&without).len(), 2);
+    for p in points(&without) {
+        assert!(!p.join(FRAMES_FILE).exists(), "{}", p.display());
+    }
+}

@@ -186,7 +186,8 @@ fn a_second_run_replaces_the_folder_whole() {
     let o = run_into(&out, &["--export-every-us", "2"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(out.join("vtu").is_dir() && out.join("run.pvd").exists());
-    let o = run_into(&out, &["--no-vtu"]);
+    // Without final.vtu and frames.bin: neither of the first run's may stay.
+    let o = run_into(&out, &["--no-vtu", "--no-frames"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(
         names(&out),
