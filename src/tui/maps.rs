@@ -7,12 +7,13 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
 use ratatui::Frame;
 
-use super::app::{App, Hitboxes, Layer, MapId, Source};
+use super::app::{layer_grid, App, Hitboxes, Hover, Layer, MapId, Source};
 use super::heatmap::{y_stretch_for, ColorBar, Heatmap};
 use super::style::{block, Tier};
-use super::theme::ColorMap;
+use super::theme::{ColorMap, Theme};
 use crate::config::layup::FibreDirection;
 use crate::export::labels;
+use crate::export::maps::difference;
 use crate::snapshot::{Grid, Snapshot};
 
 /// How one heat map is coloured.
@@ -87,7 +88,7 @@ fn map_panel(
     map_panel_scaled(
         frame,
         area,
-        app,
+        (&app.theme, app.hover),
         id,
         grid,
         title,
@@ -97,12 +98,13 @@ fn map_panel(
     );
 }
 
-/// [`map_panel`] with an explicit colour scale.
+/// [`map_panel`] with an explicit colour scale, drawn with a theme and the cell under the mouse (if any)
+/// rather than a whole [`App`], so that [`render_pair`] can draw runs that are not the explorer's.
 #[allow(clippy::too_many_arguments)]
 fn map_panel_scaled(
     frame: &mut Frame,
     area: Rect,
-    app: &App,
+    (theme, hover): (&Theme, Option<Hover>),
     id: MapId,
     grid: Option<&Grid>,
     title: Line<'_>,
@@ -110,7 +112,6 @@ fn map_panel_scaled(
     scale: Scale,
     hits: &mut Hitboxes,
 ) {
-    let theme = &app.theme;
     let mut panel = block(theme, title);
     let inner = panel.inner(area);
     let Some(grid) = grid else {
@@ -120,7 +121,7 @@ fn map_panel_scaled(
         return;
     };
     let stretch = stretch.unwrap_or_else(|| y_stretch_for(grid, inner, 2));
-    let hovered = app.hover.filter(|h| h.map == id).map(|h| h.cell);
+    let hovered = hover.filter(|h| h.map == id).map(|h| h.cell);
     if let Some(cell) = hovered {
         let text = hover_text(id, grid, cell);
         panel = panel.title_bottom(Line::styled(format!(" {text} "), theme.accent).right_aligned());
@@ -192,7 +193,7 @@ fn titled<'a>(app: &App, name: &str, area_mm2: Option<f64>) -> Line<'a> {
 
 /// The first of `options` (name, accent text) whose title fits on the top border of a panel `width`
 /// columns wide (corners excluded), else the last: the title says as much as the panel has room for.
-fn fitted<'a>(app: &App, width: u16, options: &[(&str, Option<String>)]) -> Line<'a> {
+fn fitted<'a>(theme: &Theme, width: u16, options: &[(&str, Option<String>)]) -> Line<'a> {
     let room = usize::from(width.saturating_sub(2));
     let length = |(name, extra): &(&str, Option<String>)| {
         name.chars().count() + 2 + extra.as_ref().map_or(0, |e| e.chars().count() + 1)
@@ -204,9 +205,9 @@ fn fitted<'a>(app: &App, width: u16, options: &[(&str, Option<String>)]) -> Line
     else {
         return Line::default();
     };
-    let mut spans = vec![Span::styled(format!(" {} ", choice.0), app.theme.title)];
+    let mut spans = vec![Span::styled(format!(" {} ", choice.0), theme.title)];
     if let Some(e) = &choice.1 {
-        spans.push(Span::styled(format!("{e} "), app.theme.accent));
+        spans.push(Span::styled(format!("{e} "), theme.accent));
     }
     Line::from(spans)
 }
@@ -559,11 +560,38 @@ fn interface_name(plies: &[FibreDirection], k: usize, width: u16) -> String {
     }
 }
 
+/// Two runs side by side with their difference: what compare mode shows (PMB | rate | rate − PMB), and
+/// what `pdimpact view` shows for two runs of a sweep, a compare folder or a scorecard.
+#[derive(Debug, Clone, Copy)]
+pub struct Pair<'a> {
+    /// Short names of the two runs for the titles, e.g. `PMB` and `rate`, or `v040` and `v080`.
+    pub names: [&'a str; 2],
+    /// Their snapshots, if there are any yet ("waiting for the run…" is drawn otherwise).
+    pub snapshots: [Option<&'a Snapshot>; 2],
+}
+
 /// Compare mode: rows top / bottom, columns PMB, rate, rate − PMB; colour bars underneath.
 pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hits: &mut Hitboxes) {
     if app.compare.is_none() {
         return;
     }
+    let pair = Pair {
+        names: ["PMB", "rate"],
+        snapshots: [Source::Pmb, Source::Rate].map(|s| app.snapshot(s).map(|s| &**s)),
+    };
+    render_pair(frame, area, (&app.theme, app.hover), &pair, hits);
+}
+
+/// Rows top / bottom, columns the first run, the second and second − first, colour bars underneath.
+/// The maps are identified as [`Source::Pmb`], [`Source::Rate`] and [`Source::Difference`] (the first
+/// and second of the pair) for the mouse.
+pub fn render_pair(
+    frame: &mut Frame,
+    area: Rect,
+    look: (&Theme, Option<Hover>),
+    pair: &Pair,
+    hits: &mut Hitboxes,
+) {
     let [maps_area, bars] =
         Layout::vertical([Constraint::Fill(1), Constraint::Length(2)]).areas(area);
     let (w, h) = square_panel(maps_area.width, maps_area.height / 2, 3);
@@ -576,11 +604,9 @@ pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hit
     .areas(maps_area);
     let diffs: Vec<Option<Grid>> = [Layer::Top, Layer::Bottom]
         .into_iter()
-        .map(|layer| {
-            app.grid(MapId {
-                source: Source::Difference,
-                layer,
-            })
+        .map(|layer| match pair.snapshots {
+            [Some(a), Some(b)] => difference(layer_grid(a, layer)?, layer_grid(b, layer)?),
+            _ => None,
         })
         .collect();
     // One symmetric range for both difference maps, rounded to a readable bound.
@@ -594,11 +620,11 @@ pub fn render_compare(frame: &mut Frame, area: Rect, app: &App, _tier: Tier, hit
         (row_bottom, Layer::Bottom, &diffs[1]),
     ] {
         let [_, a, _, b, _, d, _] = compare_columns(row, w);
-        compare_run_panel(frame, a, app, Source::Pmb, layer, hits);
-        compare_run_panel(frame, b, app, Source::Rate, layer, hits);
-        compare_difference_panel(frame, d, app, layer, diff.as_ref(), diff_scale, hits);
+        compare_run_panel(frame, a, look, pair, 0, layer, hits);
+        compare_run_panel(frame, b, look, pair, 1, layer, hits);
+        compare_difference_panel(frame, d, look, pair, layer, diff.as_ref(), diff_scale, hits);
     }
-    compare_bars(frame, compare_columns(bars, w), app, diff_scale);
+    compare_bars(frame, compare_columns(bars, w), look.0, diff_scale);
 }
 
 /// The three columns `w` wide of a compare row, centred with one column between them:
@@ -633,23 +659,25 @@ fn face_area(s: Option<&Snapshot>, layer: Layer) -> Option<f64> {
     })
 }
 
-/// One face of one compare run (`source` is [`Source::Pmb`] or [`Source::Rate`]), titled with the
-/// run, the face and its damaged area as far as they fit.
+/// One face of run `k` (0 or 1) of a pair, titled with the run, the face and its damaged area as far
+/// as they fit.
 fn compare_run_panel(
     frame: &mut Frame,
     panel: Rect,
-    app: &App,
-    source: Source,
+    look: (&Theme, Option<Hover>),
+    pair: &Pair,
+    k: usize,
     layer: Layer,
     hits: &mut Hitboxes,
 ) {
-    let label = if source == Source::Pmb { "PMB" } else { "rate" };
-    let snap = app.snapshot(source).map(|s| &**s);
-    let grid = snap.and_then(|s| super::app::layer_grid(s, layer));
+    let label = pair.names[k];
+    let source = [Source::Pmb, Source::Rate][k];
+    let snap = pair.snapshots[k];
+    let grid = snap.and_then(|s| layer_grid(s, layer));
     let both = format!("{label} {}", face_name(layer));
     let area = face_area(snap, layer);
     let title = fitted(
-        app,
+        look.0,
         panel.width,
         &[
             (&both, area.map(|a| format!("{a:.1} mm²"))),
@@ -659,23 +687,26 @@ fn compare_run_panel(
             (label, None),
         ],
     );
-    map_panel(
+    map_panel_scaled(
         frame,
         panel,
-        app,
+        look,
         MapId { source, layer },
         grid,
         title,
         Some(1),
+        DAMAGE,
         hits,
     );
 }
 
-/// The rate − PMB map of a face, titled with the difference of the damaged areas as far as it fits.
+/// The second − first map of a face, titled with the difference of the damaged areas as far as it fits.
+#[allow(clippy::too_many_arguments)]
 fn compare_difference_panel(
     frame: &mut Frame,
     panel: Rect,
-    app: &App,
+    look: (&Theme, Option<Hover>),
+    pair: &Pair,
     layer: Layer,
     diff: Option<&Grid>,
     scale: Scale,
@@ -685,33 +716,32 @@ fn compare_difference_panel(
         source: Source::Difference,
         layer,
     };
-    let area_of = |source| face_area(app.snapshot(source).map(|s| &**s), layer);
-    let delta = match (area_of(Source::Pmb), area_of(Source::Rate)) {
-        (Some(p), Some(r)) => Some(r - p),
+    let delta = match pair.snapshots.map(|s| face_area(s, layer)) {
+        [Some(a), Some(b)] => Some(b - a),
         _ => None,
     };
-    let name = format!("rate − PMB {}", face_name(layer));
+    let name = format!("{} − {} {}", pair.names[1], pair.names[0], face_name(layer));
+    let short = format!("{} − {}", pair.names[1], pair.names[0]);
     let title = fitted(
-        app,
+        look.0,
         panel.width,
         &[
             (&name, delta.map(|x| format!("{x:+.1} mm²"))),
             (&name, delta.map(|x| format!("{x:+.1}"))),
             // The face before the number: the side table has the numbers too.
             (&name, None),
-            ("rate − PMB", delta.map(|x| format!("{x:+.1}"))),
-            ("rate − PMB", None),
+            (&short, delta.map(|x| format!("{x:+.1}"))),
+            (&short, None),
             ("Δ", delta.map(|x| format!("{x:+.1}"))),
             ("Δ", None),
         ],
     );
-    map_panel_scaled(frame, panel, app, id, diff, title, Some(1), scale, hits);
+    map_panel_scaled(frame, panel, look, id, diff, title, Some(1), scale, hits);
 }
 
 /// Horizontal colour bars under the compare maps: damage under the two runs, the difference (over
 /// `diff_scale`) under the third column.
-fn compare_bars(frame: &mut Frame, columns: [Rect; 7], app: &App, diff_scale: Scale) {
-    let theme = &app.theme;
+fn compare_bars(frame: &mut Frame, columns: [Rect; 7], theme: &Theme, diff_scale: Scale) {
     let [_, a, _, b, _, d, _] = columns;
     let damage_bar = Rect::new(a.x, a.y, b.right().saturating_sub(a.x), a.height);
     frame.render_widget(
