@@ -11,6 +11,7 @@ mod run;
 mod screenshots;
 mod sweep;
 mod tui;
+pub mod view;
 
 use std::process::ExitCode;
 
@@ -100,6 +101,9 @@ pub enum Command {
     Tui(tui::TuiArgs),
     /// Render explorer states of short real runs to PNG, without a display.
     Screenshots(screenshots::ScreenshotsArgs),
+    /// Browse what a command wrote, read-only: a run, a sweep, a compare, a ballistic limit or a
+    /// paper scorecard folder (tables, charts, runs side by side).
+    View(view::ViewArgs),
 }
 
 /// A failure of a command, with the exit status it maps to.
@@ -155,6 +159,7 @@ pub fn main() -> ExitCode {
         Some(Command::Bench(args)) => bench::bench(&args),
         Some(Command::Tui(args)) => tui::tui(&args),
         Some(Command::Screenshots(args)) => screenshots::screenshots(&args),
+        Some(Command::View(args)) => view::view(&args),
         None => tui::tui(&tui::TuiArgs::default()),
     };
     match result {

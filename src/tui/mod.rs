@@ -15,10 +15,12 @@
 //! - [`event_loop`]: terminal, runners ([`crate::runner`]) and app wired together; [`term`] restores
 //!   the terminal on every way out; [`log`] keeps diagnostics off the screen.
 //! - [`export`]: the `e` key's export folder.
+//! - [`browse`]: `pdimpact view`'s browser of finished sweeps, compares, ballistic limits and scorecards.
 //! - [`screenshot`]: a rendered [`ratatui::buffer::Buffer`] to SVG and PNG, with an embedded font, for the
 //!   README screenshots and for visual checks in tests.
 
 pub mod app;
+pub mod browse;
 pub mod event_loop;
 pub mod export;
 pub mod form;

@@ -176,7 +176,7 @@ pub const SERIES_MARKERS: [char; 6] = ['*', '+', 'o', 'x', '#', '%'];
 /// One line dataset per series, and a legend entry per series appended to `title`: a coloured
 /// `━name` over braille lines, or `*name`, `+name`, … with each series' own marker
 /// ([`SERIES_MARKERS`]) without colour or with ASCII glyphs.
-fn line_series<'a>(
+pub fn line_series<'a>(
     theme: &Theme,
     title: &mut Vec<Span<'a>>,
     series: impl Iterator<Item = (&'a str, &'a [(f64, f64)], super::theme::Rgb)>,

@@ -1,0 +1,118 @@
+//! `pdimpact view DIR`: open what a pdimpact command wrote, read-only.
+//!
+//! [`folder::recognise`] tells the kinds of folder apart by the file each command writes last: a run
+//! (`manifest.json`, opened in the run view), a sweep (`sweep.json`), a compare (`compare.csv`), a
+//! ballistic limit (`limit.json`) and a paper scorecard (`scorecard.json`). The others are turned into a
+//! [`Listing`] (one module each) for the browser ([`crate::tui::browse`]). A folder pdimpact did not
+//! write, a file, a missing folder or one still being written gets one message naming what is missing
+//! (exit status 2). An interrupted sweep or run opens with the interruption shown. Nothing is written
+//! into the viewed folder: everything here only reads.
+
+mod compare;
+pub mod folder;
+mod limit;
+mod scorecard;
+mod sweep;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use super::CliError;
+use crate::tui::browse::{self, Browser, Listing};
+use crate::tui::theme::{unusable_terminal, ColorChoice, GlyphChoice, Theme};
+pub use folder::Kind;
+
+/// Arguments of `pdimpact view`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ViewArgs {
+    /// A folder a pdimpact command wrote: a run (`run --out`, a sweep point, an explorer export), a
+    /// sweep, a compare, a ballistic limit or a paper scorecard.
+    pub dir: PathBuf,
+    /// Where a scorecard's runs are (`paper --runs DIR`) [default: the paths it recorded, then
+    /// DIR/runs].
+    #[arg(long, value_name = "DIR")]
+    pub runs: Option<PathBuf>,
+    /// Colour depth: auto detects from NO_COLOR, COLORTERM and the terminfo entry of TERM.
+    #[arg(long, value_enum, default_value_t = ColorChoice::Auto)]
+    pub color: ColorChoice,
+    /// Characters for maps, bars and charts: auto is ascii on the Linux console (TERM=linux) and VT
+    /// terminals, unicode elsewhere.
+    #[arg(long, value_enum, default_value_t = GlyphChoice::Auto)]
+    pub glyphs: GlyphChoice,
+}
+
+/// What `view` opens.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Opened {
+    /// A run folder, for the run view.
+    Run(PathBuf),
+    /// A table for the browser.
+    Browse(Box<Listing>),
+}
+
+/// Recognise `dir` and read what the browser shows of it (no terminal needed: tests call this).
+/// `runs` is `--runs`.
+pub fn open(dir: &Path, runs: Option<&Path>) -> Result<Opened, CliError> {
+    Ok(match folder::recognise(dir)? {
+        Kind::Run => Opened::Run(dir.to_path_buf()),
+        Kind::Sweep => Opened::Browse(Box::new(sweep::listing(dir)?)),
+        Kind::Compare => Opened::Browse(Box::new(compare::listing(dir)?)),
+        Kind::Limit => Opened::Browse(Box::new(limit::listing(dir, runs)?)),
+        Kind::Scorecard => Opened::Browse(Box::new(scorecard::listing(dir, runs)?)),
+    })
+}
+
+/// Run `pdimpact view`.
+pub fn view(args: &ViewArgs) -> Result<(), CliError> {
+    let opened = open(&args.dir, args.runs.as_deref())?;
+    let env = |key: &str| std::env::var(key).ok();
+    if let Some(why) = unusable_terminal(&env) {
+        return Err(CliError::Input(why));
+    }
+    if !std::io::stdout().is_terminal() || !std::io::stdin().is_terminal() {
+        return Err(CliError::Input(format!(
+            "pdimpact view needs an interactive terminal (stdin and stdout are not both a TTY); \
+             {} is readable as it is: its tables are CSV and JSON",
+            args.dir.display()
+        )));
+    }
+    let theme = Theme::new(args.color.resolve(&env)).with_glyphs(args.glyphs.resolve(&env));
+    match opened {
+        Opened::Run(dir) => open_run_alone(theme, &dir),
+        Opened::Browse(listing) => {
+            let mut hooks = browse::Hooks {
+                open_run: &mut |guard, dir| open_run_in(guard, theme, dir),
+                last_frame: &last_frame,
+            };
+            browse::run(Browser::new(theme, *listing), &mut hooks).map_err(CliError::Runtime)
+        }
+    }
+}
+
+/// The last frame of a run folder, for the side-by-side view.
+fn last_frame(dir: &Path) -> Result<crate::snapshot::Snapshot, String> {
+    Err(format!(
+        "{}: reading frames needs the frames reader (export::frames), not merged yet",
+        dir.display()
+    ))
+}
+
+/// A run folder on its own (`pdimpact view RUN`).
+fn open_run_alone(_theme: Theme, dir: &Path) -> Result<(), CliError> {
+    Err(CliError::Input(format!(
+        "{}: the run view (tui::replay) is not merged yet",
+        dir.display()
+    )))
+}
+
+/// A run folder opened from the browser, on its terminal.
+fn open_run_in(
+    _guard: &mut crate::tui::term::TerminalGuard,
+    _theme: Theme,
+    dir: &Path,
+) -> anyhow::Result<()> {
+    anyhow::bail!(
+        "{}: the run view (tui::replay) is not merged yet",
+        dir.display()
+    )
+}

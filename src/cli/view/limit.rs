@@ -1,0 +1,154 @@
+//! A ballistic-limit folder: its probes (`limit.json`) as a table, and residual against impact velocity
+//! as a chart with the Lambert–Jonas fit; Enter opens a probe's run.
+
+use std::path::Path;
+
+use super::folder::{find_run, not_found};
+use crate::cli::ballistic::Limit;
+use crate::cli::CliError;
+use crate::tui::browse::{Chart, Entry, Listing, Open, Series, SeriesKind};
+use crate::tui::style::palette;
+
+/// Points of the drawn fit curve.
+const FIT_POINTS: u32 = 120;
+
+/// Reads `dir/limit.json` (bad JSON is an input error naming the file).
+pub fn read_limit(dir: &Path) -> Result<Limit, CliError> {
+    let path = dir.join("limit.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CliError::Input(format!("{}: cannot read: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| {
+        CliError::Input(format!(
+            "{} is not a pdimpact ballistic limit: {e}",
+            path.display()
+        ))
+    })
+}
+
+/// The table of a ballistic-limit folder; `runs` is `--runs`.
+pub fn listing(dir: &Path, runs: Option<&Path>) -> Result<Listing, CliError> {
+    let limit = read_limit(dir)?;
+    let mut notes = vec![(
+        format!(
+            "preset {}{}, searched {}–{} m/s to ±{} m/s",
+            limit.preset,
+            if limit.overrides.is_empty() {
+                String::new()
+            } else {
+                format!(" with {}", limit.overrides.join(" "))
+            },
+            limit.range_m_s[0],
+            limit.range_m_s[1],
+            limit.tol_m_s
+        ),
+        false,
+    )];
+    match (limit.bracket_m_s, &limit.lambert_jonas) {
+        (Some([lo, hi]), fit) => notes.push((
+            format!(
+                "limit between {lo} and {hi} m/s{}",
+                fit.map_or(String::new(), |f| format!(
+                    "; Lambert–Jonas v_bl {:.1} m/s (a {:.3}, p {:.2}, rms {:.2} m/s)",
+                    f.v_bl_m_s, f.a, f.p, f.rms_m_s
+                ))
+            ),
+            false,
+        )),
+        (None, _) => notes.push((
+            limit
+                .range_error
+                .clone()
+                .unwrap_or_else(|| "the range does not bracket the limit".into()),
+            true,
+        )),
+    }
+    if !limit.non_monotone_m_s.is_empty() {
+        notes.push((
+            format!(
+                "not perforated above the bracket at {:?} m/s (a non-monotone response)",
+                limit.non_monotone_m_s
+            ),
+            true,
+        ));
+    }
+    let mut entries = Vec::new();
+    for p in &limit.probes {
+        let label = p.dir.file_name().map_or_else(
+            || format!("{}", p.velocity_m_s),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let (open, warn) = match find_run(&p.dir, dir, runs) {
+            Some(d) => (Open::Run(d), false),
+            None => (Open::Unavailable(not_found(&label, &p.dir, runs)), true),
+        };
+        entries.push(Entry {
+            name: label.clone(),
+            cells: vec![
+                label,
+                format!("{}", p.velocity_m_s),
+                if p.perforated { "yes" } else { "no" }.into(),
+                format!("{:.1}", p.residual_velocity_m_s),
+                limit
+                    .lambert_jonas
+                    .filter(|_| p.perforated)
+                    .map_or("–".into(), |f| {
+                        format!("{:.1}", f.residual(p.velocity_m_s))
+                    }),
+                if warn { "run not found" } else { "" }.into(),
+            ],
+            warn,
+            open,
+        });
+    }
+    let scatter = |name: &str, perforated: bool, rgb| Series {
+        name: name.into(),
+        points: limit
+            .probes
+            .iter()
+            .filter(|p| p.perforated == perforated)
+            .map(|p| (p.velocity_m_s, p.residual_velocity_m_s))
+            .collect(),
+        kind: SeriesKind::Scatter,
+        rgb,
+    };
+    let mut series = vec![
+        scatter("perforated", true, palette::BROKEN),
+        scatter("held", false, palette::PROJECTILE),
+    ];
+    if let Some(f) = limit.lambert_jonas {
+        let (lo, hi) = (limit.range_m_s[0], limit.range_m_s[1]);
+        series.push(Series {
+            name: "fit".into(),
+            points: (0..=FIT_POINTS)
+                .map(|k| {
+                    let v = lo + (hi - lo) * f64::from(k) / f64::from(FIT_POINTS);
+                    (v, f.residual(v))
+                })
+                .collect(),
+            kind: SeriesKind::Line,
+            rgb: palette::EDGE,
+        });
+    }
+    Ok(Listing {
+        title: format!(
+            "ballistic limit of {} ({} probes)",
+            limit.preset,
+            limit.probes.len()
+        ),
+        folder: dir.to_path_buf(),
+        notes,
+        columns: ["probe", "v0 m/s", "perforated", "v_res m/s", "fit m/s", ""]
+            .map(String::from)
+            .to_vec(),
+        numeric: vec![false, true, false, true, true, false],
+        chart: Some(Chart {
+            title: "Residual velocity".into(),
+            x_label: "v0 m/s".into(),
+            y_label: "v_res m/s".into(),
+            series,
+            entry_x: limit.probes.iter().map(|p| Some(p.velocity_m_s)).collect(),
+        }),
+        entries,
+        start_pair: None,
+    })
+}

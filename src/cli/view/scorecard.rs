@@ -1,0 +1,198 @@
+//! A paper scorecard folder: the statements of `scorecard.json` as a table (reproduced or not, the
+//! paper's text); Enter opens a statement's cases — one row per case its numbers name, e.g.
+//! `iso-60 edge` names the run `iso-60` — each opening its run, or the plate's ballistic-limit probes
+//! for `iso limit …`. Two cases of a statement (PMB and rate, 60 and 100 m/s) can be put side by side.
+//! The runs are where `scorecard.json` recorded them, or in `--runs DIR`, or in `DIR/runs`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::folder::{find_run, not_found};
+use super::limit;
+use crate::cli::CliError;
+use crate::study::rules::Statement;
+use crate::tui::browse::{Entry, Listing, Open};
+
+/// A run of the scorecard.
+#[derive(Debug, Deserialize)]
+struct RunRef {
+    label: String,
+    dir: PathBuf,
+}
+
+/// The parts of `scorecard.json` the view shows.
+#[derive(Debug, Deserialize)]
+struct Card {
+    hypothesis: String,
+    description: String,
+    quick: bool,
+    score: usize,
+    statements: Vec<Statement>,
+    runs: Vec<RunRef>,
+}
+
+/// Reads `dir/scorecard.json` (bad JSON is an input error naming the file).
+fn read_card(dir: &Path) -> Result<Card, CliError> {
+    let path = dir.join("scorecard.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CliError::Input(format!("{}: cannot read: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| {
+        CliError::Input(format!(
+            "{} is not a pdimpact scorecard: {e}",
+            path.display()
+        ))
+    })
+}
+
+/// The numbers of a statement by the case they name (the first word of each number's name).
+fn by_case(s: &Statement) -> BTreeMap<String, Vec<(String, f64)>> {
+    let mut cases: BTreeMap<String, Vec<(String, f64)>> = BTreeMap::new();
+    for (name, value) in &s.numbers {
+        let (case, what) = name.split_once(' ').unwrap_or((name, ""));
+        cases
+            .entry(case.to_string())
+            .or_default()
+            .push((what.to_string(), *value));
+    }
+    cases
+}
+
+/// A number as the scorecard shows it: up to two decimals.
+fn number(v: f64) -> String {
+    let t = format!("{v:.2}");
+    t.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// The table of one statement's cases.
+fn statement_listing(
+    dir: &Path,
+    card: &Card,
+    s: &Statement,
+    runs: Option<&Path>,
+) -> Result<Listing, CliError> {
+    let mut entries = Vec::new();
+    for (case, numbers) in by_case(s) {
+        let text: Vec<String> = numbers
+            .iter()
+            .map(|(what, v)| format!("{what} {}", number(*v)))
+            .collect();
+        let limit_dir = dir.join("limits").join(&case);
+        let run = card.runs.iter().find(|r| r.label == case);
+        let open = if let Some(r) = run {
+            match find_run(&r.dir, dir, runs) {
+                Some(d) => Open::Run(d),
+                None => Open::Unavailable(not_found(&case, &r.dir, runs)),
+            }
+        } else if numbers.iter().any(|(w, _)| w.starts_with("limit"))
+            && limit_dir.join("limit.json").is_file()
+        {
+            Open::Listing(Box::new(limit::listing(&limit_dir, runs)?))
+        } else {
+            Open::Unavailable(format!("{case}: no run of that name in the scorecard"))
+        };
+        let kind = match &open {
+            Open::Run(_) => "run",
+            Open::Listing(_) => "limit probes",
+            Open::Unavailable(_) => "not found",
+        };
+        entries.push(Entry {
+            name: case.clone(),
+            warn: matches!(open, Open::Unavailable(_)),
+            cells: vec![case, kind.into(), text.join(", ")],
+            open,
+        });
+    }
+    let mut notes = vec![
+        (s.text.clone(), false),
+        (format!("rule: {}", s.rule), false),
+        (
+            if s.reproduced {
+                "reproduced".to_string()
+            } else {
+                "not reproduced".to_string()
+            },
+            !s.reproduced,
+        ),
+    ];
+    if let Some(m) = &s.missing {
+        notes.push((format!("undecided: {m}"), true));
+    }
+    Ok(Listing {
+        title: format!("statement {} of {}", s.id, card.hypothesis),
+        folder: dir.to_path_buf(),
+        notes,
+        columns: ["case", "opens", "numbers"].map(String::from).to_vec(),
+        numeric: vec![false, false, false],
+        entries,
+        chart: None,
+        start_pair: None,
+    })
+}
+
+/// The table of a scorecard folder; `runs` is `--runs`.
+pub fn listing(dir: &Path, runs: Option<&Path>) -> Result<Listing, CliError> {
+    let card = read_card(dir)?;
+    let mut entries = Vec::new();
+    for s in &card.statements {
+        let sub = statement_listing(dir, &card, s, runs)?;
+        let cases = sub.entries.len();
+        entries.push(Entry {
+            name: format!("statement {}", s.id),
+            cells: vec![
+                format!("{}", s.id),
+                match (s.reproduced, &s.missing) {
+                    (_, Some(_)) => "undecided",
+                    (true, None) => "yes",
+                    (false, None) => "no",
+                }
+                .into(),
+                format!("{cases}"),
+                s.text.clone(),
+            ],
+            warn: s.missing.is_some(),
+            open: Open::Listing(Box::new(sub)),
+        });
+    }
+    let missing_runs = card
+        .runs
+        .iter()
+        .filter(|r| find_run(&r.dir, dir, runs).is_none())
+        .count();
+    let mut notes = vec![(
+        format!(
+            "{}: {}{}",
+            card.hypothesis,
+            card.description,
+            if card.quick { " (quick)" } else { "" }
+        ),
+        false,
+    )];
+    if missing_runs > 0 {
+        notes.push((
+            format!(
+                "{missing_runs} of its {} runs are not where it recorded them: give --runs DIR",
+                card.runs.len()
+            ),
+            true,
+        ));
+    }
+    Ok(Listing {
+        title: format!(
+            "scorecard {}: {} of {} reproduced",
+            card.hypothesis,
+            card.score,
+            card.statements.len()
+        ),
+        folder: dir.to_path_buf(),
+        notes,
+        columns: ["#", "reproduced", "cases", "statement"]
+            .map(String::from)
+            .to_vec(),
+        numeric: vec![true, false, true, false],
+        entries,
+        chart: None,
+        start_pair: None,
+    })
+}

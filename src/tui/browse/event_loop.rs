@@ -1,0 +1,100 @@
+//! The browser's loop: draw, read a key, apply it, carry out the effects. A run is opened by the
+//! caller's `open_run` on the same terminal; the browser is drawn again when it returns. Nothing is
+//! written anywhere (the log aside, which lives in `$TMPDIR`).
+
+use std::path::Path;
+use std::sync::atomic::Ordering;
+use std::time::Duration;
+
+use ratatui::crossterm::event::{self, Event};
+
+use super::keys;
+use super::render;
+use super::state::{Browser, Effect, PairView};
+use crate::snapshot::Snapshot;
+use crate::tui::app::Notice;
+use crate::tui::term::TerminalGuard;
+
+/// What the loop needs from outside the browser.
+pub struct Hooks<'a> {
+    /// Open a run folder in the run view on this terminal; returns when the user leaves it.
+    pub open_run: &'a mut dyn FnMut(&mut TerminalGuard, &Path) -> anyhow::Result<()>,
+    /// Read the last frame of a run folder (for the side-by-side view), or say why it cannot be read.
+    pub last_frame: &'a dyn Fn(&Path) -> Result<Snapshot, String>,
+}
+
+/// The pair view of two runs: their last frames, read with `last_frame`.
+pub fn load_pair(
+    names: [String; 2],
+    dirs: [std::path::PathBuf; 2],
+    last_frame: &dyn Fn(&Path) -> Result<Snapshot, String>,
+) -> PairView {
+    let snapshots = [0, 1].map(|k| last_frame(&dirs[k]).map(std::sync::Arc::new));
+    PairView {
+        names,
+        dirs,
+        snapshots,
+    }
+}
+
+/// Carry out the browser's effects.
+fn execute(
+    effects: Vec<Effect>,
+    browser: &mut Browser,
+    guard: &mut TerminalGuard,
+    hooks: &mut Hooks,
+) -> anyhow::Result<()> {
+    for effect in effects {
+        match effect {
+            Effect::OpenRun(dir) => {
+                // A run that cannot be opened (no frames, a damaged file) is said in the bottom
+                // line; the browser stays.
+                if let Err(e) = (hooks.open_run)(guard, &dir) {
+                    browser.notice = Some(Notice {
+                        text: format!("{e:#}"),
+                        error: true,
+                    });
+                }
+                // The run view drew over everything.
+                guard.terminal.clear()?;
+            }
+            Effect::LoadPair { names, dirs } => {
+                let pair = load_pair(names, dirs, hooks.last_frame);
+                browser.show_pair(pair);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Run the browser until the user quits. The terminal is restored however this ends.
+pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
+    let mut guard = TerminalGuard::new()?;
+    let interrupted = crate::stop::install_with_quit();
+    let start = browser.start();
+    execute(start, &mut browser, &mut guard, hooks)?;
+    let mut dirty = true;
+    loop {
+        if browser.quit || interrupted.load(Ordering::SeqCst) {
+            return Ok(());
+        }
+        if dirty {
+            guard.terminal.draw(|frame| render::draw(frame, &browser))?;
+            dirty = false;
+        }
+        if !event::poll(Duration::from_millis(200))? {
+            continue;
+        }
+        match event::read()? {
+            Event::Key(key) => {
+                if let Some(action) = keys::lookup(&key) {
+                    let effects = browser.apply(action);
+                    execute(effects, &mut browser, &mut guard, hooks)?;
+                }
+                dirty = true;
+            }
+            Event::Resize(..) => dirty = true,
+            _ => {}
+        }
+    }
+}
