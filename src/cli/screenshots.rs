@@ -6,7 +6,8 @@
 //! mode are stepped
 //! on this thread, fed to the explorer's [`App`] exactly as the runner would, drawn into a ratatui
 //! `TestBackend` and painted with [`crate::tui::screenshot::buffer_to_png`]. The steps per second in
-//! the status lines are the ones measured while stepping.
+//! the status lines are the ones measured while stepping. Last, `pdimpact view` on a real sweep of the
+//! small plate: its table and chart, and two of its points side by side.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -17,6 +18,8 @@ use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
 use ratatui::Terminal;
 
+use super::sweep::{self, SweepArgs};
+use super::view::{self, Opened};
 use super::{sim_error, CliError};
 use crate::config::MaterialSpec;
 use crate::config::{self, Scenario};
@@ -25,6 +28,8 @@ use crate::runner::{step_sampled, RunInfo, RunState, RunStats, Update};
 use crate::sim::{observe, Simulation};
 use crate::snapshot::{Sample, Snapshot};
 use crate::tui::app::{export_stem, App, Layer, MapId, Source, Target, View};
+use crate::tui::browse::keys::Action as BrowseAction;
+use crate::tui::browse::{self, Browser, Effect as BrowseEffect, Listing};
 use crate::tui::keymap::Action;
 use crate::tui::screenshot::buffer_to_png;
 use crate::tui::theme::{ColorDepth, Theme};
@@ -144,14 +149,30 @@ fn draw(app: &mut App, width: u16, height: u16) -> anyhow::Result<Buffer> {
 }
 
 /// Draw and write one PNG.
-fn shot(
-    app: &mut App,
+fn shot(app: &mut App, size: (u16, u16), out: &Path, name: &str) -> Result<(), CliError> {
+    let buffer = draw(app, size.0, size.1)?;
+    write_shot(&buffer, out, name)
+}
+
+/// Draw `pdimpact view`'s browser into a `width`×`height` buffer and write it as one PNG.
+fn browse_shot(
+    browser: &Browser,
     (width, height): (u16, u16),
     out: &Path,
     name: &str,
 ) -> Result<(), CliError> {
-    let buffer = draw(app, width, height)?;
-    let png = buffer_to_png(&buffer, CELL_PX.0, CELL_PX.1)
+    let mut terminal =
+        Terminal::new(TestBackend::new(width, height)).map_err(anyhow::Error::from)?;
+    terminal
+        .draw(|frame| browse::render::draw(frame, browser))
+        .map_err(anyhow::Error::from)?;
+    write_shot(terminal.backend().buffer(), out, name)
+}
+
+/// Paint a buffer and write it as `out/name`.
+fn write_shot(buffer: &Buffer, out: &Path, name: &str) -> Result<(), CliError> {
+    let (width, height) = (buffer.area.width, buffer.area.height);
+    let png = buffer_to_png(buffer, CELL_PX.0, CELL_PX.1)
         .map_err(|e| CliError::Runtime(anyhow::anyhow!("{name}: {e}")))?;
     let path = out.join(name);
     write_atomic(&path, &png).with_context(|| format!("cannot write {}", path.display()))?;
@@ -270,7 +291,63 @@ pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
     app.notice = None;
     shot(&mut app, large, &args.out, "compare.png")?;
     shot(&mut app, small, &args.out, "compare-80x24.png")?;
-    Ok(())
+    view_shots(args, large, small)
+}
+
+/// `pdimpact view` on a real sweep of the small plate (40 to 100 m/s, run into a temporary folder
+/// that is removed afterwards): the table with its chart, and two points side by side.
+fn view_shots(
+    args: &ScreenshotsArgs,
+    large: (u16, u16),
+    small: (u16, u16),
+) -> Result<(), CliError> {
+    let tmp = std::env::temp_dir().join(format!("pdimpact-screenshots-{}", std::process::id()));
+    let dir = tmp.join("sweep-small-plate");
+    println!("small-plate: a sweep at 40–100 m/s for `pdimpact view`…");
+    let result = (|| {
+        sweep::sweep(&SweepArgs {
+            preset: Some("small-plate".into()),
+            velocities: Some("40:100:20".into()),
+            vary: Vec::new(),
+            overrides: Vec::new(),
+            jobs: 1,
+            threads: args.threads.map(|t| t as u64),
+            out: Some(dir.clone()),
+            emit_jobs: None,
+            collect: None,
+            run_point: None,
+            no_vtu: true,
+            no_frames: false,
+            quiet: true,
+        })?;
+        let Opened::Browse(listing) = view::open(&dir, None)? else {
+            return Err(CliError::Runtime(anyhow::anyhow!(
+                "the sweep did not open as a sweep"
+            )));
+        };
+        // The folder as a user would have named it, not the temporary path.
+        let listing = Listing {
+            folder: PathBuf::from("out/sweep-small-plate"),
+            ..*listing
+        };
+        let mut browser = Browser::new(Theme::new(ColorDepth::TrueColor), listing);
+        browser.apply(BrowseAction::Down);
+        browse_shot(&browser, large, &args.out, "view-sweep.png")?;
+        browse_shot(&browser, small, &args.out, "view-sweep-80x24.png")?;
+        let mut effects = browser.apply(BrowseAction::Mark);
+        browser.apply(BrowseAction::End);
+        effects.extend(browser.apply(BrowseAction::Mark));
+        effects.extend(browser.apply(BrowseAction::Compare));
+        for e in effects {
+            if let BrowseEffect::LoadPair { names, dirs } = e {
+                browser.show_pair(browse::load_pair(names, dirs, &view::last_frame));
+            }
+        }
+        browser.notice = None;
+        browse_shot(&browser, large, &args.out, "view-pair.png")
+    })();
+    let _ = std::fs::remove_dir_all(&tmp);
+    result
 }
 
 fn error_text(e: &CliError) -> String {

@@ -18,6 +18,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::CliError;
+use crate::export::frames::{Frames, FRAMES_FILE};
 use crate::tui::browse::{self, Browser, Listing};
 use crate::tui::theme::{unusable_terminal, ColorChoice, GlyphChoice, Theme};
 pub use folder::Kind;
@@ -89,12 +90,21 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     }
 }
 
-/// The last frame of a run folder, for the side-by-side view.
-fn last_frame(dir: &Path) -> Result<crate::snapshot::Snapshot, String> {
-    Err(format!(
-        "{}: reading frames needs the frames reader (export::frames), not merged yet",
-        dir.display()
-    ))
+/// The last frame of a run folder (its `frames.bin`), for the side-by-side view.
+pub fn last_frame(dir: &Path) -> Result<crate::snapshot::Snapshot, String> {
+    let file = dir.join(FRAMES_FILE);
+    if !file.exists() {
+        return Err(format!(
+            "{}: no {FRAMES_FILE} (the run was written with --no-frames or by an older pdimpact): \
+             run it again to see its maps",
+            dir.display()
+        ));
+    }
+    let frames = Frames::open(dir).map_err(|e| e.to_string())?;
+    match frames.len() {
+        0 => Err(format!("{}: holds no frames", file.display())),
+        n => Ok(frames.snapshot(n - 1)),
+    }
 }
 
 /// A run folder on its own (`pdimpact view RUN`).

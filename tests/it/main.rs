@@ -21,3 +21,4 @@ mod tui_render;
 mod tui_runner;
 mod vary_cli;
 mod verification;
+mod view;

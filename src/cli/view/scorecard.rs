@@ -12,7 +12,6 @@ use serde::Deserialize;
 use super::folder::{find_run, not_found};
 use super::limit;
 use crate::cli::CliError;
-use crate::study::rules::Statement;
 use crate::tui::browse::{Entry, Listing, Open};
 
 /// A run of the scorecard.
@@ -20,6 +19,19 @@ use crate::tui::browse::{Entry, Listing, Open};
 struct RunRef {
     label: String,
     dir: PathBuf,
+}
+
+/// A statement as `scorecard.json` records it (`study::rules::Statement`, whose numbers are written
+/// as `null` when they are not finite, e.g. a ratio over an empty region).
+#[derive(Debug, Deserialize)]
+struct Statement {
+    id: u32,
+    text: String,
+    reproduced: bool,
+    rule: String,
+    numbers: BTreeMap<String, Option<f64>>,
+    #[serde(default)]
+    missing: Option<String>,
 }
 
 /// The parts of `scorecard.json` the view shows.
@@ -47,8 +59,8 @@ fn read_card(dir: &Path) -> Result<Card, CliError> {
 }
 
 /// The numbers of a statement by the case they name (the first word of each number's name).
-fn by_case(s: &Statement) -> BTreeMap<String, Vec<(String, f64)>> {
-    let mut cases: BTreeMap<String, Vec<(String, f64)>> = BTreeMap::new();
+fn by_case(s: &Statement) -> BTreeMap<String, Vec<(String, Option<f64>)>> {
+    let mut cases: BTreeMap<String, Vec<(String, Option<f64>)>> = BTreeMap::new();
     for (name, value) in &s.numbers {
         let (case, what) = name.split_once(' ').unwrap_or((name, ""));
         cases
@@ -59,8 +71,11 @@ fn by_case(s: &Statement) -> BTreeMap<String, Vec<(String, f64)>> {
     cases
 }
 
-/// A number as the scorecard shows it: up to two decimals.
-fn number(v: f64) -> String {
+/// A number as the scorecard shows it: up to two decimals; `–` for none.
+fn number(v: Option<f64>) -> String {
+    let Some(v) = v else {
+        return "–".into();
+    };
     let t = format!("{v:.2}");
     t.trim_end_matches('0').trim_end_matches('.').to_string()
 }

@@ -109,7 +109,7 @@ pub const BINDINGS: &[Binding] = &[
         codes: &[KeyCode::Char('c')],
         shown: "c",
         word: "compare",
-        help: "the two marked runs side by side, with the difference",
+        help: "both marked runs side by side, with their difference",
         action: Action::Compare,
     },
     Binding {
@@ -168,4 +168,42 @@ pub fn hints(table: bool) -> Vec<(&'static str, &'static str)> {
         .filter_map(|a| BINDINGS.iter().find(|b| b.action == *a))
         .map(|b| (b.shown, b.word))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(code: KeyCode, modifiers: KeyModifiers) -> KeyEvent {
+        KeyEvent::new(code, modifiers)
+    }
+
+    #[test]
+    fn every_binding_is_found_and_no_key_is_bound_twice() {
+        let mut seen = Vec::new();
+        for b in BINDINGS {
+            for &code in b.codes {
+                assert!(!seen.contains(&code), "{code:?} bound twice");
+                seen.push(code);
+                assert_eq!(lookup(&key(code, KeyModifiers::NONE)), Some(b.action));
+            }
+        }
+    }
+
+    #[test]
+    fn ctrl_c_quits_and_releases_and_other_chords_do_nothing() {
+        let ctrl = KeyModifiers::CONTROL;
+        assert_eq!(lookup(&key(KeyCode::Char('c'), ctrl)), Some(Action::Quit));
+        assert_eq!(lookup(&key(KeyCode::Char('j'), ctrl)), None);
+        let mut release = key(KeyCode::Enter, KeyModifiers::NONE);
+        release.kind = KeyEventKind::Release;
+        assert_eq!(lookup(&release), None);
+    }
+
+    #[test]
+    fn the_hints_name_keys_of_the_table() {
+        let words: Vec<&str> = hints(true).iter().map(|h| h.1).collect();
+        assert_eq!(words, ["open", "mark", "compare", "back", "help", "quit"]);
+        assert_eq!(hints(false).len(), 3);
+    }
 }

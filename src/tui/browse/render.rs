@@ -5,6 +5,7 @@
 
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};
+use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{
     Axis, Cell, Chart, Clear, Dataset, GraphType, Paragraph, Row, Table as TableWidget, TableState,
@@ -44,9 +45,15 @@ pub fn draw(frame: &mut Frame, browser: &Browser) {
         Constraint::Length(1),
     ])
     .areas(area);
+    // The folder that was opened, on every screen (the runs and tables below it are inside it).
+    let folder = match browser.stack.first() {
+        Some(Screen::Table(t)) => t.listing.folder.clone(),
+        Some(Screen::Pair(p)) => p.dirs[0].clone(),
+        None => Default::default(),
+    };
     match browser.screen() {
         Screen::Table(t) => {
-            render_status(frame, status, theme, &t.listing.title, &t.listing.folder);
+            render_status(frame, status, theme, &t.listing.title, &folder);
             render_table_screen(frame, body, theme, t);
         }
         Screen::Pair(p) => {
@@ -54,11 +61,7 @@ pub fn draw(frame: &mut Frame, browser: &Browser) {
                 "{} | {} | {} − {}",
                 p.names[0], p.names[1], p.names[1], p.names[0]
             );
-            let folder = browser.stack.first().map(|s| match s {
-                Screen::Table(t) => t.listing.folder.clone(),
-                Screen::Pair(p) => p.dirs[0].clone(),
-            });
-            render_status(frame, status, theme, &title, &folder.unwrap_or_default());
+            render_status(frame, status, theme, &title, &folder);
             render_pair(frame, body, theme, p);
         }
     }
@@ -152,9 +155,15 @@ fn render_table_screen(frame: &mut Frame, area: Rect, theme: &Theme, t: &Table) 
     }
 }
 
+/// Whether series and marks are told apart by their characters (without colour or with ASCII
+/// glyphs), as [`line_series`] decides.
+fn own_markers(theme: &Theme) -> bool {
+    theme.glyphs == Glyphs::Ascii || theme.depth == ColorDepth::NoColor
+}
+
 /// The marker of a marked row: a bullet, or `*` without colour or with ASCII glyphs.
 fn mark_glyph(theme: &Theme) -> &'static str {
-    if theme.glyphs == Glyphs::Ascii || theme.depth == ColorDepth::NoColor {
+    if own_markers(theme) {
         "*"
     } else {
         "●"
@@ -226,7 +235,13 @@ fn render_table(frame: &mut Frame, area: Rect, theme: &Theme, t: &Table) {
         .header(header)
         .column_spacing(2)
         .block(panel)
-        .row_highlight_style(theme.accent.add_modifier(Modifier::REVERSED));
+        .row_highlight_style(theme.accent.add_modifier(Modifier::REVERSED))
+        .highlight_symbol(if theme.glyphs == Glyphs::Ascii {
+            ">"
+        } else {
+            "▸"
+        })
+        .highlight_spacing(ratatui::widgets::HighlightSpacing::Always);
     let mut state = TableState::default().with_selected(Some(t.selected));
     frame.render_stateful_widget(table, area, &mut state);
 }
@@ -265,9 +280,11 @@ fn render_chart(frame: &mut Frame, area: Rect, theme: &Theme, c: &ChartSpec, sel
     )
     .into_iter()
     .zip(&c.series)
-    .map(|(d, s)| match s.kind {
-        SeriesKind::Line => d,
-        SeriesKind::Scatter => d.graph_type(GraphType::Scatter),
+    .map(|(d, s)| match (s.kind, own_markers(theme)) {
+        (SeriesKind::Line, _) => d,
+        (SeriesKind::Scatter, true) => d.graph_type(GraphType::Scatter),
+        // A braille dot is too small to see as a point of its own.
+        (SeriesKind::Scatter, false) => d.graph_type(GraphType::Scatter).marker(Marker::Dot),
     })
     .collect();
     let cursor: Vec<(f64, f64)> = match c.entry_x.get(selected).copied().flatten() {
@@ -279,9 +296,9 @@ fn render_chart(frame: &mut Frame, area: Rect, theme: &Theme, c: &ChartSpec, sel
             Dataset::default()
                 .graph_type(GraphType::Line)
                 .marker(if theme.glyphs == Glyphs::Ascii {
-                    ratatui::symbols::Marker::Custom('|')
+                    Marker::Custom('|')
                 } else {
-                    ratatui::symbols::Marker::Braille
+                    Marker::Braille
                 })
                 .style(theme.dim)
                 .data(&cursor),
@@ -323,7 +340,7 @@ fn render_chart(frame: &mut Frame, area: Rect, theme: &Theme, c: &ChartSpec, sel
 
 /// The two runs' maps (the explorer's compare rendering) and a table of their numbers.
 fn render_pair(frame: &mut Frame, area: Rect, theme: &Theme, p: &PairView) {
-    let side_width = if area.width >= 160 { 44 } else { 30 };
+    let side_width = if area.width >= 160 { 44 } else { 34 };
     let [left, right] =
         Layout::horizontal([Constraint::Fill(1), Constraint::Length(side_width)]).areas(area);
     let errors: Vec<String> = p
@@ -361,7 +378,9 @@ const QUANTITIES: [Quantity; 7] = [
     ("top", "mm²", |s| s.current.damage.top_area_mm2),
     ("bottom", "mm²", |s| s.current.damage.bottom_area_mm2),
     ("edge", "mm²", |s| s.current.damage.edge_area_mm2),
-    ("delam.", "mm²", |s| s.delamination_mm2.iter().sum()),
+    ("delam.", "mm²", |s| {
+        s.delamination_mm2.iter().fold(0.0, |a, b| a + b)
+    }),
     ("v", "m/s", |s| -s.current.projectile.vz_m_s),
     ("broken", "%", |s| {
         s.current.damage.broken_bond_fraction * 100.0
@@ -388,8 +407,14 @@ fn render_pair_numbers(
     let cell = |v: Option<f64>| {
         Cell::from(Line::from(v.map_or("–".into(), |v| format!("{v:.1}"))).right_aligned())
     };
+    // Delamination only for laminates.
+    let laminate = snaps
+        .iter()
+        .flatten()
+        .any(|s| !s.delamination_mm2.is_empty());
     let mut rows: Vec<Row> = QUANTITIES
         .iter()
+        .filter(|(name, _, _)| laminate || *name != "delam.")
         .map(|(name, unit, f)| {
             let [a, b] = snaps.map(|s| s.map(f));
             let d = a.zip(b).map(|(a, b)| b - a);
