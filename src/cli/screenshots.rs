@@ -23,6 +23,7 @@ use super::view::{self, Opened};
 use super::{sim_error, CliError};
 use crate::config::MaterialSpec;
 use crate::config::{self, Scenario};
+use crate::export::frames::Frames;
 use crate::export::write_atomic;
 use crate::runner::{step_sampled, RunInfo, RunState, RunStats, Update};
 use crate::sim::{observe, Simulation};
@@ -30,7 +31,8 @@ use crate::snapshot::{Sample, Snapshot};
 use crate::tui::app::{export_stem, App, Layer, MapId, Source, Target, View};
 use crate::tui::browse::keys::Action as BrowseAction;
 use crate::tui::browse::{self, Browser, Effect as BrowseEffect, Listing};
-use crate::tui::keymap::Action;
+use crate::tui::keymap::{Action, ScrubMove};
+use crate::tui::replay;
 use crate::tui::screenshot::buffer_to_png;
 use crate::tui::theme::{ColorDepth, Theme};
 use crate::tui::{ui, DEFAULT_PRESET};
@@ -295,7 +297,8 @@ pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
 }
 
 /// `pdimpact view` on a real sweep of the small plate (40 to 100 m/s, run into a temporary folder
-/// that is removed afterwards): the table with its chart, and two points side by side.
+/// that is removed afterwards): the table with its chart, two points side by side, and the last point
+/// opened as a recorded run scrubbed to mid-time.
 fn view_shots(
     args: &ScreenshotsArgs,
     large: (u16, u16),
@@ -344,7 +347,16 @@ fn view_shots(
             }
         }
         browser.notice = None;
-        browse_shot(&browser, large, &args.out, "view-pair.png")
+        browse_shot(&browser, large, &args.out, "view-pair.png")?;
+        // Enter on v100: its recorded run, scrubbed back to mid-time.
+        let point = dir.join("v100");
+        let frames = Frames::open(&point).map_err(|e| CliError::Runtime(e.into()))?;
+        let mut app = replay::open_run(&point, Theme::new(ColorDepth::TrueColor))
+            .map_err(|e| CliError::Runtime(e.into()))?;
+        app.apply(Action::Scrub(ScrubMove::Start));
+        app.apply(Action::Scrub(ScrubMove::Forward(frames.len() / 2)));
+        app.notice = None;
+        shot(&mut app, large, &args.out, "view-run-mid.png")
     })();
     let _ = std::fs::remove_dir_all(&tmp);
     result

@@ -20,7 +20,9 @@ use std::path::{Path, PathBuf};
 use super::CliError;
 use crate::export::frames::{Frames, FRAMES_FILE};
 use crate::tui::browse::{self, Browser, Listing};
+use crate::tui::event_loop::drive;
 use crate::tui::theme::{unusable_terminal, ColorChoice, GlyphChoice, Theme};
+use crate::tui::{self, history, replay};
 pub use folder::Kind;
 
 /// Arguments of `pdimpact view`.
@@ -67,6 +69,15 @@ pub fn open(dir: &Path, runs: Option<&Path>) -> Result<Opened, CliError> {
 pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     let opened = open(&args.dir, args.runs.as_deref())?;
     let env = |key: &str| std::env::var(key).ok();
+    let theme = Theme::new(args.color.resolve(&env)).with_glyphs(args.glyphs.resolve(&env));
+    // A run folder is read whole now, so that a missing or damaged file is reported (exit 2)
+    // before the terminal is taken over.
+    let run_app = match &opened {
+        Opened::Run(dir) => {
+            Some(replay::open_run(dir, theme).map_err(|e| CliError::Input(e.to_string()))?)
+        }
+        Opened::Browse(_) => None,
+    };
     if let Some(why) = unusable_terminal(&env) {
         return Err(CliError::Input(why));
     }
@@ -77,16 +88,31 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
             args.dir.display()
         )));
     }
-    let theme = Theme::new(args.color.resolve(&env)).with_glyphs(args.glyphs.resolve(&env));
-    match opened {
-        Opened::Run(dir) => open_run_alone(theme, &dir),
-        Opened::Browse(listing) => {
+    let options = run_options(&theme);
+    match (opened, run_app) {
+        (_, Some(app)) => drive(&options, app).map_err(CliError::Runtime),
+        (Opened::Browse(listing), None) => {
             let mut hooks = browse::Hooks {
-                open_run: &mut |guard, dir| open_run_in(guard, theme, dir),
+                open_run: &mut |dir| drive(&options, replay::open_run(dir, theme)?),
                 last_frame: &last_frame,
             };
             browse::run(Browser::new(theme, *listing), &mut hooks).map_err(CliError::Runtime)
         }
+        (Opened::Run(_), None) => unreachable!("a run folder is opened above"),
+    }
+}
+
+/// How the explorer's loop runs a recorded run: no case of its own (the run folder has it), the
+/// theme's colours and glyphs.
+fn run_options(theme: &Theme) -> tui::Options {
+    tui::Options {
+        preset: String::new(),
+        overrides: Vec::new(),
+        threads: None,
+        depth: theme.depth,
+        glyphs: theme.glyphs,
+        fps: 15,
+        history_mb: history::DEFAULT_CAP_MB,
     }
 }
 
@@ -105,24 +131,4 @@ pub fn last_frame(dir: &Path) -> Result<crate::snapshot::Snapshot, String> {
         0 => Err(format!("{}: holds no frames", file.display())),
         n => Ok(frames.snapshot(n - 1)),
     }
-}
-
-/// A run folder on its own (`pdimpact view RUN`).
-fn open_run_alone(_theme: Theme, dir: &Path) -> Result<(), CliError> {
-    Err(CliError::Input(format!(
-        "{}: the run view (tui::replay) is not merged yet",
-        dir.display()
-    )))
-}
-
-/// A run folder opened from the browser, on its terminal.
-fn open_run_in(
-    _guard: &mut crate::tui::term::TerminalGuard,
-    _theme: Theme,
-    dir: &Path,
-) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "{}: the run view (tui::replay) is not merged yet",
-        dir.display()
-    )
 }

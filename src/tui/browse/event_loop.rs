@@ -17,8 +17,9 @@ use crate::tui::term::TerminalGuard;
 
 /// What the loop needs from outside the browser.
 pub struct Hooks<'a> {
-    /// Open a run folder in the run view on this terminal; returns when the user leaves it.
-    pub open_run: &'a mut dyn FnMut(&mut TerminalGuard, &Path) -> anyhow::Result<()>,
+    /// Open a run folder in the run view (which takes the terminal over itself); returns when the
+    /// user leaves it.
+    pub open_run: &'a mut dyn FnMut(&Path) -> anyhow::Result<()>,
     /// Read the last frame of a run folder (for the side-by-side view), or say why it cannot be read.
     pub last_frame: &'a dyn Fn(&Path) -> Result<Snapshot, String>,
 }
@@ -37,26 +38,28 @@ pub fn load_pair(
     }
 }
 
-/// Carry out the browser's effects.
+/// Carry out the browser's effects. The browser gives the terminal up while a run is open (the run
+/// view takes it over and gives it back restored) and takes it again afterwards.
 fn execute(
     effects: Vec<Effect>,
     browser: &mut Browser,
-    guard: &mut TerminalGuard,
+    guard: &mut Option<TerminalGuard>,
     hooks: &mut Hooks,
 ) -> anyhow::Result<()> {
     for effect in effects {
         match effect {
             Effect::OpenRun(dir) => {
+                *guard = None;
+                let opened = (hooks.open_run)(&dir);
+                *guard = Some(TerminalGuard::new()?);
                 // A run that cannot be opened (no frames, a damaged file) is said in the bottom
                 // line; the browser stays.
-                if let Err(e) = (hooks.open_run)(guard, &dir) {
+                if let Err(e) = opened {
                     browser.notice = Some(Notice {
                         text: format!("{e:#}"),
                         error: true,
                     });
                 }
-                // The run view drew over everything.
-                guard.terminal.clear()?;
             }
             Effect::LoadPair { names, dirs } => {
                 let pair = load_pair(names, dirs, hooks.last_frame);
@@ -69,7 +72,7 @@ fn execute(
 
 /// Run the browser until the user quits. The terminal is restored however this ends.
 pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
-    let mut guard = TerminalGuard::new()?;
+    let mut guard = Some(TerminalGuard::new()?);
     let interrupted = crate::stop::install_with_quit();
     let start = browser.start();
     execute(start, &mut browser, &mut guard, hooks)?;
@@ -78,8 +81,8 @@ pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
         if browser.quit || interrupted.load(Ordering::SeqCst) {
             return Ok(());
         }
-        if dirty {
-            guard.terminal.draw(|frame| render::draw(frame, &browser))?;
+        if let (true, Some(g)) = (dirty, guard.as_mut()) {
+            g.terminal.draw(|frame| render::draw(frame, &browser))?;
             dirty = false;
         }
         if !event::poll(Duration::from_millis(200))? {
