@@ -77,6 +77,7 @@ pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
     let start = browser.start();
     execute(start, &mut browser, &mut guard, hooks)?;
     let mut dirty = true;
+    let mut size = ratatui::crossterm::terminal::size().ok();
     loop {
         if browser.quit || interrupted.load(Ordering::SeqCst) {
             return Ok(());
@@ -85,19 +86,75 @@ pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
             g.terminal.draw(|frame| render::draw(frame, &browser))?;
             dirty = false;
         }
-        if !event::poll(Duration::from_millis(200))? {
-            continue;
-        }
-        match event::read()? {
-            Event::Key(key) => {
-                if let Some(action) = keys::lookup(&key) {
-                    let effects = browser.apply(action);
-                    execute(effects, &mut browser, &mut guard, hooks)?;
+        // Wait for input on the terminal itself rather than in crossterm: a terminal that went
+        // away (a closed window or ssh session) leaves stdin at its end, where crossterm's poll
+        // spins for ever; here the hang-up ends the browser.
+        match wait_for_input(200) {
+            Input::HungUp => return Ok(()),
+            Input::Nothing => {
+                // Resizes arrive as a signal, not as input: compare the size.
+                let now = ratatui::crossterm::terminal::size().ok();
+                if now != size {
+                    size = now;
+                    dirty = true;
                 }
-                dirty = true;
+                continue;
             }
-            Event::Resize(..) => dirty = true,
-            _ => {}
+            Input::Ready => {}
         }
+        // Every event the bytes hold (crossterm keeps what it parsed beyond the first).
+        while !browser.quit && !interrupted.load(Ordering::SeqCst) && event::poll(Duration::ZERO)? {
+            match event::read()? {
+                Event::Key(key) => {
+                    if let Some(action) = keys::lookup(&key) {
+                        let effects = browser.apply(action);
+                        execute(effects, &mut browser, &mut guard, hooks)?;
+                    }
+                    dirty = true;
+                }
+                Event::Resize(..) => dirty = true,
+                _ => {}
+            }
+        }
+    }
+}
+
+/// What waiting on the terminal gave.
+enum Input {
+    /// Bytes to read.
+    Ready,
+    /// Nothing within the time.
+    Nothing,
+    /// The terminal hung up (POLLHUP) or stdin is not usable.
+    HungUp,
+}
+
+/// Wait up to `ms` milliseconds for input on stdin.
+fn wait_for_input(ms: i32) -> Input {
+    #[cfg(unix)]
+    {
+        let mut fd = libc::pollfd {
+            fd: libc::STDIN_FILENO,
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        // SAFETY: one valid pollfd for the duration of the call; poll only writes `revents`.
+        let n = unsafe { libc::poll(&mut fd, 1, ms) };
+        if n < 0 {
+            // Interrupted by a signal (a resize, a stop request): look again at the next turn.
+            return Input::Nothing;
+        }
+        if fd.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
+            Input::HungUp
+        } else if fd.revents & libc::POLLIN != 0 {
+            Input::Ready
+        } else {
+            Input::Nothing
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = ms;
+        Input::Ready
     }
 }

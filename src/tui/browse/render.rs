@@ -396,11 +396,31 @@ fn render_pair_numbers(
     snaps: [Option<&Snapshot>; 2],
 ) {
     let panel = block(theme, " Numbers ");
-    let cut = |n: &str| n.chars().take(8).collect::<String>();
+    let inner = panel.inner(area);
+    frame.render_widget(panel, area);
+    // Names that do not fit a column are written above the table and the columns called A and B.
+    let column = usize::from(inner.width.saturating_sub(14) / 3);
+    let long = p.names.iter().any(|n| n.chars().count() > column);
+    let [legend, area] = Layout::vertical([
+        Constraint::Length(if long { 2 } else { 0 }),
+        Constraint::Fill(1),
+    ])
+    .areas(inner);
+    let heads = if long {
+        let lines: Vec<Line> = ["A", "B"]
+            .iter()
+            .zip(&p.names)
+            .map(|(k, n)| Line::styled(format!("{k} = {n}"), theme.dim))
+            .collect();
+        frame.render_widget(Paragraph::new(lines), legend);
+        ["A".to_string(), "B".to_string()]
+    } else {
+        p.names.clone()
+    };
     let header = Row::new([
         Cell::from(""),
-        Cell::from(Line::from(cut(&p.names[0])).right_aligned()),
-        Cell::from(Line::from(cut(&p.names[1])).right_aligned()),
+        Cell::from(Line::from(heads[0].clone()).right_aligned()),
+        Cell::from(Line::from(heads[1].clone()).right_aligned()),
         Cell::from(Line::from("Δ").right_aligned()),
     ])
     .style(theme.title);
@@ -452,8 +472,7 @@ fn render_pair_numbers(
     ];
     let table = TableWidget::new(rows, widths)
         .header(header)
-        .column_spacing(1)
-        .block(panel);
+        .column_spacing(1);
     frame.render_widget(table, area);
 }
 
