@@ -22,3 +22,4 @@ mod tui_render;
 mod tui_runner;
 mod vary_cli;
 mod verification;
+mod view;
