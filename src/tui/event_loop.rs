@@ -246,6 +246,7 @@ fn event_loop(
     let interrupted = crate::stop::install_with_quit();
     let mut last_draw: Option<Instant> = None;
     let mut last_log = Instant::now();
+    let mut size = ratatui::crossterm::terminal::size().ok();
     loop {
         let effects = poll_runners(app, runners);
         execute(effects, runners, export_tx)?;
@@ -275,20 +276,29 @@ fn event_loop(
         } else {
             frame_time
         };
-        if event::poll(timeout)? {
-            loop {
-                let effects = match event::read()? {
-                    Event::Key(key) => app.handle_key(&key),
-                    Event::Mouse(mouse) => app.handle_mouse(&mouse),
-                    Event::Resize(..) => {
-                        app.dirty = true;
-                        Vec::new()
-                    }
-                    _ => Vec::new(),
-                };
-                execute(effects, runners, export_tx)?;
-                if app.quit || !event::poll(Duration::ZERO)? {
-                    break;
+        match super::term::wait_for_input(timeout) {
+            super::term::Input::HungUp => return Ok(()),
+            super::term::Input::Nothing => {
+                // Resizes arrive as a signal, not as input: compare the size.
+                let now = ratatui::crossterm::terminal::size().ok();
+                if now != size {
+                    size = now;
+                    app.dirty = true;
+                }
+            }
+            // Every event the bytes hold (crossterm keeps what it parsed beyond the first).
+            super::term::Input::Ready => {
+                while !app.quit && event::poll(Duration::ZERO)? {
+                    let effects = match event::read()? {
+                        Event::Key(key) => app.handle_key(&key),
+                        Event::Mouse(mouse) => app.handle_mouse(&mouse),
+                        Event::Resize(..) => {
+                            app.dirty = true;
+                            Vec::new()
+                        }
+                        _ => Vec::new(),
+                    };
+                    execute(effects, runners, export_tx)?;
                 }
             }
         }

@@ -82,3 +82,47 @@ impl Drop for TerminalGuard {
         }
     }
 }
+
+/// What waiting on the terminal gave (see [`wait_for_input`]).
+pub enum Input {
+    /// Bytes to read.
+    Ready,
+    /// Nothing within the time.
+    Nothing,
+    /// The terminal hung up (POLLHUP) or stdin is not usable.
+    HungUp,
+}
+
+/// Wait up to `timeout` for input on stdin, on the terminal itself rather than in crossterm: a
+/// terminal that went away (a closed window, a dropped ssh session) leaves stdin at its end, where
+/// crossterm's poll spins for ever without reporting it; here the hang-up is seen, so the loops end
+/// and restore what is left of the terminal.
+pub fn wait_for_input(timeout: std::time::Duration) -> Input {
+    let ms = i32::try_from(timeout.as_millis()).unwrap_or(i32::MAX);
+    #[cfg(unix)]
+    {
+        let mut fd = libc::pollfd {
+            fd: libc::STDIN_FILENO,
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        // SAFETY: one valid pollfd for the duration of the call; poll only writes `revents`.
+        let n = unsafe { libc::poll(&mut fd, 1, ms) };
+        if n < 0 {
+            // Interrupted by a signal (a resize, a stop request): look again at the next turn.
+            return Input::Nothing;
+        }
+        if fd.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
+            Input::HungUp
+        } else if fd.revents & libc::POLLIN != 0 {
+            Input::Ready
+        } else {
+            Input::Nothing
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = ms;
+        Input::Ready
+    }
+}

@@ -13,7 +13,7 @@ use super::render;
 use super::state::{Browser, Effect, PairView};
 use crate::snapshot::Snapshot;
 use crate::tui::app::Notice;
-use crate::tui::term::TerminalGuard;
+use crate::tui::term::{wait_for_input, Input, TerminalGuard};
 
 /// What the loop needs from outside the browser.
 pub struct Hooks<'a> {
@@ -89,7 +89,7 @@ pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
         // Wait for input on the terminal itself rather than in crossterm: a terminal that went
         // away (a closed window or ssh session) leaves stdin at its end, where crossterm's poll
         // spins for ever; here the hang-up ends the browser.
-        match wait_for_input(200) {
+        match wait_for_input(Duration::from_millis(200)) {
             Input::HungUp => return Ok(()),
             Input::Nothing => {
                 // Resizes arrive as a signal, not as input: compare the size.
@@ -116,45 +116,5 @@ pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
                 _ => {}
             }
         }
-    }
-}
-
-/// What waiting on the terminal gave.
-enum Input {
-    /// Bytes to read.
-    Ready,
-    /// Nothing within the time.
-    Nothing,
-    /// The terminal hung up (POLLHUP) or stdin is not usable.
-    HungUp,
-}
-
-/// Wait up to `ms` milliseconds for input on stdin.
-fn wait_for_input(ms: i32) -> Input {
-    #[cfg(unix)]
-    {
-        let mut fd = libc::pollfd {
-            fd: libc::STDIN_FILENO,
-            events: libc::POLLIN,
-            revents: 0,
-        };
-        // SAFETY: one valid pollfd for the duration of the call; poll only writes `revents`.
-        let n = unsafe { libc::poll(&mut fd, 1, ms) };
-        if n < 0 {
-            // Interrupted by a signal (a resize, a stop request): look again at the next turn.
-            return Input::Nothing;
-        }
-        if fd.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
-            Input::HungUp
-        } else if fd.revents & libc::POLLIN != 0 {
-            Input::Ready
-        } else {
-            Input::Nothing
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = ms;
-        Input::Ready
     }
 }
