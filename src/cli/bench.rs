@@ -39,8 +39,10 @@ pub struct BenchReport {
     /// Directed bond evaluations per second of the force evaluation alone (bonds + short-range contact).
     pub force_bond_updates_per_s: f64,
     pub force_bond_updates_per_s_per_thread: f64,
-    /// Rebuilds of the short-range contact list during the timed steps.
+    /// Updates of the short-range contact list during the timed steps.
     pub neighbour_list_builds: u64,
+    /// Nodes re-binned (given a new list) by those updates, summed over the updates.
+    pub neighbour_list_rebinned_nodes: u64,
     /// CPU time of the process over the timed whole steps (s): with one thread, robust against other
     /// jobs on a shared machine, unlike `wall_time_s`.
     pub cpu_time_s: f64,
@@ -70,6 +72,7 @@ fn minus(a: PhaseTimes, b: PhaseTimes) -> PhaseTimes {
     PhaseTimes {
         bonds_s: a.bonds_s - b.bonds_s,
         contact_s: a.contact_s - b.contact_s,
+        contact_rebuild_s: a.contact_rebuild_s - b.contact_rebuild_s,
         projectile_s: a.projectile_s - b.projectile_s,
         integration_s: a.integration_s - b.integration_s,
     }
@@ -87,6 +90,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
     }
     let steps = args.steps.max(1);
     let builds_before = sim.contact().map_or(0, |(_, l)| l.builds);
+    let rebinned_before = sim.contact().map_or(0, |(_, l)| l.rebinned);
     let phases_before = sim.phase_times();
     let cpu0 = process_cpu_s();
     let t = Instant::now();
@@ -97,6 +101,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
     let cpu = process_cpu_s() - cpu0;
     let phases = minus(sim.phase_times(), phases_before);
     let builds_after = sim.contact().map_or(0, |(_, l)| l.builds);
+    let rebinned_after = sim.contact().map_or(0, |(_, l)| l.rebinned);
     let reps = 10;
     let t = Instant::now();
     let mut history = Vec::with_capacity(reps);
@@ -129,6 +134,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         force_bond_updates_per_s: force_per_s,
         force_bond_updates_per_s_per_thread: force_per_s / threads as f64,
         neighbour_list_builds: builds_after - builds_before,
+        neighbour_list_rebinned_nodes: rebinned_after - rebinned_before,
         cpu_time_s: cpu,
         bond_updates_per_cpu_s: steps as f64 * directed as f64 / cpu,
         phases,
@@ -142,7 +148,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         );
     } else {
         println!(
-            "{}: {} nodes, {} directed bonds, {} threads, {} steps in {:.3} s\n  whole step: {:.3e} bond updates/s ({:.3e} per thread), {:.1} steps/s\n  force evaluation: {:.3e} bond updates/s ({:.3e} per thread)\n  contact list rebuilds: {}\n  phases (s): bonds {:.3}, contact {:.3}, projectile {:.3}, integration {:.3}; observers {:.2} ms/sample, snapshot {:.2} ms",
+            "{}: {} nodes, {} directed bonds, {} threads, {} steps in {:.3} s\n  whole step: {:.3e} bond updates/s ({:.3e} per thread), {:.1} steps/s\n  force evaluation: {:.3e} bond updates/s ({:.3e} per thread)\n  contact list updates: {} ({} nodes re-binned)\n  phases (s): bonds {:.3}, contact {:.3} (list updates {:.3}), projectile {:.3}, integration {:.3}; observers {:.2} ms/sample, snapshot {:.2} ms",
             report.preset,
             report.nodes,
             directed,
@@ -155,8 +161,10 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
             force_per_s,
             report.force_bond_updates_per_s_per_thread,
             report.neighbour_list_builds,
+            report.neighbour_list_rebinned_nodes,
             phases.bonds_s,
             phases.contact_s,
+            phases.contact_rebuild_s,
             phases.projectile_s,
             phases.integration_s,
             observers_ms,

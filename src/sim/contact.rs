@@ -1,30 +1,147 @@
 //! Short-range repulsion between nodes (docs/MODEL.md §5 [D11], the LAMMPS peri form): any two nodes closer
 //! than d_ij = min(0.9‖X_i − X_j‖, 1.35a) push apart with force density 15·c_S·(d_ij − r)/δ · V_j.
 //!
-//! Candidate pairs come from a Verlet list (cutoff 1.35a + skin) built with a counting-sort cell list and
-//! rebuilt when any node has moved more than half the skin since the last build. Each node lists its own
-//! candidates in ascending order, so the force sum has a fixed order.
+//! Candidate pairs come from a Verlet list built with a counting-sort cell list. Every node has a binned
+//! position (where it stood when its list was last made); a pair is listed when its binned distance is
+//! below its own d_ij + skin (a per-pair cut, not one global cut), and no node strays more than half the
+//! skin from its binned position, so no unlisted pair can be closer than its d_ij. When one node passes
+//! half the skin the list is *updated*, not rebuilt: the nodes that moved more than [`REBIN_FRACTION`] of
+//! it get new binned positions and new lists, and the other nodes' lists only drop or gain those nodes.
+//! Each node lists its own candidates in ascending order, so the force sum has a fixed order.
+//!
+//! **Quiet nodes.** Most candidates are bonds, and a bond intact at the start of the evaluation cannot be in
+//! contact while its stretch is above −0.1 (r < d_ij ≤ 0.9‖ξ‖ means s < −0.1). The bond kernel already
+//! finds every node's minimum stretch over those bonds; a node none of whose bonds ever broke and whose
+//! minimum stretch is at least [`QUIET_STRETCH`] is *quiet*, and its force sum visits only its candidates
+//! that are not bonds (the `open` list, empty in an undamaged isotropic plate). The terms skipped are
+//! exactly the ones that would have added nothing, and the others are added in the same ascending order,
+//! so the force is bit-identical to visiting every candidate.
 
 use rayon::prelude::*;
 
-/// Skin of the Verlet list, in lattice spacings.
+use crate::model::Body;
+
+/// Skin of the Verlet list, in lattice spacings (chosen by measurement, see README's performance section).
 pub const SKIN_SPACINGS: f64 = 0.8;
 /// Cap of the contact distance, in lattice spacings.
 pub const CAP_SPACINGS: f64 = 1.35;
+/// At an update, nodes that moved more than this fraction of half the skin are re-binned (not only the
+/// ones past half the skin), so that the next update is not due at once (chosen by measurement).
+pub const REBIN_FRACTION: f64 = 0.5;
+/// A node whose bonds are all intact and whose minimum bond stretch is at least this cannot touch any of
+/// its bonded neighbours: contact needs s < −0.1 (d_ij ≤ 0.9‖ξ‖); the 1e-4 of slack covers the round-off
+/// between the kernel's stretch and the contact's distance test many times over.
+pub const QUIET_STRETCH: f64 = -0.0999;
 
-/// Candidate pairs for the short-range contact.
+/// Nodes per chunk of the candidate list: a chunk is rebuilt as a whole when one of its nodes needs a
+/// new list, and chunks are the parallel tasks of a build.
+const CHUNK: usize = 256;
+
+/// Candidate pairs for the short-range contact, kept per chunk of [`CHUNK`] consecutive nodes.
+///
+/// Each node has a *binned* position b_i (where it stood when its list was last made). Invariant: every
+/// pair with ‖b_i − b_j‖ < d_ij + skin is in both nodes' lists, and no node is more than half the skin from
+/// b_i; so an unlisted pair is at least d_ij apart. Lists may hold extra pairs (they are tested exactly).
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
-    /// CSR offsets per node.
-    pub offsets: Vec<u32>,
-    /// Candidate neighbours, ascending per node.
-    pub nbr: Vec<u32>,
-    /// d_ij of each candidate (m).
-    pub reach: Vec<f64>,
-    /// Positions at the last build (m), to decide when to rebuild.
-    pub built_at: [Vec<f64>; 3],
-    /// Number of builds so far.
+    chunks: Vec<ChunkLists>,
+    /// Binned positions b_i (m).
+    built_at: [Vec<f64>; 3],
+    /// Updates so far (the first build included).
     pub builds: u64,
+    /// Nodes re-binned so far, over all updates (the first build counts every node).
+    pub rebinned: u64,
+}
+
+/// A candidate pair seen from one node: the other node, d_ij, and whether it is not a bond.
+#[derive(Debug, Clone, Copy)]
+struct Cand {
+    j: u32,
+    d: f64,
+    open: bool,
+}
+
+/// One chunk's lists: per node its candidates and, separately, those that are not bonds.
+#[derive(Debug, Clone, Default)]
+struct ChunkLists {
+    /// CSR offsets per node of the chunk (chunk-local).
+    offsets: Vec<u32>,
+    /// Candidate neighbours, ascending per node.
+    nbr: Vec<u32>,
+    /// d_ij of each candidate (m).
+    reach: Vec<f64>,
+    /// CSR offsets per node of the candidates that are not bonds (visited for quiet nodes).
+    open_offsets: Vec<u32>,
+    /// Candidates that are not bonds, ascending per node.
+    open_nbr: Vec<u32>,
+    /// d_ij of each open candidate (m).
+    open_reach: Vec<f64>,
+}
+
+impl ChunkLists {
+    fn with_capacity(nodes: usize) -> ChunkLists {
+        let mut c = ChunkLists {
+            offsets: Vec::with_capacity(nodes + 1),
+            nbr: Vec::with_capacity(nodes * 24),
+            reach: Vec::with_capacity(nodes * 24),
+            open_offsets: Vec::with_capacity(nodes + 1),
+            open_nbr: Vec::new(),
+            open_reach: Vec::new(),
+        };
+        c.offsets.push(0);
+        c.open_offsets.push(0);
+        c
+    }
+
+    /// Append a copy of local node `t`'s lists from `old`.
+    fn copy_node(&mut self, old: &ChunkLists, t: usize) {
+        let (lo, hi) = (old.offsets[t] as usize, old.offsets[t + 1] as usize);
+        self.nbr.extend_from_slice(&old.nbr[lo..hi]);
+        self.reach.extend_from_slice(&old.reach[lo..hi]);
+        let (lo, hi) = (
+            old.open_offsets[t] as usize,
+            old.open_offsets[t + 1] as usize,
+        );
+        self.open_nbr.extend_from_slice(&old.open_nbr[lo..hi]);
+        self.open_reach.extend_from_slice(&old.open_reach[lo..hi]);
+        self.close_node();
+    }
+
+    /// Append a node's list.
+    fn push_node(&mut self, cands: &[Cand]) {
+        for c in cands {
+            self.nbr.push(c.j);
+            self.reach.push(c.d);
+            if c.open {
+                self.open_nbr.push(c.j);
+                self.open_reach.push(c.d);
+            }
+        }
+        self.close_node();
+    }
+
+    /// Local node `t`'s list as candidates (ascending), appended to `out`.
+    fn node_cands(&self, t: usize, out: &mut Vec<Cand>) {
+        let (lo, hi) = (self.offsets[t] as usize, self.offsets[t + 1] as usize);
+        let (olo, ohi) = (
+            self.open_offsets[t] as usize,
+            self.open_offsets[t + 1] as usize,
+        );
+        let mut open = self.open_nbr[olo..ohi].iter().peekable();
+        for (&j, &d) in self.nbr[lo..hi].iter().zip(&self.reach[lo..hi]) {
+            let is_open = open.next_if(|&&o| o == j).is_some();
+            out.push(Cand {
+                j,
+                d,
+                open: is_open,
+            });
+        }
+    }
+
+    fn close_node(&mut self) {
+        self.offsets.push(self.nbr.len() as u32);
+        self.open_offsets.push(self.open_nbr.len() as u32);
+    }
 }
 
 /// Geometry of the contact: spacing, skin and the force constant.
@@ -37,7 +154,12 @@ pub struct ContactParams {
 }
 
 impl ContactParams {
-    /// Verlet cutoff 1.35a + skin (m).
+    /// Verlet skin (m).
+    pub fn skin(&self) -> f64 {
+        SKIN_SPACINGS * self.spacing_m
+    }
+
+    /// Search radius of a build, the largest d_ij plus the skin: 1.35a + skin (m).
     pub fn cutoff(&self) -> f64 {
         (CAP_SPACINGS + SKIN_SPACINGS) * self.spacing_m
     }
@@ -48,66 +170,292 @@ impl ContactParams {
     }
 }
 
-impl NeighbourList {
-    /// Rebuild the list from the current positions `pos` and the reference positions `x0`: a counting
-    /// pass and a filling pass over the nodes in parallel, without per-node allocations.
-    pub fn build(&mut self, params: &ContactParams, pos: [&[f64]; 3], x0: &[[f64; 3]]) {
-        let n = x0.len();
-        let cut = params.cutoff();
-        let cap = CAP_SPACINGS * params.spacing_m;
-        let grid = CellGrid::new(pos, cut);
-        // One pass over fixed chunks of nodes, each filling its own lists; concatenated in chunk order,
-        // so the result does not depend on the thread count.
-        const CHUNK: usize = 512;
-        let chunks: Vec<(Vec<u32>, Vec<u32>, Vec<f64>)> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let mut counts = Vec::with_capacity(CHUNK);
-                let mut list = Vec::with_capacity(CHUNK * 20);
-                let mut reach = Vec::with_capacity(CHUNK * 20);
-                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let start = list.len();
-                    near(&grid, pos, cut, i, |j| list.push(j));
-                    list[start..].sort_unstable();
-                    for &j in &list[start..] {
-                        let j = j as usize;
-                        let d0 = ((x0[j][0] - x0[i][0]).powi(2)
-                            + (x0[j][1] - x0[i][1]).powi(2)
-                            + (x0[j][2] - x0[i][2]).powi(2))
-                        .sqrt();
-                        reach.push((0.9 * d0).min(cap));
-                    }
-                    counts.push((list.len() - start) as u32);
-                }
-                (counts, list, reach)
-            })
-            .collect();
-        self.offsets.clear();
-        self.offsets.push(0);
-        self.nbr.clear();
-        self.reach.clear();
-        let mut total = 0u32;
-        for (counts, list, reach) in &chunks {
-            for c in counts {
-                total += c;
-                self.offsets.push(total);
+/// Which lattice pairs are bonds: the family of a bond depends only on the layer of its node and its
+/// lattice offset (`model::bonds::BondSet::build`), so a table (layer, offset) → bonded, read off the
+/// runs, tells for any two nodes whether they are bonded without a periodic image.
+#[derive(Debug, Clone)]
+pub struct BondTable {
+    /// Largest |offset| component of a stencil.
+    reach: i32,
+    /// Stencil index of each offset in the cube [−reach, reach]³, `u16::MAX` outside the horizon.
+    index: Vec<u16>,
+    /// Stencils per layer row of `bonded`.
+    stencils: usize,
+    /// `bonded[layer · stencils + m]`: a node of `layer` is bonded along stencil m wherever that
+    /// neighbour exists.
+    bonded: Vec<bool>,
+}
+
+impl BondTable {
+    /// Read the table off a body's runs.
+    pub fn of(body: &Body) -> BondTable {
+        let b = &body.bonds;
+        let reach = b
+            .stencils
+            .iter()
+            .flat_map(|s| s.d)
+            .map(i32::abs)
+            .max()
+            .unwrap_or(0);
+        let side = (2 * reach + 1) as usize;
+        let mut table = BondTable {
+            reach,
+            index: vec![u16::MAX; side * side * side],
+            stencils: b.stencils.len(),
+            bonded: Vec::new(),
+        };
+        for (m, s) in b.stencils.iter().enumerate() {
+            let slot = table.slot(s.d).expect("stencil inside its own reach");
+            table.index[slot] = m as u16;
+        }
+        let layers = body.lattice.n_layers.max(1);
+        table.bonded = vec![false; layers * table.stencils];
+        let ijk = &body.lattice.ijk;
+        for run in &b.runs {
+            let d = b.stencils[run.stencil as usize].d;
+            let back = table.stencil_of([-d[0], -d[1], -d[2]]);
+            let (ki, kj) = (ijk[run.node as usize][2], ijk[run.nbr as usize][2]);
+            table.bonded[ki as usize * table.stencils + run.stencil as usize] = true;
+            if let Some(back) = back {
+                table.bonded[kj as usize * table.stencils + back] = true;
             }
-            self.nbr.extend_from_slice(list);
-            self.reach.extend_from_slice(reach);
         }
-        for c in 0..3 {
-            self.built_at[c].clear();
-            self.built_at[c].extend_from_slice(pos[c]);
-        }
-        self.builds += 1;
+        table
     }
 
-    /// Add the contact force densities of nodes `start..start + f[0].len()` to `f`.
+    fn slot(&self, d: [i32; 3]) -> Option<usize> {
+        let r = self.reach;
+        if d.iter().any(|c| c.abs() > r) {
+            return None;
+        }
+        let side = (2 * r + 1) as usize;
+        let [x, y, z] = d.map(|c| (c + r) as usize);
+        Some((z * side + y) * side + x)
+    }
+
+    fn stencil_of(&self, d: [i32; 3]) -> Option<usize> {
+        let m = self.index[self.slot(d)?];
+        (m != u16::MAX).then_some(m as usize)
+    }
+
+    /// True when nodes with lattice coordinates `i` and `j` are bonded directly (no periodic image).
+    pub fn is_bond(&self, i: [i32; 3], j: [i32; 3]) -> bool {
+        let d = [j[0] - i[0], j[1] - i[1], j[2] - i[2]];
+        self.stencil_of(d).is_some_and(|m| {
+            self.bonded
+                .get(i[2] as usize * self.stencils + m)
+                .copied()
+                .unwrap_or(false)
+        })
+    }
+}
+
+impl NeighbourList {
+    /// Make every node's list from the current positions `pos` (the first build), given the reference
+    /// positions `x0`, lattice coordinates `ijk` and the bond table.
+    pub fn build(
+        &mut self,
+        params: &ContactParams,
+        pos: [&[f64]; 3],
+        x0: &[[f64; 3]],
+        ijk: &[[i32; 3]],
+        bonds: &BondTable,
+    ) {
+        *self = NeighbourList::default();
+        self.refresh(params, pos, x0, ijk, bonds, None);
+    }
+
+    /// Called when some node has moved more than half the skin from its binned position: re-bin every
+    /// node that moved more than [`REBIN_FRACTION`] of half the skin, and make new lists for them and
+    /// for every node within the search radius of their new positions (all other lists stay valid).
+    pub fn update(
+        &mut self,
+        params: &ContactParams,
+        pos: [&[f64]; 3],
+        x0: &[[f64; 3]],
+        ijk: &[[i32; 3]],
+        bonds: &BondTable,
+    ) {
+        let limit = REBIN_FRACTION * REBIN_FRACTION * params.rebuild_sq();
+        let b = &self.built_at;
+        let moved = (0..x0.len())
+            .filter(|&i| (0..3).map(|c| (pos[c][i] - b[c][i]).powi(2)).sum::<f64>() > limit)
+            .map(|i| i as u32)
+            .collect();
+        self.refresh(params, pos, x0, ijk, bonds, Some(moved));
+    }
+
+    /// Re-bin the nodes `moved` (all when `None`: the first build) and make their lists anew from a search
+    /// around their new binned positions; then, in every other node's list, drop the moved nodes and
+    /// insert those whose new list holds it (the pair relation is symmetric). Chunks are remade in
+    /// parallel, each its own, and only those with a changed node; the lists do not depend on the thread
+    /// count.
+    fn refresh(
+        &mut self,
+        params: &ContactParams,
+        pos: [&[f64]; 3],
+        x0: &[[f64; 3]],
+        ijk: &[[i32; 3]],
+        bonds: &BondTable,
+        moved: Option<Vec<u32>>,
+    ) {
+        let n = x0.len();
+        let first = moved.is_none() || self.built_at[0].len() != n || self.chunks.is_empty();
+        let moved: Vec<u32> = match moved {
+            Some(m) if !first => m,
+            _ => (0..n as u32).collect(),
+        };
+        if first {
+            self.built_at = std::array::from_fn(|c| pos[c].to_vec());
+        } else {
+            for &i in &moved {
+                for c in 0..3 {
+                    self.built_at[c][i as usize] = pos[c][i as usize];
+                }
+            }
+        }
+        let cut = params.cutoff();
+        let b = [
+            &self.built_at[0][..],
+            &self.built_at[1][..],
+            &self.built_at[2][..],
+        ];
+        let grid = CellGrid::new(b, cut);
+        let fresh_of = |i: usize, found: &mut Vec<(u32, f64)>, out: &mut Vec<Cand>| {
+            found.clear();
+            near(&grid, b, cut, i, |j, r2| found.push((j, r2)));
+            found.sort_unstable_by_key(|&(j, _)| j);
+            candidates_of(out, params, found, i, x0, ijk, bonds);
+        };
+        let old = std::mem::take(&mut self.chunks);
+        let n_chunks = n.div_ceil(CHUNK);
+        if first {
+            self.chunks = (0..n_chunks)
+                .into_par_iter()
+                .map(|c| {
+                    let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
+                    let mut out = ChunkLists::with_capacity(nodes.len());
+                    let (mut found, mut cands) = (Vec::with_capacity(64), Vec::with_capacity(64));
+                    for i in nodes {
+                        fresh_of(i, &mut found, &mut cands);
+                        out.push_node(&cands);
+                    }
+                    out
+                })
+                .collect();
+        } else {
+            // New lists of the moved nodes, in node order.
+            let fresh: Vec<Vec<Cand>> = moved
+                .par_iter()
+                .map_init(
+                    || Vec::with_capacity(64),
+                    |found, &i| {
+                        let mut cands = Vec::with_capacity(32);
+                        fresh_of(i as usize, found, &mut cands);
+                        cands
+                    },
+                )
+                .collect();
+            let mut slot = vec![u32::MAX; n];
+            for (k, &i) in moved.iter().enumerate() {
+                slot[i as usize] = k as u32;
+            }
+            // Every other node whose list gains a moved node (its new list holds it) or may lose one
+            // (its old list held it), with the pairs to insert sorted by (node, moved node).
+            let mut touched = vec![false; n];
+            let mut inserts: Vec<(u32, u32, f64, bool)> = Vec::new();
+            for (&i, cands) in moved.iter().zip(&fresh) {
+                touched[i as usize] = true;
+                for c in cands {
+                    if slot[c.j as usize] == u32::MAX {
+                        inserts.push((c.j, i, c.d, c.open));
+                        touched[c.j as usize] = true;
+                    }
+                }
+                let ch = &old[i as usize / CHUNK];
+                let t = i as usize % CHUNK;
+                for &j in &ch.nbr[ch.offsets[t] as usize..ch.offsets[t + 1] as usize] {
+                    touched[j as usize] = true;
+                }
+            }
+            inserts.sort_unstable_by_key(|&(j, i, _, _)| (j, i));
+            let remake = |c: usize| -> Option<ChunkLists> {
+                let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
+                if !nodes.clone().any(|i| touched[i]) {
+                    return None;
+                }
+                let mut out = ChunkLists::with_capacity(nodes.len());
+                let mut merged = Vec::with_capacity(64);
+                let mut ins = inserts.partition_point(|e| (e.0 as usize) < c * CHUNK);
+                for i in nodes {
+                    let t = i - c * CHUNK;
+                    if slot[i] != u32::MAX {
+                        out.push_node(&fresh[slot[i] as usize]);
+                        continue;
+                    }
+                    if !touched[i] {
+                        out.copy_node(&old[c], t);
+                        continue;
+                    }
+                    let start = ins;
+                    while ins < inserts.len() && inserts[ins].0 as usize == i {
+                        ins += 1;
+                    }
+                    merged.clear();
+                    old[c].node_cands(t, &mut merged);
+                    // Moved nodes leave (those still near come back from their new lists).
+                    merged.retain(|e: &Cand| slot[e.j as usize] == u32::MAX);
+                    merged.extend(inserts[start..ins].iter().map(|&(_, j, d, open)| Cand {
+                        j,
+                        d,
+                        open,
+                    }));
+                    merged.sort_unstable_by_key(|e| e.j);
+                    out.push_node(&merged);
+                }
+                Some(out)
+            };
+            let remade: Vec<Option<ChunkLists>> =
+                (0..n_chunks).into_par_iter().map(remake).collect();
+            self.chunks = remade
+                .into_iter()
+                .zip(old)
+                .map(|(new, old)| new.unwrap_or(old))
+                .collect();
+        }
+        self.builds += 1;
+        self.rebinned += moved.len() as u64;
+    }
+
+    /// The candidates of node `i` to visit: the open ones for a quiet node, else all.
+    #[inline]
+    fn candidates(&self, i: usize, quiet: bool) -> (&[u32], &[f64]) {
+        let ch = &self.chunks[i / CHUNK];
+        let t = i % CHUNK;
+        if quiet {
+            let (lo, hi) = (ch.open_offsets[t] as usize, ch.open_offsets[t + 1] as usize);
+            (&ch.open_nbr[lo..hi], &ch.open_reach[lo..hi])
+        } else {
+            let (lo, hi) = (ch.offsets[t] as usize, ch.offsets[t + 1] as usize);
+            (&ch.nbr[lo..hi], &ch.reach[lo..hi])
+        }
+    }
+
+    /// Candidates listed in all (each pair counted from both ends) and those that are not bonds.
+    pub fn len(&self) -> (usize, usize) {
+        self.chunks
+            .iter()
+            .fold((0, 0), |(a, o), c| (a + c.nbr.len(), o + c.open_nbr.len()))
+    }
+
+    /// Add the contact force densities of nodes `start..start + f[0].len()` to `f`; `quiet[t]` marks
+    /// node `start + t` quiet (see the module notes; all `false` visits every candidate).
     pub fn add_forces(
         &self,
         params: &ContactParams,
         pos: [&[f64]; 3],
         start: usize,
+        quiet: &[bool],
         f: [&mut [f64]; 3],
     ) {
         let [fx, fy, fz] = f;
@@ -118,9 +466,12 @@ impl NeighbourList {
             .enumerate()
         {
             let i = start + t;
-            let (lo, hi) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+            let (nbr, reach) = self.candidates(i, quiet[t]);
+            if nbr.is_empty() {
+                continue;
+            }
             let (xi, yi, zi) = (pos[0][i], pos[1][i], pos[2][i]);
-            for (&j, &d) in self.nbr[lo..hi].iter().zip(&self.reach[lo..hi]) {
+            for (&j, &d) in nbr.iter().zip(reach) {
                 let j = j as usize;
                 let dx = pos[0][j] - xi;
                 let dy = pos[1][j] - yi;
@@ -138,8 +489,8 @@ impl NeighbourList {
         }
     }
 
-    /// Elastic energy of the contact springs, ½·k·(d − r)²·V per pair (J), summed over nodes
-    /// `start..end` (each pair seen from both ends, so each end counts half).
+    /// Elastic energy of the contact springs, ½·k·(d − r)²·V per pair (J), of node `node`'s pairs (each
+    /// pair seen from both ends, so each end counts half).
     pub fn energy(
         &self,
         params: &ContactParams,
@@ -147,9 +498,9 @@ impl NeighbourList {
         volume: f64,
         node: usize,
     ) -> f64 {
-        let (lo, hi) = (self.offsets[node] as usize, self.offsets[node + 1] as usize);
+        let (nbr, reach) = self.candidates(node, false);
         let mut e = 0.0;
-        for (&j, &d) in self.nbr[lo..hi].iter().zip(&self.reach[lo..hi]) {
+        for (&j, &d) in nbr.iter().zip(reach) {
             let j = j as usize;
             let r2: f64 = (0..3).map(|c| (pos[c][j] - pos[c][node]).powi(2)).sum();
             if r2 < d * d {
@@ -174,30 +525,62 @@ impl NeighbourList {
     }
 }
 
-/// Visit every node j ≠ i closer than `cut` to node i (current positions).
-#[inline]
-fn near(grid: &CellGrid, pos: [&[f64]; 3], cut: f64, i: usize, mut visit: impl FnMut(u32)) {
-    let p = [pos[0][i], pos[1][i], pos[2][i]];
-    grid.for_each_near(p, cut, |j| {
+/// Node `i`'s candidates among `found` (nodes near its binned position, ascending, with squared
+/// distances) into `out` (cleared first): the per-pair cut keeps a pair only if it is closer than its own
+/// d_ij + skin, so only pairs that can come below d_ij before the next update are tested every step.
+fn candidates_of(
+    out: &mut Vec<Cand>,
+    params: &ContactParams,
+    found: &[(u32, f64)],
+    i: usize,
+    x0: &[[f64; 3]],
+    ijk: &[[i32; 3]],
+    bonds: &BondTable,
+) {
+    let cap = CAP_SPACINGS * params.spacing_m;
+    // A hair more than the skin, so that round-off at the boundary can only add candidates.
+    let skin = params.skin() * (1.0 + 1e-9);
+    out.clear();
+    for &(j, r2) in found {
         let ju = j as usize;
-        if ju != i {
-            let d2 = (pos[0][ju] - p[0]).powi(2)
-                + (pos[1][ju] - p[1]).powi(2)
-                + (pos[2][ju] - p[2]).powi(2);
-            if d2 < cut * cut {
-                visit(j);
-            }
+        let d0 = ((x0[ju][0] - x0[i][0]).powi(2)
+            + (x0[ju][1] - x0[i][1]).powi(2)
+            + (x0[ju][2] - x0[i][2]).powi(2))
+        .sqrt();
+        let d = (0.9 * d0).min(cap);
+        if r2 < (d + skin) * (d + skin) {
+            out.push(Cand {
+                j,
+                d,
+                open: !bonds.is_bond(ijk[i], ijk[ju]),
+            });
+        }
+    }
+}
+
+/// Visit every node j ≠ i closer than `cut` to node i (current positions), with its squared distance.
+#[inline]
+fn near(grid: &CellGrid, pos: [&[f64]; 3], cut: f64, i: usize, mut visit: impl FnMut(u32, f64)) {
+    let p = [pos[0][i], pos[1][i], pos[2][i]];
+    let cut2 = cut * cut;
+    grid.for_each_near(p, cut, |j, q| {
+        let d2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+        if d2 < cut2 && j as usize != i {
+            visit(j, d2);
         }
     });
 }
 
-/// A dense cell grid over the nodes' bounding box, filled by counting sort.
+/// A dense cell grid over the nodes' bounding box, filled by counting sort; each cell's nodes and their
+/// positions are contiguous, so a search streams them.
 struct CellGrid {
     lo: [f64; 3],
     size: f64,
     dims: [usize; 3],
     start: Vec<u32>,
     items: Vec<u32>,
+    /// Position of each entry of `items`.
+    item_pos: Vec<[f64; 3]>,
 }
 
 impl CellGrid {
@@ -228,6 +611,7 @@ impl CellGrid {
             dims,
             start: vec![0; dims[0] * dims[1] * dims[2] + 1],
             items: vec![0; n],
+            item_pos: vec![[0.0; 3]; n],
         };
         let cells: Vec<usize> = (0..n)
             .map(|i| grid.cell_of([pos[0][i], pos[1][i], pos[2][i]]))
@@ -241,6 +625,7 @@ impl CellGrid {
         let mut fill = grid.start.clone();
         for (i, &c) in cells.iter().enumerate() {
             grid.items[fill[c] as usize] = i as u32;
+            grid.item_pos[fill[c] as usize] = [pos[0][i], pos[1][i], pos[2][i]];
             fill[c] += 1;
         }
         grid
@@ -257,8 +642,8 @@ impl CellGrid {
         (z * self.dims[1] + y) * self.dims[0] + x
     }
 
-    /// Visit the nodes of every cell that has a point closer than `cut` to `p`.
-    fn for_each_near(&self, p: [f64; 3], cut: f64, mut visit: impl FnMut(u32)) {
+    /// Visit the nodes (index, position) of every cell that has a point closer than `cut` to `p`.
+    fn for_each_near(&self, p: [f64; 3], cut: f64, mut visit: impl FnMut(u32, [f64; 3])) {
         let c = self.coord(p);
         let reach = (cut / self.size).ceil() as usize;
         // Distance from p to the slab of cell index k along axis a.
@@ -283,12 +668,196 @@ impl CellGrid {
                         continue;
                     }
                     let cell = (z * self.dims[1] + y) * self.dims[0] + x;
-                    for &j in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize]
-                    {
-                        visit(j);
+                    let (lo, hi) = (self.start[cell] as usize, self.start[cell + 1] as usize);
+                    for (&j, &q) in self.items[lo..hi].iter().zip(&self.item_pos[lo..hi]) {
+                        visit(j, q);
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config;
+
+    /// A small clamped plate (radius 3.5 mm, 0.5 mm lattice, δ = 3a) of the iso-60 or lam45-60 preset.
+    fn body(preset: &str) -> Body {
+        let set = ["geometry.radius_m=0.0035", "projectile.radius_m=0.001"].map(String::from);
+        let scenario = config::load(preset, &set).unwrap();
+        Body::build(&scenario).unwrap()
+    }
+
+    fn params(body: &Body) -> ContactParams {
+        ContactParams {
+            spacing_m: body.lattice.spacing_m,
+            stiffness: 1.0,
+        }
+    }
+
+    /// The contact force of every node from all pairs, j ascending: what the list must reproduce.
+    fn brute_force(body: &Body, p: &ContactParams, pos: [&[f64]; 3]) -> Vec<[f64; 3]> {
+        let x0 = &body.lattice.position;
+        let cap = CAP_SPACINGS * p.spacing_m;
+        (0..x0.len())
+            .map(|i| {
+                let mut a = [0.0; 3];
+                for j in (0..x0.len()).filter(|&j| j != i) {
+                    let d0: f64 = (0..3).map(|c| (x0[j][c] - x0[i][c]).powi(2)).sum::<f64>();
+                    let d = (0.9 * d0.sqrt()).min(cap);
+                    let (dx, dy, dz) = (
+                        pos[0][j] - pos[0][i],
+                        pos[1][j] - pos[1][i],
+                        pos[2][j] - pos[2][i],
+                    );
+                    let r2 = dx * dx + dy * dy + dz * dz;
+                    if r2 < d * d {
+                        let r = r2.sqrt();
+                        let f = -p.stiffness * (d - r) / r;
+                        a[0] += f * dx;
+                        a[1] += f * dy;
+                        a[2] += f * dz;
+                    }
+                }
+                a
+            })
+            .collect()
+    }
+
+    /// Quiet nodes by their definition: every bonded pair's stretch at least `QUIET_STRETCH` (the
+    /// bodies here have no broken bonds).
+    fn quiet_of(body: &Body, pos: [&[f64]; 3]) -> Vec<bool> {
+        let b = &body.bonds;
+        let mut min = vec![f64::INFINITY; body.nodes()];
+        for run in &b.runs {
+            let st = &b.stencils[run.stencil as usize];
+            for t in 0..run.len as usize {
+                let (i, j) = (run.node as usize + t, run.nbr as usize + t);
+                let r = (0..3)
+                    .map(|c| (pos[c][j] - pos[c][i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                let s = (r - st.len) * st.inv_len;
+                min[i] = min[i].min(s);
+                min[j] = min[j].min(s);
+            }
+        }
+        min.iter().map(|&s| s >= QUIET_STRETCH).collect()
+    }
+
+    fn list_forces(
+        list: &NeighbourList,
+        p: &ContactParams,
+        pos: [&[f64]; 3],
+        quiet: &[bool],
+    ) -> Vec<[f64; 3]> {
+        let n = pos[0].len();
+        let mut f: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n]);
+        let [a, b, c] = &mut f;
+        list.add_forces(p, pos, 0, quiet, [a, b, c]);
+        (0..n).map(|i| [f[0][i], f[1][i], f[2][i]]).collect()
+    }
+
+    #[test]
+    fn the_bond_table_agrees_with_the_runs() {
+        for preset in ["iso-60", "lam45-60"] {
+            let body = body(preset);
+            let table = BondTable::of(&body);
+            let mut bonded = std::collections::HashSet::new();
+            for run in &body.bonds.runs {
+                assert_eq!(run.wrap, [0; 3], "a plate has no periodic images");
+                for t in 0..run.len {
+                    bonded.insert((run.node + t, run.nbr + t));
+                    bonded.insert((run.nbr + t, run.node + t));
+                }
+            }
+            let ijk = &body.lattice.ijk;
+            let n = body.nodes() as u32;
+            let mut checked = 0;
+            for i in 0..n {
+                for j in (0..n).filter(|&j| j != i) {
+                    let table_says = table.is_bond(ijk[i as usize], ijk[j as usize]);
+                    assert_eq!(table_says, bonded.contains(&(i, j)), "{preset}: {i}–{j}");
+                    checked += u64::from(table_says);
+                }
+            }
+            assert_eq!(checked as usize, body.bonds.directed, "{preset}");
+        }
+    }
+
+    #[test]
+    fn updated_lists_and_quiet_nodes_give_the_brute_force_bits() {
+        // A plate sheared, squeezed through the thickness and with a few nodes thrown across it, step
+        // by step; the list is updated whenever a node passes half the skin, as the time loop does.
+        // At every step the listed force (all nodes visited, and quiet nodes by their definition) must
+        // equal the all-pairs force bit for bit.
+        for preset in ["iso-60", "lam45-60"] {
+            let body = body(preset);
+            let p = params(&body);
+            let table = BondTable::of(&body);
+            let (x0, ijk) = (&body.lattice.position, &body.lattice.ijk);
+            let n = body.nodes();
+            let a = p.spacing_m;
+            let mut pos: [Vec<f64>; 3] = std::array::from_fn(|c| x0.iter().map(|x| x[c]).collect());
+            let mut list = NeighbourList::default();
+            let view = |pos: &[Vec<f64>; 3]| -> [Vec<f64>; 3] { pos.clone() };
+            {
+                let v = view(&pos);
+                list.build(&p, [&v[0], &v[1], &v[2]], x0, ijk, &table);
+            }
+            let mut saw_contact = false;
+            let mut saw_quiet_skip = false;
+            for step in 1..=12 {
+                let s = step as f64;
+                for i in 0..n {
+                    let [x, y, z] = x0[i];
+                    // Shear and a through-thickness squeeze that grows to 25 % (contact between
+                    // bonded layers), plus a rigid drift that forces updates.
+                    pos[0][i] = x + 0.02 * s * (z - 0.0015) + 0.05 * a * s;
+                    pos[1][i] = y + 0.01 * s * x;
+                    pos[2][i] = 0.0015 + (z - 0.0015) * (1.0 - 0.021 * s * (1.0 + x / 0.003));
+                }
+                // Debris: every 97th node flies across the plate.
+                for i in (0..n).step_by(97) {
+                    pos[0][i] = x0[i][0] - 0.4 * a * s;
+                    pos[1][i] = x0[i][1] + 0.3 * a * s;
+                }
+                let v = view(&pos);
+                let pv = [&v[0][..], &v[1][..], &v[2][..]];
+                let drift = list.max_drift_sq(pv, 0);
+                if drift > p.rebuild_sq() {
+                    list.update(&p, pv, x0, ijk, &table);
+                }
+                let expect = brute_force(&body, &p, pv);
+                let all = list_forces(&list, &p, pv, &vec![false; n]);
+                assert!(
+                    expect
+                        .iter()
+                        .zip(&all)
+                        .all(|(e, g)| (0..3).all(|c| e[c].to_bits() == g[c].to_bits())),
+                    "{preset} step {step}: listed forces differ from all pairs"
+                );
+                let quiet = quiet_of(&body, pv);
+                let skipping = list_forces(&list, &p, pv, &quiet);
+                assert!(
+                    expect
+                        .iter()
+                        .zip(&skipping)
+                        .all(|(e, g)| (0..3).all(|c| e[c].to_bits() == g[c].to_bits())),
+                    "{preset} step {step}: quiet nodes changed the force"
+                );
+                saw_contact |= expect.iter().any(|f| f != &[0.0; 3]);
+                saw_quiet_skip |= quiet.iter().any(|&q| q) && quiet.iter().any(|&q| !q);
+            }
+            // The test exercised what it is about: contact forces, quiet and busy nodes, updates.
+            assert!(saw_contact && saw_quiet_skip, "{preset}");
+            assert!(list.builds > 3, "{preset}: {} updates", list.builds);
+            assert!(
+                list.rebinned < list.builds * n as u64,
+                "{preset}: the updates re-binned only some nodes"
+            );
         }
     }
 }

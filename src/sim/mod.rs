@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use crate::config::{Constitutive, ContactLaw, GeometryKind, Scenario};
 use crate::model::{Body, ModelError};
-use contact::{ContactParams, NeighbourList};
+use contact::{BondTable, ContactParams, NeighbourList, QUIET_STRETCH};
 use disjoint::Disjoint;
 use force::{BondInputs, BondOutputs};
 use projectile::Sphere;
@@ -102,8 +102,10 @@ struct GroupPartial {
 pub struct PhaseTimes {
     /// The bond kernel (s).
     pub bonds_s: f64,
-    /// Short-range node contact (s).
+    /// Short-range node contact (s): its forces and the list rebuilds.
     pub contact_s: f64,
+    /// The part of `contact_s` spent rebuilding the candidate list (s).
+    pub contact_rebuild_s: f64,
     /// The projectile's contact (s).
     pub projectile_s: f64,
     /// The velocity-Verlet updates (s).
@@ -120,7 +122,10 @@ pub struct Simulation {
     pub sphere: Option<Sphere>,
     /// The case being run.
     pub scenario: Scenario,
-    contact: Option<(ContactParams, NeighbourList)>,
+    contact: Option<(ContactParams, NeighbourList, BondTable)>,
+    /// Per node, from the last force evaluation: every bond intact and the smallest stretch at least
+    /// [`QUIET_STRETCH`], so no bonded neighbour can be in short-range contact (`sim::contact`).
+    quiet: Vec<bool>,
     /// ω_max and the critical time step the run was checked against.
     pub stability: Stability,
     dt: f64,
@@ -247,16 +252,20 @@ impl Simulation {
                     * body.node_volume_m3,
             };
             let mut list = NeighbourList::default();
+            let table = BondTable::of(&body);
             let pos = [&state.pos[0][..], &state.pos[1][..], &state.pos[2][..]];
+            let lat = &body.lattice;
+            let mut build = || list.build(&params, pos, &lat.position, &lat.ijk, &table);
             match &pool {
-                Some(p) => p.install(|| list.build(&params, pos, &body.lattice.position)),
-                None => list.build(&params, pos, &body.lattice.position),
+                Some(p) => p.install(build),
+                None => build(),
             }
-            (params, list)
+            (params, list, table)
         });
         let initial_kinetic_j = sphere.as_ref().map_or(0.0, Sphere::kinetic_energy);
         Ok(Simulation {
             partials: vec![GroupPartial::default(); body.bonds.groups.len()],
+            quiet: vec![false; body.nodes()],
             body,
             state,
             sphere,
@@ -395,6 +404,7 @@ impl Simulation {
         let t4 = Instant::now();
         self.phases.integration_s += ((t1 - t0) + (t4 - t3)).as_secs_f64();
         self.phases.contact_s += (t2 - t1).as_secs_f64();
+        self.phases.contact_rebuild_s += (t2 - t1).as_secs_f64();
         if self.partials.iter().any(|p| p.non_finite) {
             return Err(self.non_finite());
         }
@@ -529,7 +539,7 @@ impl Simulation {
     }
 
     fn maybe_rebuild_neighbours(&mut self) {
-        let Some((params, list)) = self.contact.as_mut() else {
+        let Some((params, list, table)) = self.contact.as_mut() else {
             return;
         };
         let drift = self
@@ -543,7 +553,8 @@ impl Simulation {
                 &self.state.pos[1][..],
                 &self.state.pos[2][..],
             ];
-            list.build(params, pos, &self.body.lattice.position);
+            let lat = &self.body.lattice;
+            list.update(params, pos, &lat.position, &lat.ijk, table);
         }
     }
 
@@ -647,7 +658,10 @@ impl Simulation {
     /// broken-bond energy.
     fn finish_bond_pass(&mut self) {
         let alpha = self.body.constants.alpha();
+        let initial = &self.body.bonds.initial_count;
         let st = &mut self.state;
+        let intact_count = &st.intact_count;
+        let quiet = Disjoint::new(&mut self.quiet);
         let beta_next = Disjoint::new(&mut st.beta_next);
         let power = Disjoint::new(&mut st.damping_power);
         let broken = Disjoint::new(&mut st.broken_energy);
@@ -660,7 +674,12 @@ impl Simulation {
                 let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
                 // SAFETY: the node ranges of distinct groups are disjoint; the bond pass has ended.
                 let b = unsafe { beta_next.range(n0, n1) };
-                for x in b.iter_mut() {
+                // SAFETY: as above.
+                let q = unsafe { quiet.range(n0, n1) };
+                for (t, (x, q)) in b.iter_mut().zip(q.iter_mut()).enumerate() {
+                    // Before β replaces it: the minimum stretch itself (`sim::contact`'s quiet nodes;
+                    // +∞ without intact bonds, NaN compares false).
+                    *q = intact_count[n0 + t] == initial[n0 + t] && *x >= QUIET_STRETCH;
                     // β = −α·min s over the bonds intact at the start (Eq. 6), +∞ without any.
                     *x = if x.is_finite() {
                         -alpha * *x
@@ -679,9 +698,10 @@ impl Simulation {
 
     /// Short-range repulsion between nodes (docs/MODEL.md §5 [D11]), each slab its own nodes.
     fn short_range_pass(&mut self) {
-        let Some((params, list)) = self.contact.as_ref() else {
+        let Some((params, list, _)) = self.contact.as_ref() else {
             return;
         };
+        let quiet = &self.quiet;
         let st = &mut self.state;
         let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
         let [f0, f1, f2] = &mut st.force;
@@ -690,7 +710,7 @@ impl Simulation {
             let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
             // SAFETY: the node ranges of distinct groups are disjoint, one range per component.
             let [a, b, c] = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
-            list.add_forces(params, pos, n0, [a, b, c]);
+            list.add_forces(params, pos, n0, &quiet[n0..n1], [a, b, c]);
         });
     }
 
@@ -829,7 +849,7 @@ impl Simulation {
 
     /// The short-range contact parameters and neighbour list, when enabled.
     pub fn contact(&self) -> Option<(&ContactParams, &NeighbourList)> {
-        self.contact.as_ref().map(|(p, l)| (p, l))
+        self.contact.as_ref().map(|(p, l, _)| (p, l))
     }
 
     /// Run a closure on the simulation's thread pool (observers use it for parallel passes).
