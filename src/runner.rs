@@ -30,7 +30,7 @@ use crossbeam_channel::{bounded, unbounded, Receiver, Sender, TryRecvError, TryS
 
 use crate::batch::{sample_due, BatchResult};
 use crate::config::Scenario;
-use crate::model::ModelError;
+use crate::model::{Body, BodyInputs, ModelError};
 use crate::report::Summary;
 use crate::sim::{observe, SimError, Simulation};
 use crate::snapshot::{Sample, Snapshot};
@@ -206,6 +206,7 @@ impl Runner {
                     state: RunState::Idle,
                     run: None,
                     pending: VecDeque::new(),
+                    kept: None,
                 }
                 .main_loop();
             })?;
@@ -395,6 +396,8 @@ struct Worker {
     run: Option<Run>,
     /// Commands taken off the channel early (while coalescing restarts or building), in order.
     pending: VecDeque<Command>,
+    /// The last run's body inputs, body and ω_max, for a restart that builds the same body.
+    kept: Option<(BodyInputs, Arc<Body>, f64)>,
 }
 
 impl Worker {
@@ -463,8 +466,16 @@ impl Worker {
     }
 
     fn restart(&mut self, scenario: Scenario, run_id: u64) {
-        // Free the old run's memory before building the new one.
+        // Free the old run's memory before building the new one (its body stays in `kept` only if
+        // the new run can use it).
         self.run = None;
+        if self
+            .kept
+            .as_ref()
+            .is_some_and(|k| k.0 != BodyInputs::of(&scenario))
+        {
+            self.kept = None;
+        }
         release_memory();
         self.run_id = run_id;
         // A burst of restarts builds only the last one: a newer restart (or a stop) already waiting
@@ -490,8 +501,13 @@ impl Worker {
             }
             ControlFlow::Continue(())
         };
-        let built = catch_unwind(AssertUnwindSafe(|| {
-            Simulation::new_with(&scenario, threads, &mut setup)
+        // The body (lattice, bonds) and its ω_max of the previous run serve again when only the
+        // projectile, the damping or the run settings changed.
+        let inputs = BodyInputs::of(&scenario);
+        let kept = self.kept.take().filter(|k| k.0 == inputs);
+        let built = catch_unwind(AssertUnwindSafe(|| match kept {
+            Some((_, body, omega)) => Simulation::reusing(body, omega, &scenario, threads),
+            None => Simulation::new_with(&scenario, threads, &mut setup),
         }));
         let sim = match built {
             Ok(Ok(sim)) => sim,
@@ -514,6 +530,7 @@ impl Worker {
                 return;
             }
         };
+        self.kept = Some((inputs, sim.body.clone(), sim.stability.omega_max_rad_s));
         let info = Arc::new(RunInfo::of(&sim, start.elapsed().as_secs_f64()));
         let mut stats = RunStats::default();
         let t = Instant::now();

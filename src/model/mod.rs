@@ -75,6 +75,27 @@ impl ModelError {
 /// Setup progress: called with the fraction (0–1) of the bond build done; `Break` cancels it.
 pub type SetupHook<'a> = dyn FnMut(f64) -> ControlFlow<()> + 'a;
 
+/// The parts of a scenario that [`Body::build`] reads: two scenarios with equal inputs build the same
+/// body (the explorer reuses the body, and its ω_max, when a restart changes nothing else).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyInputs {
+    geometry: crate::config::GeometrySpec,
+    material: MaterialSpec,
+    partial_volume: crate::config::PartialVolume,
+}
+
+impl BodyInputs {
+    /// The body-defining parts of `scenario`.
+    pub fn of(scenario: &Scenario) -> BodyInputs {
+        let spec = &scenario.spec;
+        BodyInputs {
+            geometry: spec.geometry.clone(),
+            material: spec.material.clone(),
+            partial_volume: spec.model.partial_volume,
+        }
+    }
+}
+
 /// Everything fixed during a run: nodes, bonds, constants.
 #[derive(Debug, Clone)]
 pub struct Body {

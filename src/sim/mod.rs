@@ -185,7 +185,7 @@ impl Simulation {
                     e.into()
                 }
             })?;
-        Self::with_body_setup(Arc::new(body), scenario, threads, setup)
+        Self::with_body_setup(Arc::new(body), None, scenario, threads, setup)
     }
 
     /// Start a run on an already built body (the TUI reuses bodies across restarts of the same case).
@@ -194,13 +194,33 @@ impl Simulation {
         scenario: &Scenario,
         threads: Option<usize>,
     ) -> Result<Simulation, SimError> {
-        Self::with_body_setup(body, scenario, threads, &mut |_, _| {
+        Self::with_body_setup(body, None, scenario, threads, &mut |_, _| {
             ControlFlow::Continue(())
         })
     }
 
+    /// Start a run on a body built before together with its ω_max (`self.stability.omega_max_rad_s`
+    /// of an earlier run on it): no bond search and no power iteration. The caller must pass the body
+    /// of an equal [`crate::model::BodyInputs`]; the explorer does so when a restart changed only the
+    /// projectile, the damping or the run settings.
+    pub fn reusing(
+        body: Arc<Body>,
+        omega_max_rad_s: f64,
+        scenario: &Scenario,
+        threads: Option<usize>,
+    ) -> Result<Simulation, SimError> {
+        Self::with_body_setup(
+            body,
+            Some(omega_max_rad_s),
+            scenario,
+            threads,
+            &mut |_, _| ControlFlow::Continue(()),
+        )
+    }
+
     fn with_body_setup(
         body: Arc<Body>,
+        omega_max_rad_s: Option<f64>,
         scenario: &Scenario,
         threads: Option<usize>,
         setup: &mut SetupHook,
@@ -221,9 +241,10 @@ impl Simulation {
         };
         let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
         let mut hook = |f| setup(SetupStage::TimeStep, f);
-        let stability = match &pool {
-            Some(p) => p.install(|| Stability::of_with(&body, chi, &mut hook)),
-            None => Stability::of_with(&body, chi, &mut hook),
+        let stability = match (omega_max_rad_s, &pool) {
+            (Some(omega), _) => Some(Stability::with_omega(&body, chi, omega)),
+            (None, Some(p)) => p.install(|| Stability::of_with(&body, chi, &mut hook)),
+            (None, None) => Stability::of_with(&body, chi, &mut hook),
         }
         .ok_or(SimError::Cancelled)?;
         let dt = spec.run.dt_s;
@@ -858,5 +879,49 @@ impl Simulation {
             Some(p) => p.install(f),
             None => f(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small(overrides: &[&str]) -> Scenario {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        crate::config::load("small-plate", &overrides).expect("preset")
+    }
+
+    #[test]
+    fn a_reused_body_and_omega_give_the_fresh_run_bit_for_bit() {
+        // The explorer restarts on the previous body and ω_max when only the projectile, the damping
+        // or the run settings changed: the run must be the one a fresh build gives.
+        let first = Simulation::new(&small(&[]), Some(1)).unwrap();
+        let changed = small(&[
+            "projectile.velocity_m_s=150",
+            "model.damping_s=2e-8",
+            "run.end_time_s=1e-5",
+        ]);
+        assert_eq!(
+            crate::model::BodyInputs::of(&changed),
+            crate::model::BodyInputs::of(&first.scenario)
+        );
+        assert_ne!(
+            crate::model::BodyInputs::of(&small(&["geometry.spacing_m=0.00025"])),
+            crate::model::BodyInputs::of(&first.scenario)
+        );
+        let omega = first.stability.omega_max_rad_s;
+        let mut reused = Simulation::reusing(first.body.clone(), omega, &changed, Some(1)).unwrap();
+        let mut fresh = Simulation::new(&changed, Some(1)).unwrap();
+        assert_eq!(reused.stability, fresh.stability);
+        reused.advance(u64::MAX).unwrap();
+        fresh.advance(u64::MAX).unwrap();
+        assert!(fresh.step_count() > 10);
+        assert_eq!(reused.step_count(), fresh.step_count());
+        assert_eq!(reused.state.pos, fresh.state.pos);
+        assert_eq!(reused.state.intact, fresh.state.intact);
+        assert_eq!(
+            reused.sphere.as_ref().map(|s| s.center),
+            fresh.sphere.as_ref().map(|s| s.center)
+        );
     }
 }

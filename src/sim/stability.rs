@@ -40,13 +40,18 @@ impl Stability {
         progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Option<Stability> {
         let omega = omega_max_with(body, progress)?;
+        Some(Self::with_omega(body, chi, omega))
+    }
+
+    /// The figures from an ω_max found before for the same body (it does not depend on χ).
+    pub fn with_omega(body: &Body, chi: f64, omega: f64) -> Stability {
         let zeta = chi * omega / 2.0;
-        Some(Stability {
+        Stability {
             omega_max_rad_s: omega,
             zeta,
             dt_crit_s: 2.0 / omega * ((1.0 + zeta * zeta).sqrt() - zeta),
             dt_eq14_s: eq14(body),
-        })
+        }
     }
 }
 
