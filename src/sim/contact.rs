@@ -208,9 +208,14 @@ impl BondTable {
             let slot = table.slot(s.d).expect("stencil inside its own reach");
             table.index[slot] = m as u16;
         }
-        let layers = body.lattice.n_layers.max(1);
-        table.bonded = vec![false; layers * table.stencils];
         let ijk = &body.lattice.ijk;
+        // Layers k = 0, 1, … (both lattice builders start at 0).
+        let layers = ijk
+            .iter()
+            .map(|p| p[2].max(0) as usize + 1)
+            .max()
+            .unwrap_or(1);
+        table.bonded = vec![false; layers * table.stencils];
         for run in &b.runs {
             let d = b.stencils[run.stencil as usize].d;
             let back = table.stencil_of([-d[0], -d[1], -d[2]]);
