@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use crate::config::{Constitutive, ContactLaw, GeometryKind, Scenario};
 use crate::model::{Body, ModelError};
-use contact::{ContactParams, NeighbourList};
+use contact::{BondTable, ContactParams, NeighbourList, QUIET_STRETCH};
 use disjoint::Disjoint;
 use force::{BondInputs, BondOutputs};
 use projectile::Sphere;
@@ -102,8 +102,10 @@ struct GroupPartial {
 pub struct PhaseTimes {
     /// The bond kernel (s).
     pub bonds_s: f64,
-    /// Short-range node contact (s).
+    /// Short-range node contact (s): its forces and the list rebuilds.
     pub contact_s: f64,
+    /// The part of `contact_s` spent rebuilding the candidate list (s).
+    pub contact_rebuild_s: f64,
     /// The projectile's contact (s).
     pub projectile_s: f64,
     /// The velocity-Verlet updates (s).
@@ -120,7 +122,10 @@ pub struct Simulation {
     pub sphere: Option<Sphere>,
     /// The case being run.
     pub scenario: Scenario,
-    contact: Option<(ContactParams, NeighbourList)>,
+    contact: Option<(ContactParams, NeighbourList, BondTable)>,
+    /// Per node, from the last force evaluation: every bond intact and the smallest stretch at least
+    /// [`QUIET_STRETCH`], so no bonded neighbour can be in short-range contact (`sim::contact`).
+    quiet: Vec<bool>,
     /// ω_max and the critical time step the run was checked against.
     pub stability: Stability,
     dt: f64,
@@ -180,7 +185,7 @@ impl Simulation {
                     e.into()
                 }
             })?;
-        Self::with_body_setup(Arc::new(body), scenario, threads, setup)
+        Self::with_body_setup(Arc::new(body), None, scenario, threads, setup)
     }
 
     /// Start a run on an already built body (the TUI reuses bodies across restarts of the same case).
@@ -189,13 +194,33 @@ impl Simulation {
         scenario: &Scenario,
         threads: Option<usize>,
     ) -> Result<Simulation, SimError> {
-        Self::with_body_setup(body, scenario, threads, &mut |_, _| {
+        Self::with_body_setup(body, None, scenario, threads, &mut |_, _| {
             ControlFlow::Continue(())
         })
     }
 
+    /// Start a run on a body built before together with its ω_max (`self.stability.omega_max_rad_s`
+    /// of an earlier run on it): no bond search and no power iteration. The caller must pass the body
+    /// of an equal [`crate::model::BodyInputs`]; the explorer does so when a restart changed only the
+    /// projectile, the damping or the run settings.
+    pub fn reusing(
+        body: Arc<Body>,
+        omega_max_rad_s: f64,
+        scenario: &Scenario,
+        threads: Option<usize>,
+    ) -> Result<Simulation, SimError> {
+        Self::with_body_setup(
+            body,
+            Some(omega_max_rad_s),
+            scenario,
+            threads,
+            &mut |_, _| ControlFlow::Continue(()),
+        )
+    }
+
     fn with_body_setup(
         body: Arc<Body>,
+        omega_max_rad_s: Option<f64>,
         scenario: &Scenario,
         threads: Option<usize>,
         setup: &mut SetupHook,
@@ -216,9 +241,10 @@ impl Simulation {
         };
         let threads = threads.unwrap_or_else(rayon::current_num_threads).max(1);
         let mut hook = |f| setup(SetupStage::TimeStep, f);
-        let stability = match &pool {
-            Some(p) => p.install(|| Stability::of_with(&body, chi, &mut hook)),
-            None => Stability::of_with(&body, chi, &mut hook),
+        let stability = match (omega_max_rad_s, &pool) {
+            (Some(omega), _) => Some(Stability::with_omega(&body, chi, omega)),
+            (None, Some(p)) => p.install(|| Stability::of_with(&body, chi, &mut hook)),
+            (None, None) => Stability::of_with(&body, chi, &mut hook),
         }
         .ok_or(SimError::Cancelled)?;
         let dt = spec.run.dt_s;
@@ -247,16 +273,20 @@ impl Simulation {
                     * body.node_volume_m3,
             };
             let mut list = NeighbourList::default();
+            let table = BondTable::of(&body);
             let pos = [&state.pos[0][..], &state.pos[1][..], &state.pos[2][..]];
+            let lat = &body.lattice;
+            let mut build = || list.build(&params, pos, &lat.position, &lat.ijk, &table);
             match &pool {
-                Some(p) => p.install(|| list.build(&params, pos, &body.lattice.position)),
-                None => list.build(&params, pos, &body.lattice.position),
+                Some(p) => p.install(build),
+                None => build(),
             }
-            (params, list)
+            (params, list, table)
         });
         let initial_kinetic_j = sphere.as_ref().map_or(0.0, Sphere::kinetic_energy);
         Ok(Simulation {
             partials: vec![GroupPartial::default(); body.bonds.groups.len()],
+            quiet: vec![false; body.nodes()],
             body,
             state,
             sphere,
@@ -395,6 +425,7 @@ impl Simulation {
         let t4 = Instant::now();
         self.phases.integration_s += ((t1 - t0) + (t4 - t3)).as_secs_f64();
         self.phases.contact_s += (t2 - t1).as_secs_f64();
+        self.phases.contact_rebuild_s += (t2 - t1).as_secs_f64();
         if self.partials.iter().any(|p| p.non_finite) {
             return Err(self.non_finite());
         }
@@ -529,7 +560,7 @@ impl Simulation {
     }
 
     fn maybe_rebuild_neighbours(&mut self) {
-        let Some((params, list)) = self.contact.as_mut() else {
+        let Some((params, list, table)) = self.contact.as_mut() else {
             return;
         };
         let drift = self
@@ -543,7 +574,8 @@ impl Simulation {
                 &self.state.pos[1][..],
                 &self.state.pos[2][..],
             ];
-            list.build(params, pos, &self.body.lattice.position);
+            let lat = &self.body.lattice;
+            list.update(params, pos, &lat.position, &lat.ijk, table);
         }
     }
 
@@ -647,7 +679,10 @@ impl Simulation {
     /// broken-bond energy.
     fn finish_bond_pass(&mut self) {
         let alpha = self.body.constants.alpha();
+        let initial = &self.body.bonds.initial_count;
         let st = &mut self.state;
+        let intact_count = &st.intact_count;
+        let quiet = Disjoint::new(&mut self.quiet);
         let beta_next = Disjoint::new(&mut st.beta_next);
         let power = Disjoint::new(&mut st.damping_power);
         let broken = Disjoint::new(&mut st.broken_energy);
@@ -660,7 +695,12 @@ impl Simulation {
                 let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
                 // SAFETY: the node ranges of distinct groups are disjoint; the bond pass has ended.
                 let b = unsafe { beta_next.range(n0, n1) };
-                for x in b.iter_mut() {
+                // SAFETY: as above.
+                let q = unsafe { quiet.range(n0, n1) };
+                for (t, (x, q)) in b.iter_mut().zip(q.iter_mut()).enumerate() {
+                    // Before β replaces it: the minimum stretch itself (`sim::contact`'s quiet nodes;
+                    // +∞ without intact bonds, NaN compares false).
+                    *q = intact_count[n0 + t] == initial[n0 + t] && *x >= QUIET_STRETCH;
                     // β = −α·min s over the bonds intact at the start (Eq. 6), +∞ without any.
                     *x = if x.is_finite() {
                         -alpha * *x
@@ -679,9 +719,10 @@ impl Simulation {
 
     /// Short-range repulsion between nodes (docs/MODEL.md §5 [D11]), each slab its own nodes.
     fn short_range_pass(&mut self) {
-        let Some((params, list)) = self.contact.as_ref() else {
+        let Some((params, list, _)) = self.contact.as_ref() else {
             return;
         };
+        let quiet = &self.quiet;
         let st = &mut self.state;
         let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
         let [f0, f1, f2] = &mut st.force;
@@ -690,7 +731,7 @@ impl Simulation {
             let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
             // SAFETY: the node ranges of distinct groups are disjoint, one range per component.
             let [a, b, c] = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
-            list.add_forces(params, pos, n0, [a, b, c]);
+            list.add_forces(params, pos, n0, &quiet[n0..n1], [a, b, c]);
         });
     }
 
@@ -829,7 +870,7 @@ impl Simulation {
 
     /// The short-range contact parameters and neighbour list, when enabled.
     pub fn contact(&self) -> Option<(&ContactParams, &NeighbourList)> {
-        self.contact.as_ref().map(|(p, l)| (p, l))
+        self.contact.as_ref().map(|(p, l, _)| (p, l))
     }
 
     /// Run a closure on the simulation's thread pool (observers use it for parallel passes).
@@ -838,5 +879,49 @@ impl Simulation {
             Some(p) => p.install(f),
             None => f(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small(overrides: &[&str]) -> Scenario {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        crate::config::load("small-plate", &overrides).expect("preset")
+    }
+
+    #[test]
+    fn a_reused_body_and_omega_give_the_fresh_run_bit_for_bit() {
+        // The explorer restarts on the previous body and ω_max when only the projectile, the damping
+        // or the run settings changed: the run must be the one a fresh build gives.
+        let first = Simulation::new(&small(&[]), Some(1)).unwrap();
+        let changed = small(&[
+            "projectile.velocity_m_s=150",
+            "model.damping_s=2e-8",
+            "run.end_time_s=1e-5",
+        ]);
+        assert_eq!(
+            crate::model::BodyInputs::of(&changed),
+            crate::model::BodyInputs::of(&first.scenario)
+        );
+        assert_ne!(
+            crate::model::BodyInputs::of(&small(&["geometry.spacing_m=0.00025"])),
+            crate::model::BodyInputs::of(&first.scenario)
+        );
+        let omega = first.stability.omega_max_rad_s;
+        let mut reused = Simulation::reusing(first.body.clone(), omega, &changed, Some(1)).unwrap();
+        let mut fresh = Simulation::new(&changed, Some(1)).unwrap();
+        assert_eq!(reused.stability, fresh.stability);
+        reused.advance(u64::MAX).unwrap();
+        fresh.advance(u64::MAX).unwrap();
+        assert!(fresh.step_count() > 10);
+        assert_eq!(reused.step_count(), fresh.step_count());
+        assert_eq!(reused.state.pos, fresh.state.pos);
+        assert_eq!(reused.state.intact, fresh.state.intact);
+        assert_eq!(
+            reused.sphere.as_ref().map(|s| s.center),
+            fresh.sphere.as_ref().map(|s| s.center)
+        );
     }
 }
