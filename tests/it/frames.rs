@@ -11,7 +11,7 @@ use pdimpact::export::{Frames, FramesError, FRAMES_FILE};
 use pdimpact::sim::{observe, Simulation};
 use pdimpact::snapshot::{Grid, Snapshot};
 
-use crate::common::pdimpact;
+use crate::common::{pdimpact, TINY};
 
 /// A small laminate (radius 4 mm, 6 plies, so 5 delamination maps) hit hard enough to break bonds
 /// within 4 µs; sampled every 4 steps, so 21 frames: more than one key-frame group ([`KEY_EVERY`] = 16).
@@ -133,21 +133,15 @@ fn a_sample_list_that_does_not_match_the_frames_is_refused() {
 
 /// A file written by a tiny `run`, as bytes.
 fn tiny_frames(dir: &Path) -> Vec<u8> {
-    let out = pdimpact(&[
+    let mut args = vec![
         "run",
         "-q",
+        "--no-vtu",
         "--out",
         dir.to_str().expect("utf-8"),
-        "--preset",
-        "small-plate",
-        "--set",
-        "geometry.radius_m=0.004",
-        "--set",
-        "projectile.radius_m=0.002",
-        "--set",
-        "run.end_time_s=6e-6",
-        "--no-vtu",
-    ]);
+    ];
+    args.extend(TINY);
+    let out = pdimpact(&args);
     assert!(
         out.status.success(),
         "{}",
