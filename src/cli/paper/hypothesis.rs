@@ -84,6 +84,10 @@ pub const HYPOTHESES: &[(&str, &str)] = &[
         include_str!("../../../presets/hypotheses/clamp-2delta.toml"),
     ),
     (
+        "clamp-a-run-100us",
+        include_str!("../../../presets/hypotheses/clamp-a-run-100us.toml"),
+    ),
+    (
         "clamp-outside",
         include_str!("../../../presets/hypotheses/clamp-outside.toml"),
     ),
