@@ -364,6 +364,43 @@ fn short(v: f64) -> String {
     }
 }
 
+/// Why [`open_csv`] failed. The text is the reason alone, so that each caller names the file in its
+/// own error type.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CsvError {
+    /// The file could not be opened or its header read (the csv crate's message).
+    Read(String),
+    /// The header has no column of this name.
+    MissingColumn(String),
+}
+
+impl std::fmt::Display for CsvError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CsvError::Read(why) => f.write_str(why),
+            CsvError::MissingColumn(name) => write!(f, "no {name} column"),
+        }
+    }
+}
+
+/// Opens the CSV file `path` and finds the columns `names` in its header.
+pub fn open_csv<const N: usize>(
+    path: &Path,
+    names: [&str; N],
+) -> Result<(csv::Reader<std::fs::File>, [usize; N]), CsvError> {
+    let read = |e: csv::Error| CsvError::Read(e.to_string());
+    let mut reader = csv::Reader::from_path(path).map_err(read)?;
+    let headers = reader.headers().map_err(read)?.clone();
+    let mut cols = [0; N];
+    for (col, name) in cols.iter_mut().zip(names) {
+        *col = headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| CsvError::MissingColumn(name.to_string()))?;
+    }
+    Ok((reader, cols))
+}
+
 /// Reads the `damage` column of a run's `damage.csv` onto a lattice whose reference positions are
 /// `positions` (one value per node, lattice order).
 ///
@@ -377,20 +414,8 @@ pub fn read_damage_csv(path: &Path, positions: &[[f64; 3]]) -> io::Result<Vec<f6
             format!("{}: {what}", path.display()),
         )
     };
-    let mut reader = csv::Reader::from_path(path).map_err(io::Error::other)?;
-    let headers = reader.headers().map_err(io::Error::other)?.clone();
-    let column = |name: &str| {
-        headers
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| bad(format!("no {name} column")))
-    };
-    let cols = [
-        column("x_m")?,
-        column("y_m")?,
-        column("z_m")?,
-        column("damage")?,
-    ];
+    let (mut reader, cols) =
+        open_csv(path, ["x_m", "y_m", "z_m", "damage"]).map_err(|e| bad(e.to_string()))?;
     let scale = positions
         .iter()
         .flatten()

@@ -12,7 +12,7 @@ use super::PaperArgs;
 use crate::cli::ballistic::{bracket_or_open, Limit};
 use crate::cli::sweep::Point;
 use crate::cli::CliError;
-use crate::export::tables::SummaryRecord;
+use crate::export::tables::{open_csv, SummaryRecord};
 use crate::export::{write_atomic, Program};
 use crate::study::field::{Field, Node};
 use crate::study::fit::LambertJonas;
@@ -96,15 +96,8 @@ fn field(point: &Point) -> Result<Field, CliError> {
     let a = g.spacing_m;
     let path = point.dir.join("damage.csv");
     let bad = |why: String| CliError::Runtime(anyhow::anyhow!("{}: {why}", path.display()));
-    let mut reader = csv::Reader::from_path(&path).map_err(|e| bad(e.to_string()))?;
-    let headers = reader.headers().map_err(|e| bad(e.to_string()))?.clone();
-    let col = |name: &str| {
-        headers
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| bad(format!("no {name} column")))
-    };
-    let (cx, cy, cl, cd) = (col("x_m")?, col("y_m")?, col("layer")?, col("damage")?);
+    let (mut reader, [cx, cy, cl, cd]) =
+        open_csv(&path, ["x_m", "y_m", "layer", "damage"]).map_err(|e| bad(e.to_string()))?;
     let mut nodes = Vec::new();
     for r in reader.records() {
         let r = r.map_err(|e| bad(e.to_string()))?;
@@ -133,17 +126,11 @@ fn field(point: &Point) -> Result<Field, CliError> {
 fn series(dir: &Path) -> Result<Vec<(f64, f64, f64, f64)>, CliError> {
     let path = dir.join("timeseries.csv");
     let bad = |why: String| CliError::Runtime(anyhow::anyhow!("{}: {why}", path.display()));
-    let mut reader = csv::Reader::from_path(&path).map_err(|e| bad(e.to_string()))?;
-    let headers = reader.headers().map_err(|e| bad(e.to_string()))?.clone();
-    let cols: Vec<usize> = ["t_s", "top_area_mm2", "bottom_area_mm2", "edge_area_mm2"]
-        .iter()
-        .map(|n| {
-            headers
-                .iter()
-                .position(|h| h == *n)
-                .ok_or_else(|| bad(format!("no {n} column")))
-        })
-        .collect::<Result<_, _>>()?;
+    let (mut reader, cols) = open_csv(
+        &path,
+        ["t_s", "top_area_mm2", "bottom_area_mm2", "edge_area_mm2"],
+    )
+    .map_err(|e| bad(e.to_string()))?;
     let mut rows = Vec::new();
     for r in reader.records() {
         let r = r.map_err(|e| bad(e.to_string()))?;

@@ -8,6 +8,7 @@ use super::folder::is_run;
 use super::sweep::{point_state, result_cells, PointState, RESULT_COLUMNS};
 use crate::cli::sweep::velocity_label;
 use crate::cli::CliError;
+use crate::export::tables::{open_csv, CsvError};
 use crate::tui::browse::{Chart, Entry, Listing, Open, Series, SeriesKind};
 use crate::tui::style::palette;
 
@@ -22,15 +23,11 @@ struct Row {
 fn read_rows(dir: &Path) -> Result<Vec<Row>, CliError> {
     let path = dir.join("compare.csv");
     let bad = |why: String| CliError::Input(format!("{}: {why}", path.display()));
-    let mut reader = csv::Reader::from_path(&path).map_err(|e| bad(e.to_string()))?;
-    let headers = reader.headers().map_err(|e| bad(e.to_string()))?.clone();
-    let col = |name: &str| {
-        headers
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| bad(format!("no {name} column: not a pdimpact compare table")))
-    };
-    let (cc, cp, cv) = (col("case")?, col("preset")?, col("velocity_m_s")?);
+    let (mut reader, [cc, cp, cv]) =
+        open_csv(&path, ["case", "preset", "velocity_m_s"]).map_err(|e| match e {
+            CsvError::MissingColumn(_) => bad(format!("{e}: not a pdimpact compare table")),
+            CsvError::Read(_) => bad(e.to_string()),
+        })?;
     let mut rows = Vec::new();
     for (k, r) in reader.records().enumerate() {
         let r = r.map_err(|e| bad(e.to_string()))?;
