@@ -88,6 +88,10 @@ pub const HYPOTHESES: &[(&str, &str)] = &[
         include_str!("../../../presets/hypotheses/clamp-a-run-100us.toml"),
     ),
     (
+        "clamp-a-alpha-0.25",
+        include_str!("../../../presets/hypotheses/clamp-a-alpha-0.25.toml"),
+    ),
+    (
         "clamp-outside",
         include_str!("../../../presets/hypotheses/clamp-outside.toml"),
     ),
