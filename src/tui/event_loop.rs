@@ -246,7 +246,7 @@ fn event_loop(
     let interrupted = crate::stop::install_with_quit();
     let mut last_draw: Option<Instant> = None;
     let mut last_log = Instant::now();
-    let mut size = ratatui::crossterm::terminal::size().ok();
+    let mut size = super::term::SizeWatch::new();
     loop {
         let effects = poll_runners(app, runners);
         execute(effects, runners, export_tx)?;
@@ -279,10 +279,7 @@ fn event_loop(
         match super::term::wait_for_input(timeout) {
             super::term::Input::HungUp => return Ok(()),
             super::term::Input::Nothing => {
-                // Resizes arrive as a signal, not as input: compare the size.
-                let now = ratatui::crossterm::terminal::size().ok();
-                if now != size {
-                    size = now;
+                if size.changed() {
                     app.dirty = true;
                 }
             }

@@ -126,3 +126,28 @@ pub fn wait_for_input(timeout: std::time::Duration) -> Input {
         Input::Ready
     }
 }
+
+/// The terminal's size as last seen: resizes arrive as a signal (SIGWINCH), not as input, so the
+/// event loops compare the size whenever a wait ended with nothing to read.
+pub struct SizeWatch(Option<(u16, u16)>);
+
+impl SizeWatch {
+    /// Start from the current size.
+    pub fn new() -> SizeWatch {
+        SizeWatch(ratatui::crossterm::terminal::size().ok())
+    }
+
+    /// Whether the size differs from the one last seen (and remember the new one).
+    pub fn changed(&mut self) -> bool {
+        let now = ratatui::crossterm::terminal::size().ok();
+        let changed = now != self.0;
+        self.0 = now;
+        changed
+    }
+}
+
+impl Default for SizeWatch {
+    fn default() -> SizeWatch {
+        SizeWatch::new()
+    }
+}

@@ -13,7 +13,7 @@ use super::render;
 use super::state::{Browser, Effect, PairView};
 use crate::snapshot::Snapshot;
 use crate::tui::app::Notice;
-use crate::tui::term::{wait_for_input, Input, TerminalGuard};
+use crate::tui::term::{wait_for_input, Input, SizeWatch, TerminalGuard};
 
 /// What the loop needs from outside the browser.
 pub struct Hooks<'a> {
@@ -77,7 +77,7 @@ pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
     let start = browser.start();
     execute(start, &mut browser, &mut guard, hooks)?;
     let mut dirty = true;
-    let mut size = ratatui::crossterm::terminal::size().ok();
+    let mut size = SizeWatch::new();
     loop {
         if browser.quit || interrupted.load(Ordering::SeqCst) {
             return Ok(());
@@ -92,12 +92,7 @@ pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
         match wait_for_input(Duration::from_millis(200)) {
             Input::HungUp => return Ok(()),
             Input::Nothing => {
-                // Resizes arrive as a signal, not as input: compare the size.
-                let now = ratatui::crossterm::terminal::size().ok();
-                if now != size {
-                    size = now;
-                    dirty = true;
-                }
+                dirty |= size.changed();
                 continue;
             }
             Input::Ready => {}
