@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-use super::sweep::{number_text, run_points, velocity_label, Point, PoolOptions};
+use super::sweep::{number_text, run_points, velocity_label, Point, PoolArgs, PoolOptions};
 use super::CliError;
 use crate::config::{self, Scenario};
 use crate::export::manifest::preset_toml;
@@ -40,24 +40,15 @@ pub struct BallisticArgs {
     /// Half-width of the final bracket (m/s): the search stops when HI − LO ≤ 2·TOL.
     #[arg(long, default_value_t = 2.0)]
     pub tol: f64,
-    /// Probes run at the same time (the fit's extra probes; bisection itself is sequential).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
-    pub jobs: u64,
-    /// Threads per probe (default: cores / jobs). Results do not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub threads: Option<u64>,
     /// Output folder: limit.json, limit.csv, limit.svg, limit.png and vXXX/ per probe.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Do not write each probe's final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
-    /// Do not write each probe's frames.bin (the maps of every sample step, for `pdimpact view`).
-    #[arg(long)]
-    pub no_frames: bool,
-    /// No progress bars.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[allow(missing_docs)]
+    #[command(flatten)]
+    pub pool: PoolArgs,
 }
 
 /// One limit search: a plate and its range.
@@ -405,13 +396,7 @@ pub fn ballistic_limit(args: &BallisticArgs) -> Result<(), CliError> {
         root: args.out.clone(),
         hashed: false,
     };
-    let opts = PoolOptions {
-        jobs: args.jobs as usize,
-        threads: args.threads.map(|t| t as usize),
-        vtu: !args.no_vtu,
-        frames: !args.no_frames,
-        quiet: args.quiet,
-    };
+    let opts = args.pool.options(!args.no_vtu);
     let limit = search_all(std::slice::from_ref(&search), &[], &store, &opts)?
         .0
         .pop()

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use super::sweep::{load_at, parse_velocities, run_points, velocity_label, Point, PoolOptions};
+use super::sweep::{load_at, parse_velocities, run_points, velocity_label, Point, PoolArgs};
 use super::CliError;
 use crate::config::Scenario;
 use crate::export::maps::{comparison_figure, Labelled};
@@ -31,12 +31,6 @@ pub struct CompareArgs {
     /// Override a value in both presets, e.g. `--set run.end_time_s=1e-4` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub overrides: Vec<String>,
-    /// Runs at the same time. Results do not depend on it.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
-    pub jobs: u64,
-    /// Threads per run (default: cores / jobs). Results do not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub threads: Option<u64>,
     /// Output folder: compare.csv, compare.md, [vXXX/]{top,bottom,edge}.png and one folder per run.
     /// Runs already complete there are skipped.
     #[arg(long, value_name = "DIR")]
@@ -44,12 +38,9 @@ pub struct CompareArgs {
     /// Do not write each run's final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
-    /// Do not write each run's frames.bin (the maps of every sample step, for `pdimpact view`).
-    #[arg(long)]
-    pub no_frames: bool,
-    /// No progress bars.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[allow(missing_docs)]
+    #[command(flatten)]
+    pub pool: PoolArgs,
 }
 
 /// A folder name from a preset name or path: its file stem with unusual characters replaced.
@@ -128,13 +119,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), CliError> {
             b: points.len() - 1,
         });
     }
-    let opts = PoolOptions {
-        jobs: args.jobs as usize,
-        threads: args.threads.map(|t| t as usize),
-        vtu: !args.no_vtu,
-        frames: !args.no_frames,
-        quiet: args.quiet,
-    };
+    let opts = args.pool.options(!args.no_vtu);
     let report = run_points(&points, &opts, &mut |_| Ok(()))?;
     let mut pairs = Vec::new();
     for g in &groups {

@@ -313,15 +313,17 @@ fn view_shots(
             velocities: Some("40:100:20".into()),
             vary: Vec::new(),
             overrides: Vec::new(),
-            jobs: 1,
-            threads: args.threads.map(|t| t as u64),
             out: Some(dir.clone()),
             emit_jobs: None,
             collect: None,
             run_point: None,
             no_vtu: true,
-            no_frames: false,
-            quiet: true,
+            pool: sweep::PoolArgs {
+                jobs: 1,
+                threads: args.threads.map(|t| t as u64),
+                no_frames: false,
+                quiet: true,
+            },
         })?;
         let Opened::Browse(listing) = view::open(&dir, None)? else {
             return Err(CliError::Runtime(anyhow::anyhow!(

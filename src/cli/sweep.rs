@@ -19,7 +19,7 @@ use super::CliError;
 use crate::config::{self, Scenario};
 use crate::export::tables::{write_keyed_sweep_csv, write_sweep_csv, SummaryRecord, SweepRow};
 use crate::export::{plot, write_atomic, Program};
-pub(super) use points::{run_points, Point, PoolOptions};
+pub(super) use points::{run_points, Point, PoolArgs, PoolOptions};
 
 use vary::{check_keys, grid, parse_vary, point_label, VELOCITY_KEY};
 pub(super) use vary::{number_text, Vary};
@@ -50,12 +50,6 @@ pub struct SweepArgs {
     /// Override a preset value for every point, e.g. `--set run.end_time_s=2e-4` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     pub overrides: Vec<String>,
-    /// Points run at the same time. Results do not depend on it.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
-    pub jobs: u64,
-    /// Threads per point (default: cores / jobs). Results do not depend on it.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub threads: Option<u64>,
     /// Sweep folder: DIR/sweep.csv, DIR/sweep.svg, DIR/sweep.png and DIR/vXXX/ per point. Points
     /// already complete in DIR are skipped.
     #[arg(long, value_name = "DIR", required_unless_present_any = ["emit_jobs", "collect", "run_point"], conflicts_with_all = ["emit_jobs", "collect"])]
@@ -74,12 +68,9 @@ pub struct SweepArgs {
     /// Do not write each point's final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
-    /// Do not write each point's frames.bin (the maps of every sample step, for `pdimpact view`).
-    #[arg(long)]
-    pub no_frames: bool,
-    /// No progress bars.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[allow(missing_docs)]
+    #[command(flatten)]
+    pub pool: PoolArgs,
 }
 
 /// `sweep.json`: what a sweep folder holds, so `--collect` and people know the points and the case.
@@ -166,7 +157,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         return scale_out::collect(dir);
     }
     if let Some(point) = &args.run_point {
-        return scale_out::run_point(point, args.threads.map(|t| t as usize), args.quiet);
+        return scale_out::run_point(point, args.pool.threads(), args.pool.quiet);
     }
     let Some(preset) = &args.preset else {
         return Err(CliError::Input(
@@ -199,19 +190,13 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     };
     if let Some(dir) = &args.emit_jobs {
         let opts = scale_out::EmitOptions {
-            threads: args.threads.map(|t| t as usize),
-            jobs: args.jobs as usize,
+            threads: args.pool.threads(),
+            jobs: args.pool.jobs as usize,
             vtu: !args.no_vtu,
         };
         return scale_out::emit(dir, &info, &points, opts);
     }
-    let opts = PoolOptions {
-        jobs: args.jobs as usize,
-        threads: args.threads.map(|t| t as usize),
-        vtu: !args.no_vtu,
-        frames: !args.no_frames,
-        quiet: args.quiet,
-    };
+    let opts = args.pool.options(!args.no_vtu);
     let report = run_points(&points, &opts, &mut |results| {
         write_outputs(&root, &info, results)
     })?;

@@ -103,6 +103,10 @@ pub const HYPOTHESES: &[(&str, &str)] = &[
         "angular-blend",
         include_str!("../../../presets/hypotheses/angular-blend.toml"),
     ),
+    (
+        "ball-light-8",
+        include_str!("../../../presets/hypotheses/ball-light-8.toml"),
+    ),
 ];
 
 /// The fields of a hypothesis file, for messages that cannot point at a line.

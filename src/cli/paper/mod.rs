@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::ballistic::{self, record, search_all, ProbeRecord, Search, Store};
-use super::sweep::{emit_jobs, run_points, Point, PoolOptions};
+use super::sweep::{emit_jobs, run_points, Point, PoolArgs, PoolOptions};
 use super::CliError;
 use crate::config;
 use crate::export::tables::SummaryRecord;
@@ -52,12 +52,6 @@ pub struct PaperArgs {
     /// List the embedded hypotheses and exit.
     #[arg(long)]
     pub list: bool,
-    /// Runs at the same time. Results do not depend on it.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
-    pub jobs: u64,
-    /// Threads per run (default: cores / jobs).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub threads: Option<u64>,
     /// Folder of the runs, shared between hypotheses (default: OUT/runs).
     #[arg(long, value_name = "DIR")]
     pub runs: Option<PathBuf>,
@@ -72,12 +66,9 @@ pub struct PaperArgs {
     /// Write each run's final.vtu (off by default: the scorecard does not need it).
     #[arg(long)]
     pub vtu: bool,
-    /// Do not write each run's frames.bin (the maps of every sample step, for `pdimpact view`).
-    #[arg(long)]
-    pub no_frames: bool,
-    /// No progress bars.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[allow(missing_docs)]
+    #[command(flatten)]
+    pub pool: PoolArgs,
 }
 
 /// The embedded base preset of a plate and bond model (its velocity is overridden per case).
@@ -173,13 +164,7 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.emit_jobs {
         return emit(args, &h, dir, &points);
     }
-    let opts = PoolOptions {
-        jobs: args.jobs as usize,
-        threads: args.threads.map(|t| t as usize),
-        vtu: args.vtu,
-        frames: !args.no_frames,
-        quiet: args.quiet,
-    };
+    let opts = args.pool.options(args.vtu);
     let report = run_points(&points, &opts, &mut |_| Ok(()))?;
     if report.interrupted {
         eprintln!("interrupted: run the same command again to resume (finished runs are reused)");
@@ -255,7 +240,7 @@ fn emit(
         &format!("paper --hypothesis {}", h.name),
         &args.overrides,
         &named,
-        args.threads.map(|t| t as usize),
+        args.pool.threads(),
     )?;
     println!(
         "  then:         pdimpact paper --hypothesis {}{} --runs {} --out OUT   (reuses these runs, runs the ballistic-limit probes)",

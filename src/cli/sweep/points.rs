@@ -139,6 +139,42 @@ pub fn differing_fields(a: &PresetFile, b: &PresetFile) -> Vec<String> {
     diff
 }
 
+/// The flags of every command that runs many cases (sweep, compare, ballistic-limit, paper), written
+/// once so that they read and check the same everywhere.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PoolArgs {
+    /// Runs at the same time. Results do not depend on it.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=256))]
+    pub jobs: u64,
+    /// Threads per run (default: cores / jobs). Results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Do not write each run's frames.bin (the maps of every sample step, for `pdimpact view`).
+    #[arg(long)]
+    pub no_frames: bool,
+    /// No progress bars.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+impl PoolArgs {
+    /// Threads per run, as given.
+    pub fn threads(&self) -> Option<usize> {
+        self.threads.map(|t| t as usize)
+    }
+
+    /// The pool's options; `vtu`: write each run's `final.vtu`.
+    pub fn options(&self, vtu: bool) -> PoolOptions {
+        PoolOptions {
+            jobs: self.jobs as usize,
+            threads: self.threads(),
+            vtu,
+            frames: !self.no_frames,
+            quiet: self.quiet,
+        }
+    }
+}
+
 /// How to run the points.
 #[derive(Debug, Clone, Copy)]
 pub struct PoolOptions {
