@@ -63,6 +63,9 @@ pub struct Summary {
     pub bonds: usize,
     /// Nodes held fixed by the clamp ring.
     pub clamped_nodes: usize,
+    /// Energy that breaking every bond that can stretch would absorb (J, `model::Body::breaking_capacity_j`):
+    /// a scale for the impact energy, which no run can absorb more of by fracture.
+    pub breaking_capacity_j: f64,
     /// Time step Δt used (s).
     pub dt_s: f64,
     /// Critical time step Δt_crit = (2/ω_max)(√(1+ζ²) − ζ) the run was checked against (s).
@@ -118,6 +121,7 @@ impl Summary {
             nodes: body.nodes(),
             bonds: body.bonds.undirected(),
             clamped_nodes: body.lattice.clamped_count(),
+            breaking_capacity_j: body.breaking_capacity_j(),
             dt_s: sim.dt_s(),
             dt_crit_s: sim.stability.dt_crit_s,
             dt_eq14_s: sim.stability.dt_eq14_s,

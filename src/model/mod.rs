@@ -157,6 +157,31 @@ impl Body {
     pub fn nodes(&self) -> usize {
         self.lattice.len()
     }
+
+    /// The energy (J) the plate would absorb if every bond that can stretch broke at its family's
+    /// critical stretch: Σ ½·c·ν·s_c²·‖ξ‖·V² over the bonds, each once — the energy a bond carries
+    /// away when it breaks (docs/MODEL.md §7), summed. Bonds with both ends clamped never stretch and
+    /// are left out. With α > 0 a bond's threshold moves with its nodes' compression (§3); this uses
+    /// the family value s_c = s00. A scale for impact energies: no run can absorb more by fracture.
+    pub fn breaking_capacity_j(&self) -> f64 {
+        let v = self.node_volume_m3;
+        let clamped = &self.lattice.clamped;
+        let is_clamped = |i: u32| clamped.get(i as usize).copied().unwrap_or(false);
+        self.bonds
+            .runs
+            .iter()
+            .map(|run| {
+                let st = &self.bonds.stencils[run.stencil as usize];
+                let fam = &self.bonds.families[run.family as usize];
+                let per_bond =
+                    0.5 * fam.micromodulus * st.nu * fam.critical_stretch.powi(2) * st.len * v * v;
+                let free = (0..run.len)
+                    .filter(|&t| !(is_clamped(run.node + t) && is_clamped(run.nbr + t)))
+                    .count();
+                per_bond * free as f64
+            })
+            .sum()
+    }
 }
 
 mod laminate {

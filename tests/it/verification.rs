@@ -517,3 +517,36 @@ fn a_rigid_rotation_gives_no_bond_force_and_breaks_no_bond() {
         );
     }
 }
+
+#[test]
+fn breaking_capacity_of_a_periodic_block_and_of_the_paper_plates() {
+    // A periodic block has no clamp and every node is interior: the capacity is N/2 bonds per node ×
+    // ½ c s0² ‖ξ‖ V², i.e. N/4 · c s0² V² Σ‖ξ‖ with Σ‖ξ‖ = 1.12085 πδ⁴/V (V1), c = 18K/(πδ⁴) and
+    // s0 = √(5G0/(9Kδ)) (docs/MODEL.md §3, Eq. 5).
+    let sim = iso_block([8, 8, 8], [true; 3], "");
+    let n = sim.body.nodes() as f64;
+    let (v, delta) = (A.powi(3), 0.0015f64);
+    let sum_len = 1.12085 * std::f64::consts::PI * delta.powi(4) / v;
+    let c = 18.0 * K_EPOXY / (std::f64::consts::PI * delta.powi(4));
+    let s0_sq = 5.0 * 2370.0 / (9.0 * K_EPOXY * delta);
+    let expected = n / 4.0 * c * s0_sq * v * v * sum_len;
+    let got = sim.body.breaking_capacity_j();
+    // 1e-5: V1 is given to six digits.
+    assert!(rel(got, expected) < 1e-5, "{got} vs {expected}");
+    // The paper's plates against an independent enumeration of their lattices, families and
+    // constants (crosscheck/breaking_capacity.py, which uses none of pdimpact's code). 1e-9: the
+    // two sum the same terms in other orders.
+    for (preset, independent) in [
+        ("iso-60", 1.172620377381622e1),
+        ("lam0-60", 1.70774981239298e1),
+        ("lam45-60", 1.671586750863914e1),
+    ] {
+        let scenario = pdimpact::config::load(preset, &[]).unwrap();
+        let body = pdimpact::model::Body::build(&scenario).unwrap();
+        let got = body.breaking_capacity_j();
+        assert!(
+            rel(got, independent) < 1e-9,
+            "{preset}: {got} vs {independent}"
+        );
+    }
+}
