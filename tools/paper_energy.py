@@ -7,9 +7,8 @@
 Each row is read from the run's own `summary.json` (its `energy_j`, `projectile`, `damage` and
 `broken_bonds_by_family` fields; docs/MODEL.md §7 defines them): the ball's kinetic energy before and
 after, the energy carried away by broken bonds, the damping dissipation, the plate's kinetic and strain
-energy at the end, the fraction of bonds broken, and the energy per broken bond. The last column
-extrapolates that energy to every bond of the plate: the energy the plate would absorb if all its bonds
-broke at the same mean energy, a scale for "how much can breaking alone take".
+energy at the end, the fraction of bonds broken, and the plate's breaking capacity (`breaking_capacity_j`:
+what breaking every bond that can stretch would absorb; "–" in runs written before pdimpact reported it).
 
 The scorecard names its runs by absolute folder; run this where those folders are.
 """
@@ -28,8 +27,7 @@ COLUMNS = [
     ("plate_kinetic_j", "plate KE (J)"),
     ("strain_j", "strain (J)"),
     ("broken_fraction", "bonds broken"),
-    ("uj_per_broken_bond", "µJ per broken bond"),
-    ("all_bonds_j", "all bonds at that energy (J)"),
+    ("capacity_j", "breaking capacity (J)"),
     ("perforated", "perforated"),
 ]
 
@@ -39,8 +37,6 @@ def row(label, folder):
     with open(f"{folder}/summary.json", encoding="utf-8") as f:
         s = json.load(f)
     e, p = s["energy_j"], s["projectile"]
-    broken = s["damage"]["broken_bond_fraction"] * s["bonds"]
-    per_bond = e["broken_bonds"] / broken if broken > 0 else float("nan")
     return {
         "run": label,
         "v0_m_s": p["v0_m_s"],
@@ -51,8 +47,7 @@ def row(label, folder):
         "plate_kinetic_j": e["plate_kinetic"],
         "strain_j": e["strain"],
         "broken_fraction": s["damage"]["broken_bond_fraction"],
-        "uj_per_broken_bond": per_bond * 1e6,
-        "all_bonds_j": per_bond * s["bonds"],
+        "capacity_j": s.get("breaking_capacity_j", "–"),
         "perforated": "yes" if p["perforated"] else "no",
     }
 
