@@ -1,13 +1,14 @@
 //! `pdimpact bench`: directed bond updates per second of the force evaluation and of whole steps.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use serde::Serialize;
 
 use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::config::Scenario;
-use crate::model::Constants;
-use crate::sim::{observe, PhaseTimes, Simulation};
+use crate::model::{Body, Constants};
+use crate::sim::{observe, stability, PhaseTimes, SimError, Simulation};
 
 /// Arguments of `pdimpact bench`.
 #[derive(Debug, clap::Args)]
@@ -55,6 +56,18 @@ pub struct BenchReport {
     pub observers_ms: f64,
     /// Wall time of one full snapshot (every map, as the explorer gets it), averaged (ms).
     pub snapshot_ms: f64,
+    /// Wall time of the whole setup before the first step (s): `body_s + stability_s + start_s`.
+    pub setup_s: f64,
+    /// Building the body: lattice, bond runs, families, clamp (s).
+    pub body_s: f64,
+    /// Finding ω_max (s).
+    pub stability_s: f64,
+    /// The rest of the start: state, projectile, first contact list (s).
+    pub start_s: f64,
+    /// How ω_max was found (`sim::stability::OMEGA_MAX_METHOD`).
+    pub omega_max_method: &'static str,
+    /// Bytes per bond held by the bond set and the per-bond state (`BondSet::bytes_per_bond`).
+    pub bytes_per_bond: f64,
 }
 
 /// CPU time of this process (s).
@@ -78,11 +91,48 @@ fn minus(a: PhaseTimes, b: PhaseTimes) -> PhaseTimes {
     }
 }
 
+/// Wall times of the setup's parts (s).
+struct SetupTimes {
+    body_s: f64,
+    stability_s: f64,
+    start_s: f64,
+}
+
+/// [`Simulation::new`] in its three parts, each timed: the body, ω_max, the rest of the start.
+fn timed_setup(
+    scenario: &Scenario,
+    threads: Option<usize>,
+) -> Result<(Simulation, SetupTimes), CliError> {
+    let err = |e: SimError| sim_error(scenario, e);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or_else(rayon::current_num_threads).max(1))
+        .build()
+        .map_err(|e| err(SimError::Threads(e.to_string())))?;
+    let t = Instant::now();
+    let body = pool
+        .install(|| Body::build(scenario))
+        .map_err(|e| err(e.into()))?;
+    let body_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let omega = pool.install(|| stability::omega_max(&body));
+    let stability_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let sim = Simulation::reusing(Arc::new(body), omega, scenario, threads).map_err(err)?;
+    let start_s = t.elapsed().as_secs_f64();
+    Ok((
+        sim,
+        SetupTimes {
+            body_s,
+            stability_s,
+            start_s,
+        },
+    ))
+}
+
 /// Run the benchmark and print it.
 pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
     let scenario = load_case(&args.case)?;
-    let mut sim =
-        Simulation::new(&scenario, args.case.threads).map_err(|e| sim_error(&scenario, e))?;
+    let (mut sim, setup) = timed_setup(&scenario, args.case.threads)?;
     let directed = sim.body.bonds.directed;
     let warm = 20;
     for _ in 0..warm {
@@ -140,6 +190,12 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         phases,
         observers_ms,
         snapshot_ms,
+        setup_s: setup.body_s + setup.stability_s + setup.start_s,
+        body_s: setup.body_s,
+        stability_s: setup.stability_s,
+        start_s: setup.start_s,
+        omega_max_method: stability::OMEGA_MAX_METHOD,
+        bytes_per_bond: sim.body.bonds.bytes_per_bond(),
     };
     if args.json {
         println!(
@@ -148,7 +204,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         );
     } else {
         println!(
-            "{}: {} nodes, {} directed bonds, {} threads, {} steps in {:.3} s\n  whole step: {:.3e} bond updates/s ({:.3e} per thread), {:.1} steps/s\n  force evaluation: {:.3e} bond updates/s ({:.3e} per thread)\n  contact list updates: {} ({} nodes re-binned)\n  phases (s): bonds {:.3}, contact {:.3} (list updates {:.3}), projectile {:.3}, integration {:.3}; observers {:.2} ms/sample, snapshot {:.2} ms",
+            "{}: {} nodes, {} directed bonds, {} threads, {} steps in {:.3} s\n  whole step: {:.3e} bond updates/s ({:.3e} per thread), {:.1} steps/s\n  force evaluation: {:.3e} bond updates/s ({:.3e} per thread)\n  contact list updates: {} ({} nodes re-binned)\n  phases (s): bonds {:.3}, contact {:.3} (list updates {:.3}), projectile {:.3}, integration {:.3}; observers {:.2} ms/sample, snapshot {:.2} ms\n  setup (s): {:.3} (body {:.3}, ω_max {:.3} by {}, start {:.3}); {:.1} bytes per bond",
             report.preset,
             report.nodes,
             directed,
@@ -168,7 +224,13 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
             phases.projectile_s,
             phases.integration_s,
             observers_ms,
-            snapshot_ms
+            snapshot_ms,
+            report.setup_s,
+            report.body_s,
+            report.stability_s,
+            report.omega_max_method,
+            report.start_s,
+            report.bytes_per_bond
         );
     }
     Ok(())
@@ -226,7 +288,7 @@ pub fn derived_text(scenario: &Scenario) -> Result<String, CliError> {
     }
     let st = &sim.stability;
     s += &format!(
-        "omega_max (power iteration)            {:.6e} rad/s\n",
+        "omega_max (dispersion bound)           {:.6e} rad/s\n",
         st.omega_max_rad_s
     );
     s += &format!("zeta = χ ω_max / 2                     {:.6}\n", st.zeta);

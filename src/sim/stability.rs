@@ -1,5 +1,9 @@
-//! Stable time step (docs/MODEL.md §6): the Eq. 14 estimate and the damped limit from ω_max, found by power
-//! iteration on the linearised bond stiffness.
+//! Stable time step (docs/MODEL.md §6): the Eq. 14 estimate and the damped limit from ω_max.
+//!
+//! ω_max comes from the dispersion relation of the body's layer stack ([`dispersion`]): a certified upper
+//! bound of the largest frequency of the linearised bond stiffness, found in milliseconds. The power
+//! iteration on the body's own operator ([`omega_max_power`], 80 iterations) stays as the reference the
+//! tests compare it with: it approaches the plate's ω_max from below, the dispersion bound lies above it.
 
 use std::ops::ControlFlow;
 
@@ -8,9 +12,14 @@ use rayon::prelude::*;
 use super::disjoint::Disjoint;
 use crate::model::Body;
 
-/// Power iterations used for ω_max (enough for < 1% on the paper's lattices; the 0.8 safety factor of
-/// the guard covers the rest, since power iteration approaches ω_max from below).
+pub mod dispersion;
+
+/// Power iterations of [`omega_max_power`] (within 0.4% of the 400-iteration value on the paper's
+/// plates, from below).
 pub const POWER_ITERATIONS: usize = 80;
+
+/// How ω_max is found: the name `bench --json` reports.
+pub const OMEGA_MAX_METHOD: &str = "dispersion";
 
 /// The stability figures of a body and time step.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -32,14 +41,20 @@ impl Stability {
             .unwrap_or_else(|| unreachable!("a hook that never breaks"))
     }
 
-    /// [`Stability::of`], calling `progress(fraction done)` every power iteration; `None` when it
-    /// returned `Break`.
+    /// [`Stability::of`], calling `progress(fraction done)` before and after the search; `None` when
+    /// it returned `Break`.
     pub fn of_with(
         body: &Body,
         chi: f64,
         progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Option<Stability> {
-        let omega = omega_max_with(body, progress)?;
+        if progress(0.0).is_break() {
+            return None;
+        }
+        let omega = omega_max(body);
+        if progress(1.0).is_break() {
+            return None;
+        }
         Some(Self::with_omega(body, chi, omega))
     }
 
@@ -74,14 +89,30 @@ fn eq14(body: &Body) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// ω_max = √λ_max of M⁻¹K, K the stiffness of the intact bonds linearised about the reference state,
-/// clamped nodes removed. Deterministic start vector, fixed iteration count.
+/// ω_max (rad/s) the stable step uses: the dispersion relation's certified upper bound
+/// ([`dispersion::omega_max`]).
 pub fn omega_max(body: &Body) -> f64 {
-    omega_max_with(body, &mut |_| ControlFlow::Continue(())).unwrap_or(0.0)
+    dispersion::omega_max(body).omega_max_rad_s
 }
 
-/// [`omega_max`] with a progress hook called every iteration; `None` when it returned `Break`.
-fn omega_max_with(body: &Body, progress: &mut dyn FnMut(f64) -> ControlFlow<()>) -> Option<f64> {
+/// ω_max = √λ_max of M⁻¹K, K the stiffness of the intact bonds linearised about the reference state,
+/// clamped nodes removed, by [`POWER_ITERATIONS`] power iterations (a lower estimate). Deterministic
+/// start vector, fixed iteration count. The reference the dispersion bound is tested against.
+pub fn omega_max_power(body: &Body) -> f64 {
+    omega_max_power_n(body, POWER_ITERATIONS)
+}
+
+/// [`omega_max_power`] with `iterations` iterations.
+pub fn omega_max_power_n(body: &Body, iterations: usize) -> f64 {
+    power_iteration(body, iterations, &mut |_| ControlFlow::Continue(())).unwrap_or(0.0)
+}
+
+/// The power iteration with a progress hook called every iteration; `None` when it returned `Break`.
+fn power_iteration(
+    body: &Body,
+    iterations: usize,
+    progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Option<f64> {
     let n = body.nodes();
     let clamped = &body.lattice.clamped;
     let mut x: [Vec<f64>; 3] = std::array::from_fn(|c| {
@@ -97,8 +128,8 @@ fn omega_max_with(body: &Body, progress: &mut dyn FnMut(f64) -> ControlFlow<()>)
     });
     let mut y: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n]);
     let mut lambda = 0.0;
-    for it in 0..POWER_ITERATIONS {
-        if progress(it as f64 / POWER_ITERATIONS as f64).is_break() {
+    for it in 0..iterations {
+        if progress(it as f64 / iterations as f64).is_break() {
             return None;
         }
         apply_stiffness(body, &x, &mut y);
@@ -180,4 +211,179 @@ fn pseudo_random(seed: u64) -> f64 {
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^= z >> 31;
     (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config;
+
+    fn plate(preset: &str, partial_volume: &str) -> Body {
+        let set = vec![format!("model.partial_volume=\"{partial_volume}\"")];
+        Body::build(&config::load(preset, &set).expect("preset")).expect("body")
+    }
+
+    /// A block of `n` nodes (a = 0.5 mm, δ = `horizon`), epoxy, no projectile.
+    fn block(n: [usize; 3], periodic: [bool; 3], horizon: f64) -> Body {
+        block_with(n, periodic, horizon, &[])
+    }
+
+    /// [`block`] with preset overrides.
+    fn block_with(n: [usize; 3], periodic: [bool; 3], horizon: f64, sets: &[&str]) -> Body {
+        let a = 0.0005;
+        let text = format!(
+            "[geometry]\nkind = \"block\"\nlx_m = {:e}\nly_m = {:e}\nlz_m = {:e}\nperiodic = [{}, {}, {}]\n\
+             spacing_m = {a:e}\nhorizon_m = {horizon:e}\n[model]\nshort_range_contact = false\n\
+             [projectile]\nenabled = false\n",
+            n[0] as f64 * a,
+            n[1] as f64 * a,
+            n[2] as f64 * a,
+            periodic[0],
+            periodic[1],
+            periodic[2],
+        );
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let s = config::parse("test.toml", "test", &text, &sets).expect("block");
+        Body::build(&s).expect("body")
+    }
+
+    /// k_b = c V / (ρ ‖ξ‖) of the epoxy for a bond of length `len` (no partial volume).
+    fn k_bond(body: &Body, len: f64) -> f64 {
+        let c = body.bonds.families[0].micromodulus;
+        c * body.node_volume_m3 / (body.constants.density_kg_m3() * len)
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs()
+    }
+
+    #[test]
+    fn dispersion_bounds_the_power_iteration_on_the_paper_plates() {
+        // The paper's three plates, partial volumes off and on. The slab bound must lie above the power
+        // iteration (it bounds the plate's ω_max, which the power iteration approaches from below) and
+        // within 0.6% of it: the 80-iteration value sits 0.3–0.4% below the 400-iteration one
+        // (docs/MODEL.md §6), and the slab's ω_max exceeds the plate's only by the confinement of the top
+        // mode to a disk of ~37 spacings (measured 0.08–0.16% above the 400-iteration value).
+        for preset in ["iso-60", "lam0-60", "lam45-100"] {
+            for pv in ["none", "lammps"] {
+                let b = plate(preset, pv);
+                let d = dispersion::omega_max(&b);
+                let p = omega_max_power(&b);
+                let ratio = d.omega_max_rad_s / p;
+                assert!(
+                    (1.0..1.006).contains(&ratio),
+                    "{preset} pv={pv}: dispersion {:e} vs power {p:e} ({ratio})",
+                    d.omega_max_rad_s
+                );
+                // The certified bound and the best value found agree to the search's gap.
+                let gap = d.omega_max_rad_s / d.omega_found_rad_s - 1.0;
+                assert!((0.0..=dispersion::REL_GAP).contains(&gap), "gap {gap}");
+                // Hence the stable step is never longer than the power iteration's, for any damping.
+                for chi in [0.0, 1e-7] {
+                    let (sd, sp) = (
+                        Stability::with_omega(&b, chi, d.omega_max_rad_s),
+                        Stability::with_omega(&b, chi, p),
+                    );
+                    // d ln Δt_crit / d ln ω = −1 − ζ/√(1+ζ²) lies in [−2, −1]: Δt_crit moves by at
+                    // most twice ω's relative change.
+                    assert!(sd.dt_crit_s <= sp.dt_crit_s);
+                    assert!(sd.dt_crit_s > sp.dt_crit_s / 1.006f64.powi(2));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn dispersion_lies_within_0_2_percent_of_400_power_iterations_on_the_iso_plate() {
+        // 400 iterations converge further (docs/MODEL.md §6): the bound stays above, and closer.
+        let b = plate("iso-60", "none");
+        let d = omega_max(&b);
+        let p = omega_max_power_n(&b, 400);
+        assert!(d >= p && d < 1.002 * p, "{d:e} vs {p:e}");
+    }
+
+    #[test]
+    fn the_maximum_is_not_at_the_zone_corner() {
+        // With δ = 3a, bonds with an even coordinate sum are silent at k = (π/a)(1, 1): the top branch
+        // peaks near 0.54 π/a along an axis instead, more than 10% above the corner on the iso plate (so
+        // the zone must be searched).
+        let b = plate("iso-60", "none");
+        let slab = dispersion::Slab::of(&b);
+        let kc = std::f64::consts::PI / b.lattice.spacing_m;
+        let corner = slab.lambda_max([kc, kc, 0.0]).sqrt();
+        let d = slab.omega_max();
+        assert!(
+            d.omega_max_rad_s > 1.1 * corner,
+            "{:e} vs corner {corner:e}",
+            d.omega_max_rad_s
+        );
+        let kx = d.k_at_max[0].abs().max(d.k_at_max[1].abs()) / kc;
+        assert!((0.5..0.6).contains(&kx), "k at max {:?}", d.k_at_max);
+    }
+
+    #[test]
+    fn ring_of_nodes_has_the_closed_form_omega_max() {
+        // 32 nodes along x, periodic, one node thick (δ = 3a): bonds only along x at a, 2a, 3a, each
+        // k_m = cV/(ρ m a). ω²(θ) = Σ_m 2 k_m (1 − cos mθ), θ = k a; ω²' ∝ sin θ + sin 2θ + sin 3θ =
+        // sin 2θ (2 cos θ + 1) vanishes at θ = π/2, 2π/3 and π, where ω² = (cV/ρa)·{11/3, 9/2, 16/3}:
+        // the maximum is θ = π, ω² = (16/3) cV/(ρa), which the even ring contains as a mode.
+        let b = block([32, 1, 1], [true, false, false], 0.0015);
+        let a = b.lattice.spacing_m;
+        let exact = (16.0 / 3.0 * k_bond(&b, a)).sqrt();
+        let d = omega_max(&b);
+        assert!(
+            d >= exact && rel(d, exact) < dispersion::REL_GAP,
+            "{d:e} vs {exact:e}"
+        );
+        // The ring's own operator: the power iteration converges to the same mode (an isolated top
+        // eigenvalue of a 96-dimensional operator, 3000 iterations).
+        let p = omega_max_power_n(&b, 3000);
+        assert!(rel(p, exact) < 1e-3, "{p:e} vs {exact:e}");
+    }
+
+    #[test]
+    fn v7_pair_is_bounded_by_the_chain_it_belongs_to() {
+        // docs/MODEL.md §10 V7: two nodes, one bond of length a, c = 2.86111e21: ω² = 2 k_b
+        // (1.0490e6 rad/s, what the power iteration gives for this body exactly). The slab
+        // of that body is an infinite chain of such bonds, ω² = max 2 k_b (1 − cos θ) = 4 k_b: the
+        // dispersion value is an upper bound, √2 above the pair's (the bound is tight only for bodies
+        // large enough to hold a zone-boundary wave).
+        let b = block_with(
+            [2, 1, 1],
+            [false; 3],
+            0.0005,
+            &["material.micromodulus=2.86111e21"],
+        );
+        let a = b.lattice.spacing_m;
+        let pair = (2.0 * k_bond(&b, a)).sqrt();
+        assert!(rel(pair, 1.0490e6) < 1e-4, "{pair:e}");
+        let d = omega_max(&b);
+        assert!(rel(d, 2f64.sqrt() * pair) < dispersion::REL_GAP, "{d:e}");
+        assert!(rel(omega_max_power(&b), pair) < 1e-9);
+    }
+
+    #[test]
+    fn periodic_block_modes_lie_below_the_bound_in_three_dimensions() {
+        // The V3 block (32a × 8a × 8a, periodic in x, y, z): its modes are the slab's at the block's
+        // wave vectors, so 400 power iterations stay below the bound, which here scans kz as well.
+        let b = block([32, 8, 8], [true; 3], 0.0015);
+        let d = dispersion::omega_max(&b);
+        let p = omega_max_power_n(&b, 400);
+        assert!(p <= d.omega_max_rad_s, "{p:e} vs {:e}", d.omega_max_rad_s);
+        assert!(
+            p > 0.99 * d.omega_max_rad_s,
+            "{p:e} vs {:e}",
+            d.omega_max_rad_s
+        );
+        // An unbounded body has the largest ω_max: the plate's slab lies below the bulk.
+        let plate = omega_max(&plate("iso-60", "none"));
+        assert!(plate <= d.omega_max_rad_s * (1.0 + dispersion::REL_GAP));
+    }
+
+    #[test]
+    fn cancelling_the_stability_hook_gives_none() {
+        let b = block([4, 4, 4], [false; 3], 0.0015);
+        assert!(Stability::of_with(&b, 0.0, &mut |_| ControlFlow::Break(())).is_none());
+        assert!(Stability::of_with(&b, 0.0, &mut |_| ControlFlow::Continue(())).is_some());
+    }
 }
