@@ -25,7 +25,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::Vector3;
 
-use super::lattice::Lattice;
+use super::lattice::{Lattice, Row, Shape};
 use super::material::BondFamily;
 use crate::config::PartialVolume;
 
@@ -166,6 +166,27 @@ impl BondSet {
         mut classify: impl FnMut(usize, [i32; 3]) -> Option<BondFamily>,
         progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<BondSet, BondError> {
+        let per_node = matches!(lattice.shape, Shape::Block { periodic, .. } if periodic[0]);
+        Self::build_runs(
+            lattice,
+            horizon_m,
+            partial_volume,
+            &mut classify,
+            progress,
+            per_node,
+        )
+    }
+
+    /// [`BondSet::build_with`]; `per_node` finds each row's runs node by node (needed where x wraps
+    /// around, a periodic block) instead of as one interval (every other body; the same runs).
+    fn build_runs(
+        lattice: &Lattice,
+        horizon_m: f64,
+        partial_volume: PartialVolume,
+        classify: &mut impl FnMut(usize, [i32; 3]) -> Option<BondFamily>,
+        progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+        per_node: bool,
+    ) -> Result<BondSet, BondError> {
         let stencils = stencils(lattice.spacing_m, horizon_m, partial_volume);
         let reach = stencils.iter().map(|s| s.d[1]).max().unwrap_or(0).max(1);
         let mut families: Vec<BondFamily> = Vec::new();
@@ -208,39 +229,28 @@ impl BondSet {
                     }
                 };
                 let family = u8::try_from(family).map_err(|_| BondError::TooManyFamilies)?;
-                let mut open: Option<Run> = None;
-                for i in row.i_min..=row.i_max {
-                    let node = row.first + (i - row.i_min) as u32;
-                    let Some(nbr) = lattice.node_at(i + di, row.j + dj, row.k + dk) else {
-                        runs.extend(open.take());
-                        continue;
-                    };
-                    let nbr = nbr as u32;
-                    let wrap = lattice.wrap_counts([i + di, row.j + dj, row.k + dk]);
-                    initial_count[node as usize] += 1;
-                    initial_count[nbr as usize] += 1;
-                    match open.as_mut() {
-                        Some(r)
-                            if r.node + r.len == node && r.nbr + r.len == nbr && r.wrap == wrap =>
-                        {
-                            r.len += 1
-                        }
-                        _ => {
-                            runs.extend(open.take());
-                            open = Some(Run {
-                                node,
-                                nbr,
-                                len: 1,
-                                bond,
-                                stencil: m as u16,
-                                family,
-                                wrap,
-                            });
-                        }
-                    }
-                    bond += 1;
+                let run = Run {
+                    node: 0,
+                    nbr: 0,
+                    len: 0,
+                    bond,
+                    stencil: m as u16,
+                    family,
+                    wrap: [0; 3],
+                };
+                let before = runs.len();
+                if per_node {
+                    row_runs_per_node(lattice, row, st.d, run, &mut runs);
+                } else {
+                    row_run_by_interval(lattice, row, other, st.d, run, &mut runs);
                 }
-                runs.extend(open.take());
+                for r in &runs[before..] {
+                    for t in 0..r.len {
+                        initial_count[(r.node + t) as usize] += 1;
+                        initial_count[(r.nbr + t) as usize] += 1;
+                    }
+                    bond += r.len;
+                }
             }
         }
         let groups = slab_groups(lattice, &slabs, &runs, bond);
@@ -278,6 +288,66 @@ impl BondSet {
         let runs = self.runs.len() * std::mem::size_of::<Run>();
         (runs + self.pairs) as f64 / self.pairs.max(1) as f64
     }
+}
+
+/// The runs of `row` along offset `d` (template `run`: stencil, family, first bond), node by node:
+/// consecutive nodes whose neighbours are consecutive (and in the same periodic image) share a run.
+fn row_runs_per_node(lattice: &Lattice, row: &Row, d: [i32; 3], run: Run, runs: &mut Vec<Run>) {
+    let [di, dj, dk] = d;
+    let mut open: Option<Run> = None;
+    let mut bond = run.bond;
+    for i in row.i_min..=row.i_max {
+        let node = row.first + (i - row.i_min) as u32;
+        let Some(nbr) = lattice.node_at(i + di, row.j + dj, row.k + dk) else {
+            runs.extend(open.take());
+            continue;
+        };
+        let nbr = nbr as u32;
+        let wrap = lattice.wrap_counts([i + di, row.j + dj, row.k + dk]);
+        match open.as_mut() {
+            Some(r) if r.node + r.len == node && r.nbr + r.len == nbr && r.wrap == wrap => {
+                r.len += 1
+            }
+            _ => {
+                runs.extend(open.take());
+                open = Some(Run {
+                    node,
+                    nbr,
+                    len: 1,
+                    bond,
+                    wrap,
+                    ..run
+                });
+            }
+        }
+        bond += 1;
+    }
+    runs.extend(open.take());
+}
+
+/// The run of `row` along offset `d` into row `other` (the row at (j + dj, k + dk)) where x does not
+/// wrap: the nodes i with i + di inside `other`'s range, one interval, so at most one run.
+fn row_run_by_interval(
+    lattice: &Lattice,
+    row: &Row,
+    other: &Row,
+    d: [i32; 3],
+    run: Run,
+    runs: &mut Vec<Run>,
+) {
+    let [di, dj, dk] = d;
+    let lo = row.i_min.max(other.i_min - di);
+    let hi = row.i_max.min(other.i_max - di);
+    if lo > hi {
+        return;
+    }
+    runs.push(Run {
+        node: row.first + (lo - row.i_min) as u32,
+        nbr: other.first + (lo + di - other.i_min) as u32,
+        len: (hi - lo + 1) as u32,
+        wrap: lattice.wrap_counts([lo + di, row.j + dj, row.k + dk]),
+        ..run
+    });
 }
 
 /// Close the slabs: node, run and bond ranges, write ranges and the greedy colouring.
@@ -419,6 +489,53 @@ mod tests {
         let last = b.groups.last().unwrap();
         assert_eq!(last.nodes.1 as usize, lat.len());
         assert_eq!(last.bonds.1 as usize, b.pairs);
+    }
+
+    #[test]
+    fn interval_runs_are_the_per_node_runs() {
+        // The fast path (one interval per row and offset) builds the same bonds in the same order as
+        // the node-by-node search, on the paper plate with layer-dependent families and on a block
+        // periodic in y and z (x not periodic: the fast path's domain).
+        // Symmetric in the bond's two ends: in-layer families depend on the layer, interlayer ones not.
+        let layered = |layer: usize, d: [i32; 3]| {
+            let base = if d[2] == 0 { layer as f64 } else { 100.0 };
+            (d[2].abs() <= 1).then_some(BondFamily {
+                kind: FamilyKind::Matrix,
+                micromodulus: 1.0 + base + f64::from(d[0].abs()),
+                critical_stretch: 1.0,
+            })
+        };
+        let block = GeometrySpec {
+            kind: crate::config::GeometryKind::Block,
+            lx_m: 0.004,
+            ly_m: 0.006,
+            lz_m: 0.002,
+            periodic: [false, true, true],
+            ..GeometrySpec::default()
+        };
+        for g in [GeometrySpec::default(), block] {
+            let lat = Lattice::build(&g);
+            let build = |per_node| {
+                let mut classify = layered;
+                BondSet::build_runs(
+                    &lat,
+                    0.0015,
+                    PartialVolume::Lammps,
+                    &mut classify,
+                    &mut |_| ControlFlow::Continue(()),
+                    per_node,
+                )
+                .unwrap()
+            };
+            let (fast, slow) = (build(false), build(true));
+            assert_eq!(fast.runs, slow.runs);
+            assert_eq!(fast.families, slow.families);
+            assert_eq!(fast.groups, slow.groups);
+            assert_eq!(fast.colours, slow.colours);
+            assert_eq!(fast.initial_count, slow.initial_count);
+            assert_eq!(fast.pairs, slow.pairs);
+            assert!(fast.families.len() > 1 && fast.pairs > 0);
+        }
     }
 
     #[test]
