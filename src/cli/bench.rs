@@ -68,6 +68,51 @@ pub struct BenchReport {
     pub omega_max_method: &'static str,
     /// Bytes per bond held by the bond set and the per-bond state (`BondSet::bytes_per_bond`).
     pub bytes_per_bond: f64,
+    /// Memory of the run's data structures and of the process.
+    pub memory: MemoryReport,
+}
+
+/// Bytes held by the data structures (from their lengths) and the process's resident set (measured).
+#[derive(Debug, Serialize)]
+pub struct MemoryReport {
+    /// `Body::heap_bytes`: lattice and bond set.
+    pub body_bytes: usize,
+    /// The simulation state's arrays: per-node positions, velocities, forces, β, counts, energies, and
+    /// the per-bond intact flags.
+    pub state_bytes: usize,
+    /// Resident set after building the body (kB, `VmRSS`).
+    pub rss_after_body_kb: Option<u64>,
+    /// Resident set once the simulation is set up (kB).
+    pub rss_after_setup_kb: Option<u64>,
+    /// Peak resident set of the process at the end of the bench (kB, `VmHWM`).
+    pub peak_rss_kb: Option<u64>,
+}
+
+/// A field of `/proc/self/status` in kB (Linux), `None` where it cannot be read.
+fn proc_status_kb(field: &str) -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with(field))?;
+    line[field.len()..]
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()
+}
+
+/// Heap bytes of the state's arrays.
+fn state_bytes(st: &crate::sim::state::State) -> usize {
+    use std::mem::size_of_val;
+    let three = |v: &[Vec<f64>; 3]| v.iter().map(|c| size_of_val(&c[..])).sum::<usize>();
+    three(&st.pos)
+        + three(&st.vel)
+        + three(&st.force)
+        + size_of_val(&st.intact[..])
+        + size_of_val(&st.beta[..])
+        + size_of_val(&st.beta_next[..])
+        + size_of_val(&st.intact_count[..])
+        + size_of_val(&st.damping_power[..])
+        + size_of_val(&st.broken_energy[..])
 }
 
 /// CPU time of this process (s).
@@ -96,6 +141,8 @@ struct SetupTimes {
     body_s: f64,
     stability_s: f64,
     start_s: f64,
+    rss_after_body_kb: Option<u64>,
+    rss_after_setup_kb: Option<u64>,
 }
 
 /// [`Simulation::new`] in its three parts, each timed: the body, ω_max, the rest of the start.
@@ -113,6 +160,7 @@ fn timed_setup(
         .install(|| Body::build(scenario))
         .map_err(|e| err(e.into()))?;
     let body_s = t.elapsed().as_secs_f64();
+    let rss_after_body_kb = proc_status_kb("VmRSS:");
     let t = Instant::now();
     let omega = pool.install(|| stability::omega_max(&body));
     let stability_s = t.elapsed().as_secs_f64();
@@ -125,6 +173,8 @@ fn timed_setup(
             body_s,
             stability_s,
             start_s,
+            rss_after_body_kb,
+            rss_after_setup_kb: proc_status_kb("VmRSS:"),
         },
     ))
 }
@@ -196,6 +246,13 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         start_s: setup.start_s,
         omega_max_method: stability::OMEGA_MAX_METHOD,
         bytes_per_bond: sim.body.bonds.bytes_per_bond(),
+        memory: MemoryReport {
+            body_bytes: sim.body.heap_bytes(),
+            state_bytes: state_bytes(&sim.state),
+            rss_after_body_kb: setup.rss_after_body_kb,
+            rss_after_setup_kb: setup.rss_after_setup_kb,
+            peak_rss_kb: proc_status_kb("VmHWM:"),
+        },
     };
     if args.json {
         println!(

@@ -283,6 +283,22 @@ impl BondSet {
         self.pairs
     }
 
+    /// Heap bytes held by the bond set: runs, slabs, colours, stencils, families and the per-node
+    /// initial bond counts (the per-bond intact flags live in the simulation state).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(&self.runs[..])
+            + size_of_val(&self.groups[..])
+            + self
+                .colours
+                .iter()
+                .map(|c| size_of_val(&c[..]))
+                .sum::<usize>()
+            + size_of_val(&self.stencils[..])
+            + size_of_val(&self.families[..])
+            + size_of_val(&self.initial_count[..])
+    }
+
     /// Bytes held per bond by the bond set and the per-bond state (runs and the intact byte).
     pub fn bytes_per_bond(&self) -> f64 {
         let runs = self.runs.len() * std::mem::size_of::<Run>();

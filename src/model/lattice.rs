@@ -292,6 +292,16 @@ impl Lattice {
         self.n_layers as f64 * self.spacing_m
     }
 
+    /// Heap bytes held by the lattice's arrays (per-node labels and positions, rows, row lookup).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(&self.ijk[..])
+            + size_of_val(&self.position[..])
+            + size_of_val(&self.clamped[..])
+            + size_of_val(&self.rows[..])
+            + size_of_val(&self.row_lookup[..])
+    }
+
     /// Number of clamped nodes.
     pub fn clamped_count(&self) -> usize {
         self.clamped.iter().filter(|&&c| c).count()

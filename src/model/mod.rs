@@ -157,6 +157,11 @@ impl Body {
     pub fn nodes(&self) -> usize {
         self.lattice.len()
     }
+
+    /// Heap bytes held by the body: the lattice's arrays and the bond set's.
+    pub fn heap_bytes(&self) -> usize {
+        self.lattice.heap_bytes() + self.bonds.heap_bytes()
+    }
 }
 
 mod laminate {

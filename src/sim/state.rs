@@ -11,7 +11,7 @@ pub struct State {
     pub vel: [Vec<f64>; 3],
     /// Force densities of the last evaluation (N/m³).
     pub force: [Vec<f64>; 3],
-    /// 1 while a directed bond is intact, 0 once broken (per bond, run order).
+    /// 1 while a bond is intact, 0 once broken (one byte per bond, each bond once, run order).
     pub intact: Vec<u8>,
     /// β_i = −α·min_j s_ij of the previous evaluation: bond i–j breaks when
     /// s > s_family + min(β_i, β_j), which is docs/MODEL.md §3's `s > min(s0_i, s0_j)` for one family.
@@ -39,7 +39,7 @@ impl State {
             pos,
             vel: std::array::from_fn(|_| vec![0.0; n]),
             force: std::array::from_fn(|_| vec![0.0; n]),
-            intact: vec![1; body.bonds.directed],
+            intact: vec![1; body.bonds.pairs],
             beta: vec![f64::INFINITY; n],
             beta_next: vec![f64::INFINITY; n],
             intact_count: body.bonds.initial_count.clone(),

@@ -31,7 +31,8 @@
 //! whose offset has an even coordinate sum vanish there), so the zone is searched by branch and bound.
 //! With v* the top eigenvector at the maximiser k*, f(k) = v*ᴴH(k)v* is smooth, ≤ λ_max(H(k)) ≤ f(k*),
 //! hence ∇f(k*) = 0, and its second derivative along a unit direction u is bounded by
-//! M = max_ℓ Σ_{types touching ℓ} k_b (u·ξ)² ≤ max_ℓ Σ k_b ‖ξ‖² (each in-layer type counted twice).
+//! M = max_ℓ λ_max(Σ_{types touching ℓ} k_b ξξᵀ) (each in-layer type counted twice; see
+//! [`Slab::curvature_bound`]).
 //! So a cell of half-diagonal r whose centre has λ_c can hold k* only if λ* ≤ λ_c + ½ M r². Cells whose
 //! bound falls below the best λ found are dropped, the others split, until the largest bound is within
 //! [`REL_GAP`] of the best value: the returned ω_max² is that largest bound, an upper bound of the sup.
@@ -190,21 +191,25 @@ impl Slab {
             .fold(f64::NEG_INFINITY, f64::max)
     }
 
-    /// M: a bound on the second derivative of v*ᴴH(k)v* along any unit direction of the scanned axes
-    /// (module docs), from the bond vectors' components along those axes.
+    /// M: a bound on the second derivative of v*ᴴH(k)v* along any unit direction u of the scanned
+    /// axes (module docs): with S_ℓ = Σ k_b ξ_s ξ_sᵀ over the bond types touching layer ℓ (ξ_s: ξ's
+    /// components along the scanned axes; in-layer types counted twice), the second derivative is at
+    /// most Σ_ℓ |v_ℓ|² uᵀS_ℓu ≤ max_ℓ λ_max(S_ℓ).
     pub fn curvature_bound(&self) -> f64 {
-        let mut per_layer = vec![0.0f64; self.layers];
+        let mut per_layer = vec![Matrix3::<f64>::zeros(); self.layers];
         for bond in &self.bonds {
-            let z = if self.period_z_m.is_some() {
-                bond.xi[2]
-            } else {
-                0.0
-            };
-            let s = bond.k * (bond.xi[0] * bond.xi[0] + bond.xi[1] * bond.xi[1] + z * z);
+            let mut xi = bond.xi;
+            if self.period_z_m.is_none() {
+                xi[2] = 0.0;
+            }
+            let s = xi * xi.transpose() * bond.k;
             per_layer[bond.from] += s;
             per_layer[bond.to] += s;
         }
-        per_layer.into_iter().fold(0.0, f64::max)
+        per_layer
+            .iter()
+            .map(|s| s.symmetric_eigenvalues().max())
+            .fold(0.0, f64::max)
     }
 
     /// ω_max: the certified upper bound of sup_k λ_max(H(k)) by branch and bound over the zone
