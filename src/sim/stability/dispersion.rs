@@ -36,7 +36,9 @@
 //! So a cell of half-diagonal r whose centre has λ_c can hold k* only if λ* ≤ λ_c + ½ M r². Cells whose
 //! bound falls below the best λ found are dropped, the others split, until the largest bound is within
 //! [`REL_GAP`] of the best value: the returned ω_max² is that largest bound, an upper bound of the sup.
-//! No I/O; cells are evaluated in parallel (deterministically: the result is a maximum). The eigenvalues come from nalgebra's `SymmetricEigen` (Hermitian matrices).
+//! No I/O; cells are evaluated in parallel (deterministically: each value is computed alone and the
+//! values are combined in cell order). The eigenvalues come from nalgebra's `SymmetricEigen`
+//! (Hermitian matrices).
 
 use nalgebra::{Complex, DMatrix, Matrix3, Vector3};
 use rayon::prelude::*;
