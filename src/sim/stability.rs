@@ -294,6 +294,37 @@ mod tests {
     }
 
     #[test]
+    fn dispersion_bounds_the_power_iteration_on_the_refined_lattice() {
+        // The paper plate at a = 0.375 mm (δ = 3a, 8 layers, 71,560 nodes): the same bound and the same
+        // tolerance as on the paper's lattice (the gap is mostly the 80 iterations' convergence, which
+        // does not depend on the spacing; on the 0.25 mm plate the two differ by 0.42 %).
+        let set: Vec<String> = [
+            "geometry.spacing_m=0.375e-3",
+            "geometry.horizon_m=1.125e-3",
+            "run.dt_s=1.5e-7",
+        ]
+        .map(String::from)
+        .to_vec();
+        let b = Body::build(&config::load("iso-60-pmb", &set).expect("preset")).expect("body");
+        assert_eq!(b.lattice.n_layers, 8);
+        let ratio = omega_max(&b) / omega_max_power(&b);
+        assert!((1.0..1.006).contains(&ratio), "{ratio}");
+    }
+
+    #[test]
+    fn dispersion_is_bit_identical_for_one_and_two_threads() {
+        let b = plate("lam45-100", "lammps");
+        let run = |n| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap();
+            pool.install(|| dispersion::omega_max(&b))
+        };
+        assert_eq!(run(1), run(2));
+    }
+
+    #[test]
     fn dispersion_lies_within_0_2_percent_of_400_power_iterations_on_the_iso_plate() {
         // 400 iterations converge further (docs/MODEL.md §6): the bound stays above, and closer.
         let b = plate("iso-60", "none");
