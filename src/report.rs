@@ -64,7 +64,7 @@ pub struct Summary {
     /// Nodes held fixed by the clamp ring.
     pub clamped_nodes: usize,
     /// Energy that breaking every bond that can stretch would absorb (J, `model::Body::breaking_capacity_j`):
-    /// a scale for the impact energy, which no run can absorb more of by fracture.
+    /// a scale for the impact energy.
     pub breaking_capacity_j: f64,
     /// Time step Δt used (s).
     pub dt_s: f64,

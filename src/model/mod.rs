@@ -162,7 +162,8 @@ impl Body {
     /// critical stretch: Σ ½·c·ν·s_c²·‖ξ‖·V² over the bonds, each once — the energy a bond carries
     /// away when it breaks (docs/MODEL.md §7), summed. Bonds with both ends clamped never stretch and
     /// are left out. With α > 0 a bond's threshold moves with its nodes' compression (§3); this uses
-    /// the family value s_c = s00. A scale for impact energies: no run can absorb more by fracture.
+    /// the family value s_c = s00. A scale for impact energies, not a bound (a bond breaks a little past
+    /// s_c, and with α > 0 past a higher threshold).
     pub fn breaking_capacity_j(&self) -> f64 {
         let v = self.node_volume_m3;
         let clamped = &self.lattice.clamped;
@@ -181,6 +182,11 @@ impl Body {
                 per_bond * free as f64
             })
             .sum()
+    }
+
+    /// Heap bytes held by the body: the lattice's arrays and the bond set's.
+    pub fn heap_bytes(&self) -> usize {
+        self.lattice.heap_bytes() + self.bonds.heap_bytes()
     }
 }
 
