@@ -366,16 +366,15 @@ impl NeighbourList {
                 slot[i as usize] = k as u32;
             }
             // Every other node whose list gains a moved node (its new list holds it) or may lose one
-            // (its old list held it), with the pairs to insert sorted by (node, moved node).
+            // (its old list held it), and per such node the pairs to insert: a counting sort by node
+            // of (moved node, d_ij, open), ascending in the moved node since `moved` is ascending.
             let mut touched = vec![false; n];
-            let mut inserts: Vec<(u32, u32, f64, bool)> = Vec::new();
+            let mut ins_off = vec![0u32; n + 1];
             for (&i, cands) in moved.iter().zip(&fresh) {
                 touched[i as usize] = true;
-                for c in cands {
-                    if slot[c.j as usize] == u32::MAX {
-                        inserts.push((c.j, i, c.d, c.open));
-                        touched[c.j as usize] = true;
-                    }
+                for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
+                    ins_off[c.j as usize + 1] += 1;
+                    touched[c.j as usize] = true;
                 }
                 let ch = &old[i as usize / CHUNK];
                 let t = i as usize % CHUNK;
@@ -383,15 +382,32 @@ impl NeighbourList {
                     touched[j as usize] = true;
                 }
             }
-            inserts.sort_unstable_by_key(|&(j, i, _, _)| (j, i));
+            for k in 0..n {
+                ins_off[k + 1] += ins_off[k];
+            }
+            let mut fill = ins_off.clone();
+            let mut inserts = vec![
+                Cand {
+                    j: 0,
+                    d: 0.0,
+                    open: false
+                };
+                ins_off[n] as usize
+            ];
+            for (&i, cands) in moved.iter().zip(&fresh) {
+                for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
+                    let k = &mut fill[c.j as usize];
+                    inserts[*k as usize] = Cand { j: i, ..*c };
+                    *k += 1;
+                }
+            }
             let remake = |c: usize| -> Option<ChunkLists> {
                 let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
                 if !nodes.clone().any(|i| touched[i]) {
                     return None;
                 }
                 let mut out = ChunkLists::with_capacity(nodes.len());
-                let mut merged = Vec::with_capacity(64);
-                let mut ins = inserts.partition_point(|e| (e.0 as usize) < c * CHUNK);
+                let (mut kept, mut merged) = (Vec::with_capacity(64), Vec::with_capacity(64));
                 for i in nodes {
                     let t = i - c * CHUNK;
                     if slot[i] != u32::MAX {
@@ -402,20 +418,13 @@ impl NeighbourList {
                         out.copy_node(&old[c], t);
                         continue;
                     }
-                    let start = ins;
-                    while ins < inserts.len() && inserts[ins].0 as usize == i {
-                        ins += 1;
-                    }
-                    merged.clear();
-                    old[c].node_cands(t, &mut merged);
-                    // Moved nodes leave (those still near come back from their new lists).
-                    merged.retain(|e: &Cand| slot[e.j as usize] == u32::MAX);
-                    merged.extend(inserts[start..ins].iter().map(|&(_, j, d, open)| Cand {
-                        j,
-                        d,
-                        open,
-                    }));
-                    merged.sort_unstable_by_key(|e| e.j);
+                    kept.clear();
+                    old[c].node_cands(t, &mut kept);
+                    // Moved nodes leave (those still near come back from their new lists), and the
+                    // two ascending sequences merge into one.
+                    kept.retain(|e: &Cand| slot[e.j as usize] == u32::MAX);
+                    let add = &inserts[ins_off[i] as usize..ins_off[i + 1] as usize];
+                    merge_by_node(&kept, add, &mut merged);
                     out.push_node(&merged);
                 }
                 Some(out)
@@ -530,6 +539,23 @@ impl NeighbourList {
     }
 }
 
+/// Merge two lists ascending in the other node, with no node in both, into `out` (cleared first).
+fn merge_by_node(a: &[Cand], b: &[Cand], out: &mut Vec<Cand>) {
+    out.clear();
+    let (mut x, mut y) = (0, 0);
+    while x < a.len() && y < b.len() {
+        if a[x].j < b[y].j {
+            out.push(a[x]);
+            x += 1;
+        } else {
+            out.push(b[y]);
+            y += 1;
+        }
+    }
+    out.extend_from_slice(&a[x..]);
+    out.extend_from_slice(&b[y..]);
+}
+
 /// Node `i`'s candidates among `found` (nodes near its binned position, ascending, with squared
 /// distances) into `out` (cleared first): the per-pair cut keeps a pair only if it is closer than its own
 /// d_ij + skin, so only pairs that can come below d_ij before the next update are tested every step.
@@ -563,29 +589,24 @@ fn candidates_of(
     }
 }
 
-/// Visit every node j ≠ i closer than `cut` to node i (current positions), with its squared distance.
+/// Visit every node j ≠ i closer than `cut` to node i (binned positions), with its squared distance.
 #[inline]
-fn near(grid: &CellGrid, pos: [&[f64]; 3], cut: f64, i: usize, mut visit: impl FnMut(u32, f64)) {
+fn near(grid: &CellGrid, pos: [&[f64]; 3], cut: f64, i: usize, visit: impl FnMut(u32, f64)) {
     let p = [pos[0][i], pos[1][i], pos[2][i]];
-    let cut2 = cut * cut;
-    grid.for_each_near(p, cut, |j, q| {
-        let d2 = (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
-        if d2 < cut2 && j as usize != i {
-            visit(j, d2);
-        }
-    });
+    grid.for_each_near(p, cut, i as u32, visit);
 }
 
-/// A dense cell grid over the nodes' bounding box, filled by counting sort; each cell's nodes and their
-/// positions are contiguous, so a search streams them.
+/// A dense cell grid over the nodes' bounding box, filled by counting sort; cells are numbered x
+/// fastest, so the cells of one (y, z) row are contiguous and a search streams a row's nodes and
+/// their positions (structure of arrays) in one slice.
 struct CellGrid {
     lo: [f64; 3],
     size: f64,
     dims: [usize; 3],
     start: Vec<u32>,
     items: Vec<u32>,
-    /// Position of each entry of `items`.
-    item_pos: Vec<[f64; 3]>,
+    /// Position of each entry of `items`, per component.
+    item_pos: [Vec<f64>; 3],
 }
 
 impl CellGrid {
@@ -599,8 +620,8 @@ impl CellGrid {
                 hi[c] = hi[c].max(x);
             }
         }
-        // Cells half the cutoff wide (searched ±2 cells, pruned by box distance); grow them if debris
-        // spread the box too far (keeps memory bounded).
+        // Cells half the cutoff wide (a search reads ±2 cells, as row slices pruned by their distance);
+        // grow them if debris spread the box too far (keeps memory bounded).
         let mut size = 0.5 * cut;
         let dims = loop {
             let d: [usize; 3] =
@@ -616,66 +637,71 @@ impl CellGrid {
             dims,
             start: vec![0; dims[0] * dims[1] * dims[2] + 1],
             items: vec![0; n],
-            item_pos: vec![[0.0; 3]; n],
+            item_pos: std::array::from_fn(|_| vec![0.0; n]),
         };
-        let cells: Vec<usize> = (0..n)
-            .map(|i| grid.cell_of([pos[0][i], pos[1][i], pos[2][i]]))
+        let cells: Vec<u32> = (0..n)
+            .map(|i| grid.cell_of([pos[0][i], pos[1][i], pos[2][i]]) as u32)
             .collect();
         for &c in &cells {
-            grid.start[c + 1] += 1;
+            grid.start[c as usize + 1] += 1;
         }
         for c in 0..grid.start.len() - 1 {
             grid.start[c + 1] += grid.start[c];
         }
         let mut fill = grid.start.clone();
         for (i, &c) in cells.iter().enumerate() {
-            grid.items[fill[c] as usize] = i as u32;
-            grid.item_pos[fill[c] as usize] = [pos[0][i], pos[1][i], pos[2][i]];
-            fill[c] += 1;
+            let k = fill[c as usize] as usize;
+            grid.items[k] = i as u32;
+            for a in 0..3 {
+                grid.item_pos[a][k] = pos[a][i];
+            }
+            fill[c as usize] += 1;
         }
         grid
     }
 
-    fn coord(&self, p: [f64; 3]) -> [usize; 3] {
-        std::array::from_fn(|c| {
-            (((p[c] - self.lo[c]) / self.size).floor().max(0.0) as usize).min(self.dims[c] - 1)
-        })
+    /// Cell index along axis `a` of coordinate `x`, clamped to the grid.
+    fn index(&self, a: usize, x: f64) -> usize {
+        (((x - self.lo[a]) / self.size).floor().max(0.0) as usize).min(self.dims[a] - 1)
     }
 
     fn cell_of(&self, p: [f64; 3]) -> usize {
-        let [x, y, z] = self.coord(p);
+        let [x, y, z] = std::array::from_fn(|a| self.index(a, p[a]));
         (z * self.dims[1] + y) * self.dims[0] + x
     }
 
-    /// Visit the nodes (index, position) of every cell that has a point closer than `cut` to `p`.
-    fn for_each_near(&self, p: [f64; 3], cut: f64, mut visit: impl FnMut(u32, [f64; 3])) {
-        let c = self.coord(p);
-        let reach = (cut / self.size).ceil() as usize;
+    /// Visit every node other than `skip` closer than `cut` to `p`, with its squared distance. Rows of
+    /// cells (fixed y, z) farther than `cut` are skipped; within a row, only the cells spanning
+    /// [p_x − cut, p_x + cut] are read, as one contiguous slice.
+    fn for_each_near(&self, p: [f64; 3], cut: f64, skip: u32, mut visit: impl FnMut(u32, f64)) {
+        let cut2 = cut * cut;
         // Distance from p to the slab of cell index k along axis a.
         let gap = |a: usize, k: usize| {
             let lo = self.lo[a] + k as f64 * self.size;
             (lo - p[a]).max(p[a] - (lo + self.size)).max(0.0)
         };
-        let range = |a: usize| c[a].saturating_sub(reach)..=(c[a] + reach).min(self.dims[a] - 1);
-        let cut2 = cut * cut;
+        let range = |a: usize| self.index(a, p[a] - cut)..=self.index(a, p[a] + cut);
+        let (x_lo, x_hi) = (self.index(0, p[0] - cut), self.index(0, p[0] + cut));
+        let [xs, ys, zs] = &self.item_pos;
         for z in range(2) {
             let gz = gap(2, z).powi(2);
             if gz >= cut2 {
                 continue;
             }
             for y in range(1) {
-                let gyz = gz + gap(1, y).powi(2);
-                if gyz >= cut2 {
+                if gz + gap(1, y).powi(2) >= cut2 {
                     continue;
                 }
-                for x in range(0) {
-                    if gyz + gap(0, x).powi(2) >= cut2 {
-                        continue;
-                    }
-                    let cell = (z * self.dims[1] + y) * self.dims[0] + x;
-                    let (lo, hi) = (self.start[cell] as usize, self.start[cell + 1] as usize);
-                    for (&j, &q) in self.items[lo..hi].iter().zip(&self.item_pos[lo..hi]) {
-                        visit(j, q);
+                let row = (z * self.dims[1] + y) * self.dims[0];
+                let (lo, hi) = (
+                    self.start[row + x_lo] as usize,
+                    self.start[row + x_hi + 1] as usize,
+                );
+                for k in lo..hi {
+                    let d2 =
+                        (xs[k] - p[0]).powi(2) + (ys[k] - p[1]).powi(2) + (zs[k] - p[2]).powi(2);
+                    if d2 < cut2 && self.items[k] != skip {
+                        visit(self.items[k], d2);
                     }
                 }
             }
