@@ -504,15 +504,17 @@ impl NeighbourList {
     }
 
     /// Elastic energy of the contact springs, ½·k·(d − r)²·V per pair (J), of node `node`'s pairs (each
-    /// pair seen from both ends, so each end counts half).
+    /// pair seen from both ends, so each end counts half). `quiet` as in [`NeighbourList::add_forces`]:
+    /// a quiet node visits only its open candidates, which skips only terms that would be zero.
     pub fn energy(
         &self,
         params: &ContactParams,
         pos: [&[f64]; 3],
         volume: f64,
         node: usize,
+        quiet: bool,
     ) -> f64 {
-        let (nbr, reach) = self.candidates(node, false);
+        let (nbr, reach) = self.candidates(node, quiet);
         let mut e = 0.0;
         for (&j, &d) in nbr.iter().zip(reach) {
             let j = j as usize;

@@ -116,7 +116,8 @@ pub struct PhaseTimes {
 pub struct Simulation {
     /// Nodes, bonds and constants, fixed for the run (shared with the explorer's snapshots).
     pub body: Arc<Body>,
-    /// Positions, velocities, forces and bond state (structure of arrays).
+    /// Positions, velocities, forces and bond state (structure of arrays); change it through
+    /// [`Simulation::state_mut`], which tells the observers that the quiet nodes are stale.
     pub state: State,
     /// The projectile, `None` when `projectile.enabled = false`.
     pub sphere: Option<Sphere>,
@@ -126,6 +127,9 @@ pub struct Simulation {
     /// Per node, from the last force evaluation: every bond intact and the smallest stretch at least
     /// [`QUIET_STRETCH`], so no bonded neighbour can be in short-range contact (`sim::contact`).
     quiet: Vec<bool>,
+    /// True while `quiet` describes the current positions: set by every force evaluation, cleared by
+    /// [`Simulation::state_mut`] (the observers then visit every candidate).
+    quiet_current: bool,
     /// ω_max and the critical time step the run was checked against.
     pub stability: Stability,
     dt: f64,
@@ -150,6 +154,8 @@ pub struct Simulation {
     pool: Option<rayon::ThreadPool>,
     threads: usize,
     phases: PhaseTimes,
+    /// The nodes the observers' damaged areas read, found at the first sample.
+    regions: std::sync::OnceLock<observe::Regions>,
 }
 
 /// Quiet time after which the optional early stop ends a run (docs/MODEL.md §8).
@@ -287,6 +293,7 @@ impl Simulation {
         Ok(Simulation {
             partials: vec![GroupPartial::default(); body.bonds.groups.len()],
             quiet: vec![false; body.nodes()],
+            quiet_current: false,
             body,
             state,
             sphere,
@@ -311,6 +318,7 @@ impl Simulation {
             pool,
             threads,
             phases: PhaseTimes::default(),
+            regions: std::sync::OnceLock::new(),
         })
     }
 
@@ -366,6 +374,7 @@ impl Simulation {
 
     /// Let the user swap the state (verification tests prescribe displacements and velocities).
     pub fn state_mut(&mut self) -> &mut State {
+        self.quiet_current = false;
         &mut self.state
     }
 
@@ -597,6 +606,7 @@ impl Simulation {
         self.phases.contact_s += (t_projectile - t_contact).as_secs_f64();
         self.phases.projectile_s += (t_end - t_projectile).as_secs_f64();
         std::mem::swap(&mut self.state.beta, &mut self.state.beta_next);
+        self.quiet_current = true;
         self.gather_partials();
     }
 
@@ -866,6 +876,18 @@ impl Simulation {
     /// Projectile kinetic energy at t = 0 (J).
     pub fn initial_kinetic_j(&self) -> f64 {
         self.initial_kinetic_j
+    }
+
+    /// Which nodes the damaged areas read (`observe::Regions`), found once per run.
+    pub fn regions(&self) -> &observe::Regions {
+        self.regions
+            .get_or_init(|| observe::Regions::of(&self.body))
+    }
+
+    /// The quiet nodes of the last force evaluation (`sim::contact`), when they describe the current
+    /// positions (not after [`Simulation::state_mut`]).
+    pub fn quiet_nodes(&self) -> Option<&[bool]> {
+        self.quiet_current.then_some(&self.quiet[..])
     }
 
     /// The short-range contact parameters and neighbour list, when enabled.

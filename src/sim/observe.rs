@@ -62,9 +62,63 @@ pub fn strain_energy(sim: &Simulation) -> f64 {
     per_group.iter().sum()
 }
 
-/// acc_t += k s² over one run's intact bonds (separate slices so that the loop vectorises).
+/// acc_t += k s² over one run's intact bonds (separate slices so that the loop vectorises), with the
+/// widest vector instructions the CPU has, chosen at run time as the bond kernel does (`sim::force`):
+/// only IEEE add/mul/sub/sqrt, so every path gives the same bits.
 #[inline]
 fn run_strain(
+    k: f64,
+    shift: [f64; 3],
+    len: (f64, f64),
+    xi: [&[f64]; 3],
+    xj: [&[f64]; 3],
+    intact: &[u8],
+    acc: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports the enabled features (checked just above).
+            return unsafe { run_strain_avx512(k, shift, len, xi, xj, intact, acc) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports the enabled features (checked just above).
+            return unsafe { run_strain_avx2(k, shift, len, xi, xj, intact, acc) };
+        }
+    }
+    run_strain_plain(k, shift, len, xi, xj, intact, acc);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
+unsafe fn run_strain_avx512(
+    k: f64,
+    shift: [f64; 3],
+    len: (f64, f64),
+    xi: [&[f64]; 3],
+    xj: [&[f64]; 3],
+    intact: &[u8],
+    acc: &mut [f64],
+) {
+    run_strain_plain(k, shift, len, xi, xj, intact, acc);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_strain_avx2(
+    k: f64,
+    shift: [f64; 3],
+    len: (f64, f64),
+    xi: [&[f64]; 3],
+    xj: [&[f64]; 3],
+    intact: &[u8],
+    acc: &mut [f64],
+) {
+    run_strain_plain(k, shift, len, xi, xj, intact, acc);
+}
+
+#[inline(always)]
+fn run_strain_plain(
     k: f64,
     shift: [f64; 3],
     (l, inv_l): (f64, f64),
@@ -117,12 +171,17 @@ pub fn contact_energy(sim: &Simulation) -> f64 {
     if let Some((params, list)) = sim.contact() {
         // Fixed chunks summed in order: the same value for any thread count.
         let n = sim.body.nodes();
+        // Quiet nodes (from the evaluation at these positions) skip the bonds, which cannot touch.
+        let quiet = sim.quiet_nodes();
         let chunks: Vec<f64> = sim.install(|| {
             (0..n.div_ceil(1024))
                 .into_par_iter()
                 .map(|c| {
                     (c * 1024..((c + 1) * 1024).min(n))
-                        .map(|i| list.energy(params, pos, sim.body.node_volume_m3, i))
+                        .map(|i| {
+                            let q = quiet.is_some_and(|q| q[i]);
+                            list.energy(params, pos, sim.body.node_volume_m3, i, q)
+                        })
                         .sum::<f64>()
                 })
                 .collect()
@@ -180,23 +239,66 @@ fn is_edge_region(body: &Body, node: usize) -> bool {
     }
 }
 
+/// Which nodes the damaged areas read, found once per body (`Simulation` keeps it): the nodes of the
+/// top and bottom faces with their region, and the cell of the edge slice of every node in it.
+#[derive(Debug, Clone)]
+pub struct Regions {
+    /// Face nodes, ascending: (node, [`TOP`] | [`BOTTOM`] | [`EDGE`] flags).
+    faces: Vec<(u32, u8)>,
+    /// Edge-slice nodes, ascending: (node, cell = layer · bins + bin).
+    edge: Vec<(u32, u32)>,
+}
+
+const TOP: u8 = 1;
+const BOTTOM: u8 = 2;
+const EDGE: u8 = 4;
+
+impl Regions {
+    /// The regions of `body`'s nodes (docs/MODEL.md [D12], §7).
+    pub fn of(body: &Body) -> Regions {
+        let top = body.lattice.n_layers - 1;
+        let bins = edge_bins(body);
+        let mut r = Regions {
+            faces: Vec::new(),
+            edge: Vec::new(),
+        };
+        for i in 0..body.nodes() {
+            let layer = body.lattice.layer(i);
+            if layer == top || layer == 0 {
+                let mut flags = 0;
+                if layer == top {
+                    flags |= TOP;
+                }
+                if layer == 0 {
+                    flags |= BOTTOM;
+                }
+                if is_edge_region(body, i) {
+                    flags |= EDGE;
+                }
+                r.faces.push((i as u32, flags));
+            }
+            if let Some(bin) = edge_bin(body, i) {
+                r.edge.push((i as u32, (layer * bins + bin) as u32));
+            }
+        }
+        r
+    }
+}
+
 /// Damaged areas of the top and bottom faces and the edge slice at threshold `phi_c`.
 pub fn damage_areas(sim: &Simulation, phi: &[f64], phi_c: f64) -> DamageAreas {
     let body = &sim.body;
+    let regions = sim.regions();
     let a2_mm2 = (body.lattice.spacing_m * 1e3).powi(2);
-    let top = body.lattice.n_layers - 1;
     let mut d = DamageAreas {
         threshold: phi_c,
         ..DamageAreas::default()
     };
-    for (i, &f) in phi.iter().enumerate() {
-        let layer = body.lattice.layer(i);
-        if layer != top && layer != 0 {
-            continue;
-        }
-        let edge = is_edge_region(body, i);
+    for &(i, flags) in &regions.faces {
+        let f = phi[i as usize];
+        let edge = flags & EDGE != 0;
         let hit = if f >= phi_c { a2_mm2 } else { 0.0 };
-        if layer == top {
+        if flags & TOP != 0 {
             d.top_area_mm2 += hit;
             d.top_damage_sum_mm2 += a2_mm2 * f;
             if edge {
@@ -205,7 +307,7 @@ pub fn damage_areas(sim: &Simulation, phi: &[f64], phi_c: f64) -> DamageAreas {
                 d.top_centre_area_mm2 += hit;
             }
         }
-        if layer == 0 {
+        if flags & BOTTOM != 0 {
             d.bottom_area_mm2 += hit;
             d.bottom_damage_sum_mm2 += a2_mm2 * f;
             if edge {
@@ -215,7 +317,7 @@ pub fn damage_areas(sim: &Simulation, phi: &[f64], phi_c: f64) -> DamageAreas {
             }
         }
     }
-    let edge = edge_slice(body, phi);
+    let edge = edge_slice_of(body, regions, phi);
     d.edge_area_mm2 = a2_mm2
         * edge
             .values
@@ -296,6 +398,11 @@ pub fn edge_bin(body: &Body, node: usize) -> Option<usize> {
 
 /// Unrolled edge slice: angle bins × layers, each cell the maximum φ of its nodes.
 pub fn edge_slice(body: &Body, phi: &[f64]) -> Grid {
+    edge_slice_of(body, &Regions::of(body), phi)
+}
+
+/// [`edge_slice`] with the body's regions already found.
+fn edge_slice_of(body: &Body, regions: &Regions, phi: &[f64]) -> Grid {
     let n = edge_bins(body);
     let layers = body.lattice.n_layers;
     let a = body.lattice.spacing_m;
@@ -305,15 +412,14 @@ pub fn edge_slice(body: &Body, phi: &[f64]) -> Grid {
     }
     g.origin_x = 0.5 * std::f64::consts::TAU / n as f64;
     g.origin_y = 0.5 * a;
-    for (node, &f) in phi.iter().enumerate() {
-        if let Some(bin) = edge_bin(body, node) {
-            let cell = &mut g.values[body.lattice.layer(node) * n + bin];
-            *cell = if cell.is_nan() {
-                f as f32
-            } else {
-                cell.max(f as f32)
-            };
-        }
+    for &(node, cell) in &regions.edge {
+        let f = phi[node as usize];
+        let cell = &mut g.values[cell as usize];
+        *cell = if cell.is_nan() {
+            f as f32
+        } else {
+            cell.max(f as f32)
+        };
     }
     g
 }
@@ -459,7 +565,7 @@ pub fn snapshot(sim: &Simulation, run_id: u64, history: &[Sample]) -> Snapshot {
         history: history.to_vec(),
         top: layer_grid(body, &phi, body.lattice.n_layers - 1),
         bottom: layer_grid(body, &phi, 0),
-        edge: edge_slice(body, &phi),
+        edge: edge_slice_of(body, sim.regions(), &phi),
         cross_section: cross_section(body, &phi),
         delamination,
         delamination_mm2,
