@@ -893,4 +893,47 @@ mod tests {
             );
         }
     }
+    #[test]
+    fn in_a_perforated_plate_the_list_gives_the_brute_force_bits_at_every_step() {
+        // The damaged phase of a real run: a small plate perforated at 300 m/s (broken bonds, a plug
+        // and fragments moving fast, list updates every few steps). At every step the listed force
+        // with the run's own quiet nodes, and the contact energy with and without them, must equal
+        // the all-pairs values bit for bit.
+        let set = ["projectile.velocity_m_s=300", "run.end_time_s=3e-5"].map(String::from);
+        let scenario = config::load("small-plate", &set).unwrap();
+        let mut sim = crate::sim::Simulation::new(&scenario, Some(2)).unwrap();
+        let n = sim.body.nodes();
+        let (mut saw_contact, mut saw_busy) = (false, false);
+        while !sim.is_finished() {
+            sim.step().unwrap();
+            let (params, list, _) = sim.contact.as_ref().unwrap();
+            let st = &sim.state;
+            let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
+            let expect = brute_force(&sim.body, params, pos);
+            let got = list_forces(list, params, pos, &sim.quiet);
+            assert!(
+                expect
+                    .iter()
+                    .zip(&got)
+                    .all(|(e, g)| (0..3).all(|c| e[c].to_bits() == g[c].to_bits())),
+                "step {}: listed forces differ from all pairs",
+                sim.step_count()
+            );
+            let v = sim.body.node_volume_m3;
+            let quiet = sim.quiet_nodes().expect("quiet nodes of this evaluation");
+            for i in 0..n {
+                let all = list.energy(params, pos, v, i, false);
+                assert_eq!(
+                    all.to_bits(),
+                    list.energy(params, pos, v, i, quiet[i]).to_bits()
+                );
+            }
+            saw_contact |= expect.iter().any(|f| f != &[0.0; 3]);
+            saw_busy |= quiet.iter().any(|&q| !q) && quiet.iter().any(|&q| q);
+        }
+        let list = &sim.contact.as_ref().unwrap().1;
+        assert!(sim.broken_bonds() > 1000, "{} broken", sim.broken_bonds());
+        assert!(saw_contact && saw_busy);
+        assert!(list.builds > 5, "{} updates", list.builds);
+    }
 }
