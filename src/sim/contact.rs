@@ -442,7 +442,7 @@ impl NeighbourList {
     }
 
     /// The candidates of node `i` to visit: the open ones for a quiet node, else all.
-    #[inline]
+    #[inline(always)]
     fn candidates(&self, i: usize, quiet: bool) -> (&[u32], &[f64]) {
         let ch = &self.chunks[i / CHUNK];
         let t = i % CHUNK;
