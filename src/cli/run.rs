@@ -96,6 +96,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
                 setup_bar.set_message(match stage {
                     SetupStage::Bonds => "finding the bonds",
                     SetupStage::TimeStep => "computing the stable time step (ω_max)",
+                    SetupStage::Contact => "listing the contact pairs",
                 });
                 setup_bar.set_position((done * 100.0) as u64);
                 setup_bar.tick();

@@ -17,6 +17,8 @@
 //! exactly the ones that would have added nothing, and the others are added in the same ascending order,
 //! so the force is bit-identical to visiting every candidate.
 
+use std::ops::ControlFlow;
+
 use rayon::prelude::*;
 
 use crate::model::Body;
@@ -36,6 +38,9 @@ pub const QUIET_STRETCH: f64 = -0.0999;
 /// Nodes per chunk of the candidate list: a chunk is rebuilt as a whole when one of its nodes needs a
 /// new list, and chunks are the parallel tasks of a build.
 const CHUNK: usize = 256;
+
+/// Chunks built between two calls of the first build's progress hook (64 × 256 = 16,384 nodes).
+const BUILD_BATCH: usize = 64;
 
 /// Candidate pairs for the short-range contact, kept per chunk of [`CHUNK`] consecutive nodes.
 ///
@@ -266,8 +271,66 @@ impl NeighbourList {
         ijk: &[[i32; 3]],
         bonds: &BondTable,
     ) {
+        let mut go_on = |_| ControlFlow::Continue(());
+        self.build_with(params, pos, x0, ijk, bonds, &mut go_on);
+    }
+
+    /// [`NeighbourList::build`] with a progress hook (the fraction of nodes listed), called between
+    /// batches of chunks so that a stop request acts during the setup of a large plate; `None` when
+    /// the hook returned `Break` (the list is then empty). The lists do not depend on the batches.
+    pub fn build_with(
+        &mut self,
+        params: &ContactParams,
+        pos: [&[f64]; 3],
+        x0: &[[f64; 3]],
+        ijk: &[[i32; 3]],
+        bonds: &BondTable,
+        progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Option<()> {
         *self = NeighbourList::default();
-        self.refresh(params, pos, x0, ijk, bonds, None);
+        let n = x0.len();
+        let n_chunks = n.div_ceil(CHUNK);
+        self.built_at = std::array::from_fn(|c| pos[c].to_vec());
+        let cut = params.cutoff();
+        let b = [
+            &self.built_at[0][..],
+            &self.built_at[1][..],
+            &self.built_at[2][..],
+        ];
+        let grid = CellGrid::new(b, cut);
+        let search = Search {
+            grid: &grid,
+            binned: b,
+            cut,
+            params,
+            x0,
+            ijk,
+            bonds,
+        };
+        let mut chunks = Vec::with_capacity(n_chunks);
+        let mut start = 0;
+        while start < n_chunks {
+            if progress(start as f64 / n_chunks.max(1) as f64).is_break() {
+                *self = NeighbourList::default();
+                return None;
+            }
+            let end = (start + BUILD_BATCH).min(n_chunks);
+            chunks.par_extend((start..end).into_par_iter().map(|c| {
+                let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
+                let mut out = ChunkLists::with_capacity(nodes.len());
+                let (mut found, mut cands) = (Vec::with_capacity(64), Vec::with_capacity(64));
+                for i in nodes {
+                    search.list(i, &mut found, &mut cands);
+                    out.push_node(&cands);
+                }
+                out
+            }));
+            start = end;
+        }
+        self.chunks = chunks;
+        self.builds = 1;
+        self.rebinned = n as u64;
+        Some(())
     }
 
     /// Called when some node has moved more than half the skin from its binned position: re-bin every
@@ -287,10 +350,10 @@ impl NeighbourList {
             .filter(|&i| (0..3).map(|c| (pos[c][i] - b[c][i]).powi(2)).sum::<f64>() > limit)
             .map(|i| i as u32)
             .collect();
-        self.refresh(params, pos, x0, ijk, bonds, Some(moved));
+        self.refresh(params, pos, x0, ijk, bonds, moved);
     }
 
-    /// Re-bin the nodes `moved` (all when `None`: the first build) and make their lists anew from a search
+    /// Re-bin the nodes `moved` (on a list never built: build it) and make their lists anew from a search
     /// around their new binned positions; then, in every other node's list, drop the moved nodes and
     /// insert those whose new list holds it (the pair relation is symmetric). Chunks are remade in
     /// parallel, each its own, and only those with a changed node; the lists do not depend on the thread
@@ -302,21 +365,19 @@ impl NeighbourList {
         x0: &[[f64; 3]],
         ijk: &[[i32; 3]],
         bonds: &BondTable,
-        moved: Option<Vec<u32>>,
+        moved: Vec<u32>,
     ) {
         let n = x0.len();
-        let first = moved.is_none() || self.built_at[0].len() != n || self.chunks.is_empty();
-        let moved: Vec<u32> = match moved {
-            Some(m) if !first => m,
-            _ => (0..n as u32).collect(),
-        };
-        if first {
-            self.built_at = std::array::from_fn(|c| pos[c].to_vec());
-        } else {
-            for &i in &moved {
-                for c in 0..3 {
-                    self.built_at[c][i as usize] = pos[c][i as usize];
-                }
+        if self.built_at[0].len() != n || self.chunks.is_empty() {
+            let (builds, rebinned) = (self.builds, self.rebinned);
+            self.build(params, pos, x0, ijk, bonds);
+            self.builds += builds;
+            self.rebinned += rebinned;
+            return;
+        }
+        for &i in &moved {
+            for c in 0..3 {
+                self.built_at[c][i as usize] = pos[c][i as usize];
             }
         }
         let cut = params.cutoff();
@@ -326,117 +387,105 @@ impl NeighbourList {
             &self.built_at[2][..],
         ];
         let grid = CellGrid::new(b, cut);
-        let fresh_of = |i: usize, found: &mut Vec<(u32, f64)>, out: &mut Vec<Cand>| {
-            found.clear();
-            near(&grid, b, cut, i, |j, r2| found.push((j, r2)));
-            found.sort_unstable_by_key(|&(j, _)| j);
-            candidates_of(out, params, found, i, x0, ijk, bonds);
+        let search = Search {
+            grid: &grid,
+            binned: b,
+            cut,
+            params,
+            x0,
+            ijk,
+            bonds,
         };
+        let fresh_of =
+            |i: usize, found: &mut Vec<(u32, f64)>, out: &mut Vec<Cand>| search.list(i, found, out);
         let old = std::mem::take(&mut self.chunks);
         let n_chunks = n.div_ceil(CHUNK);
-        if first {
-            self.chunks = (0..n_chunks)
-                .into_par_iter()
-                .map(|c| {
-                    let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
-                    let mut out = ChunkLists::with_capacity(nodes.len());
-                    let (mut found, mut cands) = (Vec::with_capacity(64), Vec::with_capacity(64));
-                    for i in nodes {
-                        fresh_of(i, &mut found, &mut cands);
-                        out.push_node(&cands);
-                    }
-                    out
-                })
-                .collect();
-        } else {
-            // New lists of the moved nodes, in node order.
-            let fresh: Vec<Vec<Cand>> = moved
-                .par_iter()
-                .map_init(
-                    || Vec::with_capacity(64),
-                    |found, &i| {
-                        let mut cands = Vec::with_capacity(32);
-                        fresh_of(i as usize, found, &mut cands);
-                        cands
-                    },
-                )
-                .collect();
-            let mut slot = vec![u32::MAX; n];
-            for (k, &i) in moved.iter().enumerate() {
-                slot[i as usize] = k as u32;
-            }
-            // Every other node whose list gains a moved node (its new list holds it) or may lose one
-            // (its old list held it), and per such node the pairs to insert: a counting sort by node
-            // of (moved node, d_ij, open), ascending in the moved node since `moved` is ascending.
-            let mut touched = vec![false; n];
-            let mut ins_off = vec![0u32; n + 1];
-            for (&i, cands) in moved.iter().zip(&fresh) {
-                touched[i as usize] = true;
-                for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
-                    ins_off[c.j as usize + 1] += 1;
-                    touched[c.j as usize] = true;
-                }
-                let ch = &old[i as usize / CHUNK];
-                let t = i as usize % CHUNK;
-                for &j in &ch.nbr[ch.offsets[t] as usize..ch.offsets[t + 1] as usize] {
-                    touched[j as usize] = true;
-                }
-            }
-            for k in 0..n {
-                ins_off[k + 1] += ins_off[k];
-            }
-            let mut fill = ins_off.clone();
-            let mut inserts = vec![
-                Cand {
-                    j: 0,
-                    d: 0.0,
-                    open: false
-                };
-                ins_off[n] as usize
-            ];
-            for (&i, cands) in moved.iter().zip(&fresh) {
-                for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
-                    let k = &mut fill[c.j as usize];
-                    inserts[*k as usize] = Cand { j: i, ..*c };
-                    *k += 1;
-                }
-            }
-            let remake = |c: usize| -> Option<ChunkLists> {
-                let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
-                if !nodes.clone().any(|i| touched[i]) {
-                    return None;
-                }
-                let mut out = ChunkLists::with_capacity(nodes.len());
-                let (mut kept, mut merged) = (Vec::with_capacity(64), Vec::with_capacity(64));
-                for i in nodes {
-                    let t = i - c * CHUNK;
-                    if slot[i] != u32::MAX {
-                        out.push_node(&fresh[slot[i] as usize]);
-                        continue;
-                    }
-                    if !touched[i] {
-                        out.copy_node(&old[c], t);
-                        continue;
-                    }
-                    kept.clear();
-                    old[c].node_cands(t, &mut kept);
-                    // Moved nodes leave (those still near come back from their new lists), and the
-                    // two ascending sequences merge into one.
-                    kept.retain(|e: &Cand| slot[e.j as usize] == u32::MAX);
-                    let add = &inserts[ins_off[i] as usize..ins_off[i + 1] as usize];
-                    merge_by_node(&kept, add, &mut merged);
-                    out.push_node(&merged);
-                }
-                Some(out)
-            };
-            let remade: Vec<Option<ChunkLists>> =
-                (0..n_chunks).into_par_iter().map(remake).collect();
-            self.chunks = remade
-                .into_iter()
-                .zip(old)
-                .map(|(new, old)| new.unwrap_or(old))
-                .collect();
+        // New lists of the moved nodes, in node order.
+        let fresh: Vec<Vec<Cand>> = moved
+            .par_iter()
+            .map_init(
+                || Vec::with_capacity(64),
+                |found, &i| {
+                    let mut cands = Vec::with_capacity(32);
+                    fresh_of(i as usize, found, &mut cands);
+                    cands
+                },
+            )
+            .collect();
+        let mut slot = vec![u32::MAX; n];
+        for (k, &i) in moved.iter().enumerate() {
+            slot[i as usize] = k as u32;
         }
+        // Every other node whose list gains a moved node (its new list holds it) or may lose one
+        // (its old list held it), and per such node the pairs to insert: a counting sort by node
+        // of (moved node, d_ij, open), ascending in the moved node since `moved` is ascending.
+        let mut touched = vec![false; n];
+        let mut ins_off = vec![0u32; n + 1];
+        for (&i, cands) in moved.iter().zip(&fresh) {
+            touched[i as usize] = true;
+            for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
+                ins_off[c.j as usize + 1] += 1;
+                touched[c.j as usize] = true;
+            }
+            let ch = &old[i as usize / CHUNK];
+            let t = i as usize % CHUNK;
+            for &j in &ch.nbr[ch.offsets[t] as usize..ch.offsets[t + 1] as usize] {
+                touched[j as usize] = true;
+            }
+        }
+        for k in 0..n {
+            ins_off[k + 1] += ins_off[k];
+        }
+        let mut fill = ins_off.clone();
+        let mut inserts = vec![
+            Cand {
+                j: 0,
+                d: 0.0,
+                open: false
+            };
+            ins_off[n] as usize
+        ];
+        for (&i, cands) in moved.iter().zip(&fresh) {
+            for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
+                let k = &mut fill[c.j as usize];
+                inserts[*k as usize] = Cand { j: i, ..*c };
+                *k += 1;
+            }
+        }
+        let remake = |c: usize| -> Option<ChunkLists> {
+            let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
+            if !nodes.clone().any(|i| touched[i]) {
+                return None;
+            }
+            let mut out = ChunkLists::with_capacity(nodes.len());
+            let (mut kept, mut merged) = (Vec::with_capacity(64), Vec::with_capacity(64));
+            for i in nodes {
+                let t = i - c * CHUNK;
+                if slot[i] != u32::MAX {
+                    out.push_node(&fresh[slot[i] as usize]);
+                    continue;
+                }
+                if !touched[i] {
+                    out.copy_node(&old[c], t);
+                    continue;
+                }
+                kept.clear();
+                old[c].node_cands(t, &mut kept);
+                // Moved nodes leave (those still near come back from their new lists), and the
+                // two ascending sequences merge into one.
+                kept.retain(|e: &Cand| slot[e.j as usize] == u32::MAX);
+                let add = &inserts[ins_off[i] as usize..ins_off[i + 1] as usize];
+                merge_by_node(&kept, add, &mut merged);
+                out.push_node(&merged);
+            }
+            Some(out)
+        };
+        let remade: Vec<Option<ChunkLists>> = (0..n_chunks).into_par_iter().map(remake).collect();
+        self.chunks = remade
+            .into_iter()
+            .zip(old)
+            .map(|(new, old)| new.unwrap_or(old))
+            .collect();
         self.builds += 1;
         self.rebinned += moved.len() as u64;
     }
@@ -561,6 +610,30 @@ fn merge_by_node(a: &[Cand], b: &[Cand], out: &mut Vec<Cand>) {
 /// Node `i`'s candidates among `found` (nodes near its binned position, ascending, with squared
 /// distances) into `out` (cleared first): the per-pair cut keeps a pair only if it is closer than its own
 /// d_ij + skin, so only pairs that can come below d_ij before the next update are tested every step.
+/// What a fresh search for one node's list needs: the cell grid over the binned positions and the
+/// pair data.
+struct Search<'a> {
+    grid: &'a CellGrid,
+    binned: [&'a [f64]; 3],
+    cut: f64,
+    params: &'a ContactParams,
+    x0: &'a [[f64; 3]],
+    ijk: &'a [[i32; 3]],
+    bonds: &'a BondTable,
+}
+
+impl Search<'_> {
+    /// Node `i`'s candidates, ascending in the neighbour, into `out` (`found` is scratch).
+    fn list(&self, i: usize, found: &mut Vec<(u32, f64)>, out: &mut Vec<Cand>) {
+        found.clear();
+        near(self.grid, self.binned, self.cut, i, |j, r2| {
+            found.push((j, r2))
+        });
+        found.sort_unstable_by_key(|&(j, _)| j);
+        candidates_of(out, self.params, found, i, self.x0, self.ijk, self.bonds);
+    }
+}
+
 fn candidates_of(
     out: &mut Vec<Cand>,
     params: &ContactParams,

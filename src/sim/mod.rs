@@ -74,8 +74,10 @@ pub enum SimError {
 pub enum SetupStage {
     /// Finding the bonds of every node.
     Bonds,
-    /// The power iteration for ω_max and the stable time step (docs/MODEL.md §6).
+    /// ω_max and the stable time step (docs/MODEL.md §6).
     TimeStep,
+    /// The first list of short-range contact candidates (docs/MODEL.md §5 [D11]).
+    Contact,
 }
 
 /// Setup progress: the stage and the fraction (0–1) of it done; `Break` cancels the setup.
@@ -272,23 +274,29 @@ impl Simulation {
             };
             Sphere::new(&spec.projectile, axis, body.lattice.thickness_m())
         });
-        let contact = spec.model.short_range_contact.then(|| {
-            let params = ContactParams {
-                spacing_m: body.lattice.spacing_m,
-                stiffness: 15.0 * body.constants.contact_micromodulus() / body.horizon_m
-                    * body.node_volume_m3,
-            };
-            let mut list = NeighbourList::default();
-            let table = BondTable::of(&body);
-            let pos = [&state.pos[0][..], &state.pos[1][..], &state.pos[2][..]];
-            let lat = &body.lattice;
-            let mut build = || list.build(&params, pos, &lat.position, &lat.ijk, &table);
-            match &pool {
-                Some(p) => p.install(build),
-                None => build(),
+        let contact = match spec.model.short_range_contact {
+            false => None,
+            true => {
+                let params = ContactParams {
+                    spacing_m: body.lattice.spacing_m,
+                    stiffness: 15.0 * body.constants.contact_micromodulus() / body.horizon_m
+                        * body.node_volume_m3,
+                };
+                let mut list = NeighbourList::default();
+                let table = BondTable::of(&body);
+                let pos = [&state.pos[0][..], &state.pos[1][..], &state.pos[2][..]];
+                let lat = &body.lattice;
+                let mut hook = |f| setup(SetupStage::Contact, f);
+                let mut build =
+                    || list.build_with(&params, pos, &lat.position, &lat.ijk, &table, &mut hook);
+                match &pool {
+                    Some(p) => p.install(build),
+                    None => build(),
+                }
+                .ok_or(SimError::Cancelled)?;
+                Some((params, list, table))
             }
-            (params, list, table)
-        });
+        };
         let initial_kinetic_j = sphere.as_ref().map_or(0.0, Sphere::kinetic_energy);
         Ok(Simulation {
             partials: vec![GroupPartial::default(); body.bonds.groups.len()],

@@ -593,9 +593,9 @@ fn ctrl_c_during_setup_acts_within_a_second() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // The parts of the setup that poll the stop flag (lattice, bond runs, ω_max) take about 0.3 s on
-    // one core for this 3.4-million-node plate; the short-range contact list built after them does not
-    // poll it. (With ω_max from 80 power iterations the setup of a 850,000-node plate took ~20 s.)
+    // Every stage of the setup polls the stop flag (lattice, bond runs, ω_max, the first contact
+    // list, in batches of 16,384 nodes); this 3.4-million-node plate takes several seconds to set up
+    // on one core, so the signal at 150 ms lands inside the setup whatever stage it reaches.
     std::thread::sleep(Duration::from_millis(150));
     let t0 = std::time::Instant::now();
     kill(child.id(), "INT");
@@ -627,8 +627,9 @@ fn setup_progress_is_reported_and_can_cancel() {
     assert!(seen
         .iter()
         .any(|s| s.0 == SetupStage::TimeStep && s.1 > 0.9));
+    assert!(seen.iter().any(|s| s.0 == SetupStage::Contact));
     drop(sim);
-    for cancel_at in [SetupStage::Bonds, SetupStage::TimeStep] {
+    for cancel_at in [SetupStage::Bonds, SetupStage::TimeStep, SetupStage::Contact] {
         let r = Simulation::new_with(&scenario, Some(1), &mut |stage, _| {
             if stage == cancel_at {
                 ControlFlow::Break(())
