@@ -208,7 +208,7 @@ impl Simulation {
     }
 
     /// Start a run on a body built before together with its ω_max (`self.stability.omega_max_rad_s`
-    /// of an earlier run on it): no bond search and no power iteration. The caller must pass the body
+    /// of an earlier run on it): no bond search and no ω_max bound. The caller must pass the body
     /// of an equal [`crate::model::BodyInputs`]; the explorer does so when a restart changed only the
     /// projectile, the damping or the run settings.
     pub fn reusing(
