@@ -86,7 +86,8 @@ pub enum Command {
     /// Run a preset at many impact velocities: sweep.csv, sweep.png (Fig. 9) and one folder per point.
     Sweep(sweep::SweepArgs),
     /// Ballistic limit of a preset: bisection on perforation, then the Lambert–Jonas fit:
-    /// limit.json, limit.csv, limit.png and one folder per probe.
+    /// limit.json, limit.csv, limit.png and one folder per probe. The bisection's probes run one after
+    /// another; `--jobs` runs the fit's extra probes at the same time.
     BallisticLimit(ballistic::BallisticArgs),
     /// The paper, statement by statement: run what its 15 statements need under a hypothesis and
     /// write scorecard.md / scorecard.json (`--list` shows the hypotheses).

@@ -224,7 +224,7 @@ impl FramesWriter {
             observe::delamination_maps(sim, sim.scenario.spec.output.damage_threshold);
         let top = observe::layer_grid(body, &phi, body.lattice.n_layers - 1);
         let bottom = observe::layer_grid(body, &phi, 0);
-        let edge = observe::edge_slice(body, &phi);
+        let edge = observe::edge_slice_of(body, sim.regions(), &phi);
         let cross = observe::cross_section(body, &phi);
         let mut grids = vec![&top, &bottom, &edge, &cross];
         grids.extend(delamination.iter());

@@ -607,9 +607,6 @@ fn merge_by_node(a: &[Cand], b: &[Cand], out: &mut Vec<Cand>) {
     out.extend_from_slice(&b[y..]);
 }
 
-/// Node `i`'s candidates among `found` (nodes near its binned position, ascending, with squared
-/// distances) into `out` (cleared first): the per-pair cut keeps a pair only if it is closer than its own
-/// d_ij + skin, so only pairs that can come below d_ij before the next update are tested every step.
 /// What a fresh search for one node's list needs: the cell grid over the binned positions and the
 /// pair data.
 struct Search<'a> {
@@ -634,6 +631,9 @@ impl Search<'_> {
     }
 }
 
+/// Node `i`'s candidates among `found` (nodes near its binned position, ascending, with squared
+/// distances) into `out` (cleared first): the per-pair cut keeps a pair only if it is closer than its own
+/// d_ij + skin, so only pairs that can come below d_ij before the next update are tested every step.
 fn candidates_of(
     out: &mut Vec<Cand>,
     params: &ContactParams,

@@ -402,7 +402,7 @@ pub fn edge_slice(body: &Body, phi: &[f64]) -> Grid {
 }
 
 /// [`edge_slice`] with the body's regions already found.
-fn edge_slice_of(body: &Body, regions: &Regions, phi: &[f64]) -> Grid {
+pub(crate) fn edge_slice_of(body: &Body, regions: &Regions, phi: &[f64]) -> Grid {
     let n = edge_bins(body);
     let layers = body.lattice.n_layers;
     let a = body.lattice.spacing_m;

@@ -578,7 +578,7 @@ fn ctrl_c_during_setup_acts_within_a_second() {
             "--preset",
             "small-plate",
             "--set",
-            "geometry.radius_m=0.3",
+            "geometry.radius_m=0.15",
             "--set",
             "run.end_time_s=2e-7",
             "--threads",
@@ -594,8 +594,9 @@ fn ctrl_c_during_setup_acts_within_a_second() {
         .spawn()
         .unwrap();
     // Every stage of the setup polls the stop flag (lattice, bond runs, ω_max, the first contact
-    // list, in batches of 16,384 nodes); this 3.4-million-node plate takes several seconds to set up
-    // on one core, so the signal at 150 ms lands inside the setup whatever stage it reaches.
+    // list, in batches of 16,384 nodes); this 850,000-node plate takes about 1.5 s to set up on one
+    // core (most of it the contact list), so the signal at 150 ms lands inside the setup whatever
+    // stage it reaches; were it missed, the run would hold about 600 MB.
     std::thread::sleep(Duration::from_millis(150));
     let t0 = std::time::Instant::now();
     kill(child.id(), "INT");
