@@ -267,7 +267,10 @@ impl Slab {
                 .filter(|&(_, ub)| ub >= best)
                 .collect();
             upper = alive.iter().map(|&(_, ub)| ub).fold(best, f64::max);
-            if upper <= best * (1.0 + REL_GAP) || evaluations >= MAX_EVALUATIONS {
+            // Stop when the bound is tight, or before a split would pass the cap (`upper` is an upper
+            // bound at every round, so stopping early only loosens it).
+            let next = alive.len() << dims;
+            if upper <= best * (1.0 + REL_GAP) || evaluations + next > MAX_EVALUATIONS {
                 break;
             }
             cells = alive.iter().flat_map(|&(c, _)| c.split(dims)).collect();
