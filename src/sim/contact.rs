@@ -412,74 +412,8 @@ impl NeighbourList {
                 },
             )
             .collect();
-        let mut slot = vec![u32::MAX; n];
-        for (k, &i) in moved.iter().enumerate() {
-            slot[i as usize] = k as u32;
-        }
-        // Every other node whose list gains a moved node (its new list holds it) or may lose one
-        // (its old list held it), and per such node the pairs to insert: a counting sort by node
-        // of (moved node, d_ij, open), ascending in the moved node since `moved` is ascending.
-        let mut touched = vec![false; n];
-        let mut ins_off = vec![0u32; n + 1];
-        for (&i, cands) in moved.iter().zip(&fresh) {
-            touched[i as usize] = true;
-            for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
-                ins_off[c.j as usize + 1] += 1;
-                touched[c.j as usize] = true;
-            }
-            let ch = &old[i as usize / CHUNK];
-            let t = i as usize % CHUNK;
-            for &j in &ch.nbr[ch.offsets[t] as usize..ch.offsets[t + 1] as usize] {
-                touched[j as usize] = true;
-            }
-        }
-        for k in 0..n {
-            ins_off[k + 1] += ins_off[k];
-        }
-        let mut fill = ins_off.clone();
-        let mut inserts = vec![
-            Cand {
-                j: 0,
-                d: 0.0,
-                open: false
-            };
-            ins_off[n] as usize
-        ];
-        for (&i, cands) in moved.iter().zip(&fresh) {
-            for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
-                let k = &mut fill[c.j as usize];
-                inserts[*k as usize] = Cand { j: i, ..*c };
-                *k += 1;
-            }
-        }
-        let remake = |c: usize| -> Option<ChunkLists> {
-            let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
-            if !nodes.clone().any(|i| touched[i]) {
-                return None;
-            }
-            let mut out = ChunkLists::with_capacity(nodes.len());
-            let (mut kept, mut merged) = (Vec::with_capacity(64), Vec::with_capacity(64));
-            for i in nodes {
-                let t = i - c * CHUNK;
-                if slot[i] != u32::MAX {
-                    out.push_node(&fresh[slot[i] as usize]);
-                    continue;
-                }
-                if !touched[i] {
-                    out.copy_node(&old[c], t);
-                    continue;
-                }
-                kept.clear();
-                old[c].node_cands(t, &mut kept);
-                // Moved nodes leave (those still near come back from their new lists), and the
-                // two ascending sequences merge into one.
-                kept.retain(|e: &Cand| slot[e.j as usize] == u32::MAX);
-                let add = &inserts[ins_off[i] as usize..ins_off[i + 1] as usize];
-                merge_by_node(&kept, add, &mut merged);
-                out.push_node(&merged);
-            }
-            Some(out)
-        };
+        let plan = UpdatePlan::of(n, &moved, &fresh, &old);
+        let remake = |c: usize| plan.remake(c, n, &old[c], &fresh);
         let remade: Vec<Option<ChunkLists>> = (0..n_chunks).into_par_iter().map(remake).collect();
         self.chunks = remade
             .into_iter()
@@ -605,6 +539,105 @@ fn merge_by_node(a: &[Cand], b: &[Cand], out: &mut Vec<Cand>) {
     }
     out.extend_from_slice(&a[x..]);
     out.extend_from_slice(&b[y..]);
+}
+
+/// How an update changes the lists of the nodes that did not move: which nodes are touched (their
+/// list gains or may lose a moved node) and, per node, the pairs to insert.
+struct UpdatePlan {
+    /// Index of each node in `moved`, `u32::MAX` for the nodes that did not move.
+    slot: Vec<u32>,
+    /// Nodes whose list changes (the moved ones included).
+    touched: Vec<bool>,
+    /// CSR offsets into `inserts` per node.
+    ins_off: Vec<u32>,
+    /// Pairs to insert, per node ascending in the moved node (a counting sort by node of the moved
+    /// nodes' fresh candidates; ascending since `moved` is).
+    inserts: Vec<Cand>,
+}
+
+impl UpdatePlan {
+    /// The plan of an update that re-binned `moved` (ascending) with fresh lists `fresh`, over the
+    /// old lists `old` of `n` nodes.
+    fn of(n: usize, moved: &[u32], fresh: &[Vec<Cand>], old: &[ChunkLists]) -> UpdatePlan {
+        let mut slot = vec![u32::MAX; n];
+        for (k, &i) in moved.iter().enumerate() {
+            slot[i as usize] = k as u32;
+        }
+        let mut touched = vec![false; n];
+        let mut ins_off = vec![0u32; n + 1];
+        for (&i, cands) in moved.iter().zip(fresh) {
+            touched[i as usize] = true;
+            for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
+                ins_off[c.j as usize + 1] += 1;
+                touched[c.j as usize] = true;
+            }
+            let ch = &old[i as usize / CHUNK];
+            let t = i as usize % CHUNK;
+            for &j in &ch.nbr[ch.offsets[t] as usize..ch.offsets[t + 1] as usize] {
+                touched[j as usize] = true;
+            }
+        }
+        for k in 0..n {
+            ins_off[k + 1] += ins_off[k];
+        }
+        let mut fill = ins_off.clone();
+        let empty = Cand {
+            j: 0,
+            d: 0.0,
+            open: false,
+        };
+        let mut inserts = vec![empty; ins_off[n] as usize];
+        for (&i, cands) in moved.iter().zip(fresh) {
+            for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
+                let k = &mut fill[c.j as usize];
+                inserts[*k as usize] = Cand { j: i, ..*c };
+                *k += 1;
+            }
+        }
+        UpdatePlan {
+            slot,
+            touched,
+            ins_off,
+            inserts,
+        }
+    }
+
+    /// Chunk `c`'s new lists (`None`: none of its nodes is touched, keep `old`): a moved node takes
+    /// its fresh list, a touched one its old list without the moved nodes merged with its inserts.
+    fn remake(
+        &self,
+        c: usize,
+        n: usize,
+        old: &ChunkLists,
+        fresh: &[Vec<Cand>],
+    ) -> Option<ChunkLists> {
+        let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
+        if !nodes.clone().any(|i| self.touched[i]) {
+            return None;
+        }
+        let mut out = ChunkLists::with_capacity(nodes.len());
+        let (mut kept, mut merged) = (Vec::with_capacity(64), Vec::with_capacity(64));
+        for i in nodes {
+            let t = i - c * CHUNK;
+            if self.slot[i] != u32::MAX {
+                out.push_node(&fresh[self.slot[i] as usize]);
+                continue;
+            }
+            if !self.touched[i] {
+                out.copy_node(old, t);
+                continue;
+            }
+            kept.clear();
+            old.node_cands(t, &mut kept);
+            // Moved nodes leave (those still near come back from their new lists), and the two
+            // ascending sequences merge into one.
+            kept.retain(|e: &Cand| self.slot[e.j as usize] == u32::MAX);
+            let add = &self.inserts[self.ins_off[i] as usize..self.ins_off[i + 1] as usize];
+            merge_by_node(&kept, add, &mut merged);
+            out.push_node(&merged);
+        }
+        Some(out)
+    }
 }
 
 /// What a fresh search for one node's list needs: the cell grid over the binned positions and the
