@@ -80,6 +80,8 @@ pub struct MemoryReport {
     /// The simulation state's arrays: per-node positions, velocities, forces, β, counts, energies, and
     /// the per-bond intact flags.
     pub state_bytes: usize,
+    /// `NeighbourList::heap_bytes`: the short-range contact candidates and their binned positions.
+    pub contact_list_bytes: usize,
     /// Resident set after building the body (kB, `VmRSS`).
     pub rss_after_body_kb: Option<u64>,
     /// Resident set once the simulation is set up (kB).
@@ -98,21 +100,6 @@ fn proc_status_kb(field: &str) -> Option<u64> {
         .trim()
         .parse()
         .ok()
-}
-
-/// Heap bytes of the state's arrays.
-fn state_bytes(st: &crate::sim::state::State) -> usize {
-    use std::mem::size_of_val;
-    let three = |v: &[Vec<f64>; 3]| v.iter().map(|c| size_of_val(&c[..])).sum::<usize>();
-    three(&st.pos)
-        + three(&st.vel)
-        + three(&st.force)
-        + size_of_val(&st.intact[..])
-        + size_of_val(&st.beta[..])
-        + size_of_val(&st.beta_next[..])
-        + size_of_val(&st.intact_count[..])
-        + size_of_val(&st.damping_power[..])
-        + size_of_val(&st.broken_energy[..])
 }
 
 /// CPU time of this process (s).
@@ -248,7 +235,8 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         bytes_per_bond: sim.body.bonds.bytes_per_bond(),
         memory: MemoryReport {
             body_bytes: sim.body.heap_bytes(),
-            state_bytes: state_bytes(&sim.state),
+            state_bytes: sim.state.heap_bytes(),
+            contact_list_bytes: sim.contact_list_bytes(),
             rss_after_body_kb: setup.rss_after_body_kb,
             rss_after_setup_kb: setup.rss_after_setup_kb,
             peak_rss_kb: proc_status_kb("VmHWM:"),

@@ -438,6 +438,29 @@ impl NeighbourList {
         }
     }
 
+    /// Heap bytes of the lists and the binned positions (the memory report of `bench --json`).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let chunks: usize = self
+            .chunks
+            .iter()
+            .map(|c| {
+                size_of_val(&c.offsets[..])
+                    + size_of_val(&c.nbr[..])
+                    + size_of_val(&c.reach[..])
+                    + size_of_val(&c.open_offsets[..])
+                    + size_of_val(&c.open_nbr[..])
+                    + size_of_val(&c.open_reach[..])
+            })
+            .sum();
+        chunks
+            + self
+                .built_at
+                .iter()
+                .map(|v| size_of_val(&v[..]))
+                .sum::<usize>()
+    }
+
     /// Candidates listed in all (each pair counted from both ends) and those that are not bonds.
     pub fn len(&self) -> (usize, usize) {
         self.chunks

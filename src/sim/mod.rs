@@ -330,6 +330,13 @@ impl Simulation {
         })
     }
 
+    /// Heap bytes of the short-range contact list (0 without short-range contact).
+    pub fn contact_list_bytes(&self) -> usize {
+        self.contact
+            .as_ref()
+            .map_or(0, |(_, list, _)| list.heap_bytes())
+    }
+
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
         self.step

@@ -31,6 +31,21 @@ pub struct State {
 }
 
 impl State {
+    /// Heap bytes of the state's arrays (the memory report of `bench --json`).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let three = |v: &[Vec<f64>; 3]| v.iter().map(|c| size_of_val(&c[..])).sum::<usize>();
+        three(&self.pos)
+            + three(&self.vel)
+            + three(&self.force)
+            + size_of_val(&self.intact[..])
+            + size_of_val(&self.beta[..])
+            + size_of_val(&self.beta_next[..])
+            + size_of_val(&self.intact_count[..])
+            + size_of_val(&self.damping_power[..])
+            + size_of_val(&self.broken_energy[..])
+    }
+
     /// The undeformed, resting state of a body.
     pub fn new(body: &Body) -> State {
         let n = body.nodes();
