@@ -193,6 +193,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             threads: args.pool.threads(),
             jobs: args.pool.jobs as usize,
             vtu: !args.no_vtu,
+            frames: !args.pool.no_frames,
         };
         return scale_out::emit(dir, &info, &points, opts);
     }
@@ -235,6 +236,8 @@ pub(super) fn emit_jobs(
     overrides: &[String],
     points: &[Point],
     threads: Option<usize>,
+    vtu: bool,
+    frames: bool,
 ) -> Result<(), CliError> {
     let info = SweepInfo {
         program: Program::current(),
@@ -256,7 +259,8 @@ pub(super) fn emit_jobs(
     let opts = scale_out::EmitOptions {
         threads,
         jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
-        vtu: true,
+        vtu,
+        frames,
     };
     scale_out::emit(dir, &info, points, opts)
 }

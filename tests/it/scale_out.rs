@@ -91,7 +91,7 @@ fn slurm_jobs_run_from_anywhere_skip_finished_points_and_collect_names_the_missi
     let dir = tempfile::tempdir().expect("tempdir");
     let path = fake_bin(dir.path());
     let jobs = dir.path().join("jobs");
-    emit(&jobs, &["--threads", "2", "--no-vtu"]);
+    emit(&jobs, &["--threads", "2", "--no-vtu", "--no-frames"]);
     let script = jobs.join("sweep.slurm");
     let s = read(&script);
     let abs = std::fs::canonicalize(&jobs).expect("abs");
@@ -125,6 +125,10 @@ fn slurm_jobs_run_from_anywhere_skip_finished_points_and_collect_names_the_missi
         assert!(
             !point.join("final.vtu").exists(),
             "--no-vtu reaches the jobs"
+        );
+        assert!(
+            !point.join("frames.bin").exists(),
+            "--no-frames reaches the jobs"
         );
         let log = read(&jobs.join(format!("logs/{p}.log")));
         assert!(log.contains(&format!("{p}: done in")), "{log}");
@@ -194,6 +198,7 @@ fn parallel_script_defaults_to_emit_jobs_refuses_zero_and_logs_per_point() {
     let out = parallel(&["2", "v150"]);
     assert!(out.status.success(), "{}", text(&out));
     assert!(jobs.join("v150/final.vtu").is_file());
+    assert!(jobs.join("v150/frames.bin").is_file(), "frames by default");
     assert!(!jobs.join("v060").exists(), "only the named point runs");
     assert!(read(&jobs.join("logs/v150.log")).contains("v150: done in"));
     assert!(parallel(&[]).status.success());

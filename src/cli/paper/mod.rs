@@ -241,6 +241,8 @@ fn emit(
         &args.overrides,
         &named,
         args.pool.threads(),
+        args.vtu,
+        !args.pool.no_frames,
     )?;
     println!(
         "  then:         pdimpact paper --hypothesis {}{} --runs {} --out OUT   (reuses these runs, runs the ballistic-limit probes)",

@@ -41,6 +41,13 @@ pub struct EmitOptions {
     pub jobs: usize,
     /// Write each point's `final.vtu` (`--no-vtu` clears it).
     pub vtu: bool,
+    /// Write each point's `frames.bin` (`--no-frames` clears it).
+    pub frames: bool,
+}
+
+/// Serde default of a flag that was always on before it became optional.
+fn yes() -> bool {
+    true
 }
 
 /// `jobs.json`: how each point is run, so a job needs nothing but DIR.
@@ -50,6 +57,9 @@ pub struct JobsFile {
     pub program: Program,
     /// Write each point's `final.vtu`.
     pub vtu: bool,
+    /// Write each point's `frames.bin` (absent in job files written before it existed: yes).
+    #[serde(default = "yes")]
+    pub frames: bool,
     /// The points, in array-index order.
     pub points: Vec<JobPoint>,
 }
@@ -128,6 +138,7 @@ pub fn emit(
     let jobs_file = JobsFile {
         program: program.clone(),
         vtu: opts.vtu,
+        frames: opts.frames,
         points: job_points,
     };
     let json = serde_json::to_vec_pretty(&jobs_file).map_err(anyhow::Error::from)?;
@@ -267,7 +278,7 @@ fn plural(n: usize, what: &str) -> String {
 
 /// The point `path` (`DIR/LABEL`, or `LABEL` inside DIR) of an emitted sweep, as a direct sweep would
 /// plan it: the stored preset, named by the base preset and its overrides.
-fn job_point(path: &Path) -> Result<(Point, bool), CliError> {
+fn job_point(path: &Path) -> Result<(Point, [bool; 2]), CliError> {
     let bad = |why: String| CliError::Input(format!("--run-point {}: {why}", path.display()));
     let label = path
         .file_name()
@@ -305,18 +316,18 @@ fn job_point(path: &Path) -> Result<(Point, bool), CliError> {
             label,
             scenario,
         },
-        jobs.vtu,
+        [jobs.vtu, jobs.frames],
     ))
 }
 
 /// `sweep --run-point DIR/LABEL`: one emitted point, skipped when its results are complete.
 pub fn run_point(path: &Path, threads: Option<usize>, quiet: bool) -> Result<(), CliError> {
-    let (point, vtu) = job_point(path)?;
+    let (point, [vtu, frames]) = job_point(path)?;
     let opts = PoolOptions {
         jobs: 1,
         threads,
         vtu,
-        frames: true,
+        frames,
         quiet,
     };
     let report = run_points(std::slice::from_ref(&point), &opts, &mut |_| Ok(()))?;
