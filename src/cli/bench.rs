@@ -248,37 +248,45 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
             serde_json::to_string_pretty(&report).map_err(|e| CliError::Runtime(e.into()))?
         );
     } else {
-        println!(
-            "{}: {} nodes, {} directed bonds, {} threads, {} steps in {:.3} s\n  whole step: {:.3e} bond updates/s ({:.3e} per thread), {:.1} steps/s\n  force evaluation: {:.3e} bond updates/s ({:.3e} per thread)\n  contact list updates: {} ({} nodes re-binned)\n  phases (s): bonds {:.3}, contact {:.3} (list updates {:.3}), projectile {:.3}, integration {:.3}; observers {:.2} ms/sample, snapshot {:.2} ms\n  setup (s): {:.3} (body {:.3}, ω_max {:.3} by {}, start {:.3}); {:.1} bytes per bond",
-            report.preset,
-            report.nodes,
-            directed,
-            threads,
-            steps,
-            wall,
-            per_s,
-            report.bond_updates_per_s_per_thread,
-            steps as f64 / wall,
-            force_per_s,
-            report.force_bond_updates_per_s_per_thread,
-            report.neighbour_list_builds,
-            report.neighbour_list_rebinned_nodes,
-            phases.bonds_s,
-            phases.contact_s,
-            phases.contact_rebuild_s,
-            phases.projectile_s,
-            phases.integration_s,
-            observers_ms,
-            snapshot_ms,
-            report.setup_s,
-            report.body_s,
-            report.stability_s,
-            report.omega_max_method,
-            report.start_s,
-            report.bytes_per_bond
-        );
+        println!("{}", report.text());
     }
     Ok(())
+}
+
+impl BenchReport {
+    /// The report as `pdimpact bench` prints it without `--json`.
+    fn text(&self) -> String {
+        let p = &self.phases;
+        format!(
+            "{}: {} nodes, {} directed bonds, {} threads, {} steps in {:.3} s\n  whole step: {:.3e} bond updates/s ({:.3e} per thread), {:.1} steps/s\n  force evaluation: {:.3e} bond updates/s ({:.3e} per thread)\n  contact list updates: {} ({} nodes re-binned)\n  phases (s): bonds {:.3}, contact {:.3} (list updates {:.3}), projectile {:.3}, integration {:.3}; observers {:.2} ms/sample, snapshot {:.2} ms\n  setup (s): {:.3} (body {:.3}, ω_max {:.3} by {}, start {:.3}); {:.1} bytes per bond",
+            self.preset,
+            self.nodes,
+            self.directed_bonds,
+            self.threads,
+            self.steps,
+            self.wall_time_s,
+            self.bond_updates_per_s,
+            self.bond_updates_per_s_per_thread,
+            self.steps as f64 / self.wall_time_s,
+            self.force_bond_updates_per_s,
+            self.force_bond_updates_per_s_per_thread,
+            self.neighbour_list_builds,
+            self.neighbour_list_rebinned_nodes,
+            p.bonds_s,
+            p.contact_s,
+            p.contact_rebuild_s,
+            p.projectile_s,
+            p.integration_s,
+            self.observers_ms,
+            self.snapshot_ms,
+            self.setup_s,
+            self.body_s,
+            self.stability_s,
+            self.omega_max_method,
+            self.start_s,
+            self.bytes_per_bond
+        )
+    }
 }
 
 /// Text of `presets show NAME --derived`: constants with units and equation numbers, stable step,
