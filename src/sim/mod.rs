@@ -276,26 +276,7 @@ impl Simulation {
         });
         let contact = match spec.model.short_range_contact {
             false => None,
-            true => {
-                let params = ContactParams {
-                    spacing_m: body.lattice.spacing_m,
-                    stiffness: 15.0 * body.constants.contact_micromodulus() / body.horizon_m
-                        * body.node_volume_m3,
-                };
-                let mut list = NeighbourList::default();
-                let table = BondTable::of(&body);
-                let pos = [&state.pos[0][..], &state.pos[1][..], &state.pos[2][..]];
-                let lat = &body.lattice;
-                let mut hook = |f| setup(SetupStage::Contact, f);
-                let mut build =
-                    || list.build_with(&params, pos, &lat.position, &lat.ijk, &table, &mut hook);
-                match &pool {
-                    Some(p) => p.install(build),
-                    None => build(),
-                }
-                .ok_or(SimError::Cancelled)?;
-                Some((params, list, table))
-            }
+            true => Some(first_contact_list(&body, &state, pool.as_ref(), setup)?),
         };
         let initial_kinetic_j = sphere.as_ref().map_or(0.0, Sphere::kinetic_energy);
         Ok(Simulation {
@@ -917,6 +898,33 @@ impl Simulation {
             None => f(),
         }
     }
+}
+
+/// The short-range contact's parameters (docs/MODEL.md §5 [D11]), the body's bond table and the first
+/// candidate list, built on `pool` when given; the setup hook can cancel it.
+fn first_contact_list(
+    body: &Body,
+    state: &State,
+    pool: Option<&rayon::ThreadPool>,
+    setup: &mut SetupHook,
+) -> Result<(ContactParams, NeighbourList, BondTable), SimError> {
+    let params = ContactParams {
+        spacing_m: body.lattice.spacing_m,
+        stiffness: 15.0 * body.constants.contact_micromodulus() / body.horizon_m
+            * body.node_volume_m3,
+    };
+    let mut list = NeighbourList::default();
+    let table = BondTable::of(body);
+    let pos = [&state.pos[0][..], &state.pos[1][..], &state.pos[2][..]];
+    let lat = &body.lattice;
+    let mut hook = |f| setup(SetupStage::Contact, f);
+    let mut build = || list.build_with(&params, pos, &lat.position, &lat.ijk, &table, &mut hook);
+    match pool {
+        Some(p) => p.install(build),
+        None => build(),
+    }
+    .ok_or(SimError::Cancelled)?;
+    Ok((params, list, table))
 }
 
 #[cfg(test)]
