@@ -291,22 +291,9 @@ impl NeighbourList {
         let n = x0.len();
         let n_chunks = n.div_ceil(CHUNK);
         self.built_at = std::array::from_fn(|c| pos[c].to_vec());
-        let cut = params.cutoff();
-        let b = [
-            &self.built_at[0][..],
-            &self.built_at[1][..],
-            &self.built_at[2][..],
-        ];
-        let grid = CellGrid::new(b, cut);
-        let search = Search {
-            grid: &grid,
-            binned: b,
-            cut,
-            params,
-            x0,
-            ijk,
-            bonds,
-        };
+        let b = as_slices(&self.built_at);
+        let grid = CellGrid::new(b, params.cutoff());
+        let search = Search::new(&grid, b, params, x0, ijk, bonds);
         let mut chunks = Vec::with_capacity(n_chunks);
         let mut start = 0;
         while start < n_chunks {
@@ -380,22 +367,9 @@ impl NeighbourList {
                 self.built_at[c][i as usize] = pos[c][i as usize];
             }
         }
-        let cut = params.cutoff();
-        let b = [
-            &self.built_at[0][..],
-            &self.built_at[1][..],
-            &self.built_at[2][..],
-        ];
-        let grid = CellGrid::new(b, cut);
-        let search = Search {
-            grid: &grid,
-            binned: b,
-            cut,
-            params,
-            x0,
-            ijk,
-            bonds,
-        };
+        let b = as_slices(&self.built_at);
+        let grid = CellGrid::new(b, params.cutoff());
+        let search = Search::new(&grid, b, params, x0, ijk, bonds);
         let fresh_of =
             |i: usize, found: &mut Vec<(u32, f64)>, out: &mut Vec<Cand>| search.list(i, found, out);
         let old = std::mem::take(&mut self.chunks);
@@ -663,6 +637,11 @@ impl UpdatePlan {
     }
 }
 
+/// Three per-component arrays as slices.
+fn as_slices(v: &[Vec<f64>; 3]) -> [&[f64]; 3] {
+    [&v[0][..], &v[1][..], &v[2][..]]
+}
+
 /// What a fresh search for one node's list needs: the cell grid over the binned positions and the
 /// pair data.
 struct Search<'a> {
@@ -675,7 +654,26 @@ struct Search<'a> {
     bonds: &'a BondTable,
 }
 
-impl Search<'_> {
+impl<'a> Search<'a> {
+    fn new(
+        grid: &'a CellGrid,
+        binned: [&'a [f64]; 3],
+        params: &'a ContactParams,
+        x0: &'a [[f64; 3]],
+        ijk: &'a [[i32; 3]],
+        bonds: &'a BondTable,
+    ) -> Search<'a> {
+        Search {
+            grid,
+            binned,
+            cut: params.cutoff(),
+            params,
+            x0,
+            ijk,
+            bonds,
+        }
+    }
+
     /// Node `i`'s candidates, ascending in the neighbour, into `out` (`found` is scratch).
     fn list(&self, i: usize, found: &mut Vec<(u32, f64)>, out: &mut Vec<Cand>) {
         found.clear();
