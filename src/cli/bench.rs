@@ -15,9 +15,12 @@ use crate::sim::{observe, stability, PhaseTimes, SimError, Simulation};
 pub struct BenchArgs {
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Steps to time (after 20 warm-up steps).
+    /// Steps to time (after the warm-up steps).
     #[arg(long, default_value_t = 300)]
     pub steps: u64,
+    /// Untimed steps before the timed ones (e.g. 1000 to time the damaged plate after perforation).
+    #[arg(long, default_value_t = 20)]
+    pub warmup: u64,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -171,8 +174,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
     let scenario = load_case(&args.case)?;
     let (mut sim, setup) = timed_setup(&scenario, args.case.threads)?;
     let directed = sim.body.bonds.directed;
-    let warm = 20;
-    for _ in 0..warm {
+    for _ in 0..args.warmup {
         sim.step().map_err(|e| CliError::Runtime(e.into()))?;
     }
     let steps = args.steps.max(1);
