@@ -148,6 +148,14 @@ pub const TINY: [&str; 8] = [
     "run.end_time_s=6e-6",
 ];
 
+/// `pdimpact run -q --out OUT` on [`TINY`] with the `extra` flags.
+pub fn run_tiny(out: &std::path::Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", "-q", "--out", out.to_str().expect("utf-8")];
+    args.extend(TINY);
+    args.extend(extra);
+    pdimpact(&args)
+}
+
 /// Runs the `pdimpact` binary built for these tests with `args`.
 pub fn pdimpact(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pdimpact"))

@@ -11,7 +11,7 @@ use pdimpact::export::{Frames, FramesError, FRAMES_FILE};
 use pdimpact::sim::{observe, Simulation};
 use pdimpact::snapshot::{Grid, Snapshot};
 
-use crate::common::{pdimpact, TINY};
+use crate::common::{pdimpact, run_tiny, TINY};
 
 /// A small laminate (radius 4 mm, 6 plies, so 5 delamination maps) hit hard enough to break bonds
 /// within 4 µs; sampled every 4 steps, so 21 frames: more than one key-frame group ([`KEY_EVERY`] = 16).
@@ -189,19 +189,7 @@ fn run_writes_one_frame_per_time_series_row_and_no_frames_leaves_it_out() {
     );
 
     let plain = dir.path().join("plain");
-    let out = pdimpact(&[
-        "run",
-        "-q",
-        "--out",
-        plain.to_str().expect("utf-8"),
-        "--preset",
-        "small-plate",
-        "--set",
-        "geometry.radius_m=0.004",
-        "--set",
-        "run.end_time_s=1e-6",
-        "--no-frames",
-    ]);
+    let out = run_tiny(&plain, &["--no-frames"]);
     assert!(
         out.status.success(),
         "{}",

@@ -20,7 +20,7 @@ use pdimpact::tui::replay::open_run;
 use pdimpact::tui::theme::{ColorDepth, Theme};
 use pdimpact::tui::ui;
 
-use crate::common::pdimpact;
+use crate::common::{pdimpact, run_tiny};
 use crate::vtu_reader::Vtu;
 
 const DT: f64 = 2e-7;
@@ -421,19 +421,7 @@ fn folders_that_are_not_complete_runs_get_a_message_naming_what_is_missing() {
     );
     // A run without frames says why and how to get them.
     let plain = tmp.path().join("plain");
-    let out = pdimpact(&[
-        "run",
-        "-q",
-        "--no-frames",
-        "--out",
-        plain.to_str().expect("utf-8"),
-        "--preset",
-        "small-plate",
-        "--set",
-        "geometry.radius_m=0.004",
-        "--set",
-        "run.end_time_s=1e-6",
-    ]);
+    let out = run_tiny(&plain, &["--no-frames"]);
     assert!(out.status.success());
     let e = err(&plain);
     assert!(
