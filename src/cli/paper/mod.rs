@@ -92,12 +92,62 @@ fn overrides(h: &Hypothesis, plate: Plate, extra: &[String]) -> Vec<String> {
     h.set.iter().chain(group).chain(extra).cloned().collect()
 }
 
+/// How much of the paper a scorecard covers: `--quick` and `--screen` read as one choice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Depth {
+    /// Every case: Fig. 9 at 18 velocities, limits to ±2 m/s.
+    Full,
+    /// Fig. 9 at 6 velocities, limits to ±5 m/s.
+    Quick,
+    /// The Table 1 cases and statements 1–4 only, no limits.
+    Screen,
+}
+
+impl Depth {
+    /// The Fig. 9 velocities it runs (none in a screen).
+    pub fn fig9(self) -> &'static [u32] {
+        match self {
+            Depth::Full => &FIG9_FULL,
+            Depth::Quick => &FIG9_QUICK,
+            Depth::Screen => &[],
+        }
+    }
+
+    /// Half-width of the ballistic-limit brackets (m/s).
+    fn limit_tol(self) -> f64 {
+        match self {
+            Depth::Full => LIMIT_TOL.0,
+            Depth::Quick | Depth::Screen => LIMIT_TOL.1,
+        }
+    }
+
+    /// The flag that selects it, with a leading space ("" for a full scorecard).
+    fn flag(self) -> &'static str {
+        match self {
+            Depth::Full => "",
+            Depth::Quick => " --quick",
+            Depth::Screen => " --screen",
+        }
+    }
+}
+
+impl PaperArgs {
+    /// `--quick` / `--screen` as one value (clap refuses both at once).
+    pub fn depth(&self) -> Depth {
+        match (self.quick, self.screen) {
+            (_, true) => Depth::Screen,
+            (true, false) => Depth::Quick,
+            (false, false) => Depth::Full,
+        }
+    }
+}
+
 /// Statements a `--screen` decides: those of Table 1.
 pub const SCREEN_STATEMENTS: std::ops::RangeInclusive<u32> = 1..=4;
 
-/// Every case the statements need; with `screen`, only the Table 1 cases.
-pub fn cases(quick: bool, screen: bool) -> BTreeSet<Case> {
-    if screen {
+/// Every case the statements need at `depth`; a screen needs only the Table 1 cases.
+pub fn cases(depth: Depth) -> BTreeSet<Case> {
+    if depth == Depth::Screen {
         return Plate::ALL.iter().map(|&p| Case::rate(p, 60)).collect();
     }
     let mut set = BTreeSet::new();
@@ -106,8 +156,7 @@ pub fn cases(quick: bool, screen: bool) -> BTreeSet<Case> {
             set.insert(Case::rate(p, v));
         }
     }
-    let fig9: &[u32] = if quick { &FIG9_QUICK } else { &FIG9_FULL };
-    for &v in fig9 {
+    for &v in depth.fig9() {
         set.insert(Case::rate(Plate::Lam45, v));
     }
     for v in [60, 100, 140] {
@@ -156,7 +205,7 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         hashed: true,
     };
     // Plan every case first: bad input stops here, before anything runs.
-    let cases: Vec<Case> = cases(args.quick, args.screen).into_iter().collect();
+    let cases: Vec<Case> = cases(args.depth()).into_iter().collect();
     let points: Vec<Point> = cases
         .iter()
         .map(|&c| store.point(&c.label(), load_case(&h, c, &args.overrides)?))
@@ -176,7 +225,7 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
             results.insert(*case, (point.clone(), s.clone()));
         }
     }
-    let (limits, probes_ran) = if args.screen {
+    let (limits, probes_ran) = if args.depth() == Depth::Screen {
         (Vec::new(), 0)
     } else {
         limits(args, &h, &results, &store, &opts)?
@@ -201,12 +250,10 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
         h.name,
         card.score,
         card.statements.len(),
-        if args.quick {
-            " (quick)"
-        } else if args.screen {
-            " (screen: Table 1 only)"
-        } else {
-            ""
+        match args.depth() {
+            Depth::Full => "",
+            Depth::Quick => " (quick)",
+            Depth::Screen => " (screen: Table 1 only)",
         },
         card.runs.len(),
         ran_now,
@@ -247,7 +294,7 @@ fn emit(
     println!(
         "  then:         pdimpact paper --hypothesis {}{} --runs {} --out OUT   (reuses these runs, runs the ballistic-limit probes)",
         args.hypothesis,
-        if args.quick { " --quick" } else { "" },
+        args.depth().flag(),
         dir.display()
     );
     Ok(())
@@ -262,7 +309,7 @@ fn limits(
     store: &Store,
     opts: &PoolOptions,
 ) -> Result<(Vec<ballistic::Limit>, usize), CliError> {
-    let tol = if args.quick { LIMIT_TOL.1 } else { LIMIT_TOL.0 };
+    let tol = args.depth().limit_tol();
     let searches: Vec<Search> = Plate::ALL
         .iter()
         .map(|&p| Search {

@@ -171,11 +171,8 @@ pub fn scorecard(
             .next()
             .map_or(0.3, |(p, _)| p.scenario.spec.output.damage_threshold)
     });
-    let fig9: Vec<u32> = if args.quick {
-        super::FIG9_QUICK.to_vec()
-    } else {
-        super::FIG9_FULL.to_vec()
-    };
+    let depth = args.depth();
+    let fig9 = depth.fig9().to_vec();
     let mut ev = Evidence {
         fig9_velocities: fig9.clone(),
         ..Evidence::default()
@@ -205,7 +202,7 @@ pub fn scorecard(
         );
     }
     let mut statements = rules::score(&ev);
-    if args.screen {
+    if depth == super::Depth::Screen {
         statements.retain(|s| super::SCREEN_STATEMENTS.contains(&s.id));
     }
     let mut runs: BTreeMap<String, RunCost> = BTreeMap::new();
@@ -259,9 +256,9 @@ pub fn scorecard(
             laminate: h.laminate.clone(),
         },
         damage_threshold: phi_c,
-        quick: args.quick,
-        screen: args.screen,
-        fig9_velocities_m_s: if args.screen { Vec::new() } else { fig9 },
+        quick: depth == super::Depth::Quick,
+        screen: depth == super::Depth::Screen,
+        fig9_velocities_m_s: fig9,
         score: statements.iter().filter(|s| s.reproduced).count(),
         statements,
         limits: limit_table,
