@@ -247,6 +247,12 @@ pub struct Regions {
     faces: Vec<(u32, u8)>,
     /// Edge-slice nodes, ascending: (node, cell = layer · bins + bin).
     edge: Vec<(u32, u32)>,
+    /// The interlayer runs (indices into `BondSet::runs`), with the count slot of their first node
+    /// (0: the bond goes down, 2: up) and of their neighbour.
+    interlayer_runs: Vec<(u32, usize, usize)>,
+    /// Per node, [bonds down, 0, bonds up, 0]: the totals of [`interlayer_counts`], which do not
+    /// change during a run (empty for isotropic bodies).
+    interlayer_totals: Vec<[u32; 4]>,
 }
 
 const TOP: u8 = 1;
@@ -261,6 +267,8 @@ impl Regions {
         let mut r = Regions {
             faces: Vec::new(),
             edge: Vec::new(),
+            interlayer_runs: Vec::new(),
+            interlayer_totals: Vec::new(),
         };
         for i in 0..body.nodes() {
             let layer = body.lattice.layer(i);
@@ -280,6 +288,23 @@ impl Regions {
             if let Some(bin) = edge_bin(body, i) {
                 r.edge.push((i as u32, (layer * bins + bin) as u32));
             }
+        }
+        let b = &body.bonds;
+        for (k, run) in b.runs.iter().enumerate() {
+            if b.families[run.family as usize].kind != FamilyKind::Interlayer {
+                continue;
+            }
+            // The first node sees the bond below (dk < 0) or above; the neighbour sees it the other way.
+            let dk = b.stencils[run.stencil as usize].d[2];
+            let (slot_i, slot_j) = if dk < 0 { (0, 2) } else { (2, 0) };
+            if r.interlayer_totals.is_empty() {
+                r.interlayer_totals = vec![[0u32; 4]; body.nodes()];
+            }
+            for t in 0..run.len as usize {
+                r.interlayer_totals[run.node as usize + t][slot_i] += 1;
+                r.interlayer_totals[run.nbr as usize + t][slot_j] += 1;
+            }
+            r.interlayer_runs.push((k as u32, slot_i, slot_j));
         }
         r
     }
@@ -442,24 +467,25 @@ pub fn cross_section(body: &Body, phi: &[f64]) -> Grid {
     g
 }
 
-/// Per-node interlayer bond counts: (total below, broken below, total above, broken above).
+/// Per-node interlayer bond counts: (total below, broken below, total above, broken above); the totals
+/// come from the run's regions (found once), the broken counts from the runs that have a broken bond.
 pub fn interlayer_counts(sim: &Simulation) -> Vec<[u32; 4]> {
     let b = &sim.body.bonds;
-    let mut out = vec![[0u32; 4]; sim.body.nodes()];
-    for run in &b.runs {
-        if b.families[run.family as usize].kind != FamilyKind::Interlayer {
+    let regions = sim.regions();
+    let mut out = regions.interlayer_totals.clone();
+    if out.is_empty() {
+        return vec![[0u32; 4]; sim.body.nodes()];
+    }
+    for &(k, slot_i, slot_j) in &regions.interlayer_runs {
+        let run = &b.runs[k as usize];
+        let intact = &sim.state.intact[run.bond as usize..(run.bond + run.len) as usize];
+        // Most runs have no broken bond: one fast scan finds them.
+        if !intact.contains(&0) {
             continue;
         }
-        // The first node sees the bond below (dk < 0) or above; the neighbour sees it the other way.
-        let dk = b.stencils[run.stencil as usize].d[2];
-        let (slot_i, slot_j) = if dk < 0 { (0, 2) } else { (2, 0) };
-        for t in 0..run.len as usize {
-            let broken = u32::from(sim.state.intact[run.bond as usize + t] == 0);
-            for (node, slot) in [(run.node, slot_i), (run.nbr, slot_j)] {
-                let node = node as usize + t;
-                out[node][slot] += 1;
-                out[node][slot + 1] += broken;
-            }
+        for (t, _) in intact.iter().enumerate().filter(|(_, &x)| x == 0) {
+            out[run.node as usize + t][slot_i + 1] += 1;
+            out[run.nbr as usize + t][slot_j + 1] += 1;
         }
     }
     out
