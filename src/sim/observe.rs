@@ -4,6 +4,7 @@
 use rayon::prelude::*;
 
 use super::Simulation;
+use crate::model::bonds::Group;
 use crate::model::lattice::{Shape, RADIUS_TOL};
 use crate::model::material::FamilyKind;
 use crate::model::Body;
@@ -31,30 +32,12 @@ pub fn damage(sim: &Simulation) -> Vec<f64> {
 /// depend on the thread count.
 pub fn strain_energy(sim: &Simulation) -> f64 {
     let b = &sim.body.bonds;
-    let st = &sim.state;
-    let v = sim.body.node_volume_m3;
-    let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
     let per_group: Vec<f64> = sim.install(|| {
         b.groups
             .par_iter()
             .map(|g| {
-                let n0 = g.nodes.0 as usize;
                 let mut acc = vec![0.0; (g.nodes.1 - g.nodes.0) as usize];
-                for run in &b.runs[g.runs.0 as usize..g.runs.1 as usize] {
-                    let sten = &b.stencils[run.stencil as usize];
-                    let c = b.families[run.family as usize].micromodulus * sten.nu;
-                    let (i, j, n) = (run.node as usize, run.nbr as usize, run.len as usize);
-                    let bond = run.bond as usize;
-                    run_strain(
-                        0.5 * c * sten.len * v * v,
-                        std::array::from_fn(|c| f64::from(run.wrap[c]) * st.box_m[c]),
-                        (sten.len, sten.inv_len),
-                        pos.map(|p| &p[i..i + n]),
-                        pos.map(|p| &p[j..j + n]),
-                        &st.intact[bond..bond + n],
-                        &mut acc[i - n0..i - n0 + n],
-                    );
-                }
+                group_strain(sim, g, &mut acc);
                 acc.iter().sum::<f64>()
             })
             .collect()
@@ -62,61 +45,62 @@ pub fn strain_energy(sim: &Simulation) -> f64 {
     per_group.iter().sum()
 }
 
-/// acc_t += k s² over one run's intact bonds (separate slices so that the loop vectorises), with the
-/// widest vector instructions the CPU has, chosen at run time as the bond kernel does (`sim::force`):
-/// only IEEE add/mul/sub/sqrt, so every path gives the same bits.
-#[inline]
-fn run_strain(
-    k: f64,
-    shift: [f64; 3],
-    len: (f64, f64),
-    xi: [&[f64]; 3],
-    xj: [&[f64]; 3],
-    intact: &[u8],
-    acc: &mut [f64],
-) {
+/// acc += ½ c ν s² ‖ξ‖ V² of one group's intact bonds, per first node (acc indexed from the group's
+/// first node), with the widest vector instructions the CPU has, chosen once per group at run time as
+/// the bond kernel does (`sim::force::bond_forces`): only IEEE add/mul/sub/sqrt, so every path gives
+/// the same bits.
+fn group_strain(sim: &Simulation, g: &Group, acc: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { run_strain_avx512(k, shift, len, xi, xj, intact, acc) };
+            return unsafe { group_strain_avx512(sim, g, acc) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { run_strain_avx2(k, shift, len, xi, xj, intact, acc) };
+            return unsafe { group_strain_avx2(sim, g, acc) };
         }
     }
-    run_strain_plain(k, shift, len, xi, xj, intact, acc);
+    group_strain_plain(sim, g, acc);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
-unsafe fn run_strain_avx512(
-    k: f64,
-    shift: [f64; 3],
-    len: (f64, f64),
-    xi: [&[f64]; 3],
-    xj: [&[f64]; 3],
-    intact: &[u8],
-    acc: &mut [f64],
-) {
-    run_strain_plain(k, shift, len, xi, xj, intact, acc);
+unsafe fn group_strain_avx512(sim: &Simulation, g: &Group, acc: &mut [f64]) {
+    group_strain_plain(sim, g, acc);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn run_strain_avx2(
-    k: f64,
-    shift: [f64; 3],
-    len: (f64, f64),
-    xi: [&[f64]; 3],
-    xj: [&[f64]; 3],
-    intact: &[u8],
-    acc: &mut [f64],
-) {
-    run_strain_plain(k, shift, len, xi, xj, intact, acc);
+unsafe fn group_strain_avx2(sim: &Simulation, g: &Group, acc: &mut [f64]) {
+    group_strain_plain(sim, g, acc);
 }
 
+#[inline(always)]
+fn group_strain_plain(sim: &Simulation, g: &Group, acc: &mut [f64]) {
+    let b = &sim.body.bonds;
+    let st = &sim.state;
+    let v = sim.body.node_volume_m3;
+    let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
+    let n0 = g.nodes.0 as usize;
+    for run in &b.runs[g.runs.0 as usize..g.runs.1 as usize] {
+        let sten = &b.stencils[run.stencil as usize];
+        let c = b.families[run.family as usize].micromodulus * sten.nu;
+        let (i, j, n) = (run.node as usize, run.nbr as usize, run.len as usize);
+        let bond = run.bond as usize;
+        run_strain_plain(
+            0.5 * c * sten.len * v * v,
+            std::array::from_fn(|c| f64::from(run.wrap[c]) * st.box_m[c]),
+            (sten.len, sten.inv_len),
+            pos.map(|p| &p[i..i + n]),
+            pos.map(|p| &p[j..j + n]),
+            &st.intact[bond..bond + n],
+            &mut acc[i - n0..i - n0 + n],
+        );
+    }
+}
+
+/// acc_t += k s² over one run's intact bonds (separate slices so that the loop vectorises).
 #[inline(always)]
 fn run_strain_plain(
     k: f64,
