@@ -53,6 +53,29 @@ pub enum Opened {
     Browse(Box<Listing>),
 }
 
+/// Reads and parses `dir/name`; a missing or bad file is an input error naming it and what it should
+/// have been (`what`, e.g. "a pdimpact scorecard").
+fn read_json<T: serde::de::DeserializeOwned>(
+    dir: &Path,
+    name: &str,
+    what: &str,
+) -> Result<T, CliError> {
+    let path = dir.join(name);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CliError::Input(format!("{}: cannot read: {e}", path.display())))?;
+    serde_json::from_str(&text)
+        .map_err(|e| CliError::Input(format!("{} is not {what}: {e}", path.display())))
+}
+
+/// " with K=V …" after a preset name when it was run with overrides, else nothing.
+fn with_overrides(overrides: &[String]) -> String {
+    if overrides.is_empty() {
+        String::new()
+    } else {
+        format!(" with {}", overrides.join(" "))
+    }
+}
+
 /// Recognise `dir` and read what the browser shows of it (no terminal needed: tests call this).
 /// `runs` is `--runs`.
 pub fn open(dir: &Path, runs: Option<&Path>) -> Result<Opened, CliError> {

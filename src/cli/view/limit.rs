@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use super::folder::{find_run, not_found};
+use super::{read_json, with_overrides};
 use crate::cli::ballistic::Limit;
 use crate::cli::CliError;
 use crate::tui::browse::{Chart, Entry, Listing, Open, Series, SeriesKind};
@@ -14,15 +15,7 @@ const FIT_POINTS: u32 = 120;
 
 /// Reads `dir/limit.json` (bad JSON is an input error naming the file).
 pub fn read_limit(dir: &Path) -> Result<Limit, CliError> {
-    let path = dir.join("limit.json");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| CliError::Input(format!("{}: cannot read: {e}", path.display())))?;
-    serde_json::from_str(&text).map_err(|e| {
-        CliError::Input(format!(
-            "{} is not a pdimpact ballistic limit: {e}",
-            path.display()
-        ))
-    })
+    read_json(dir, "limit.json", "a pdimpact ballistic limit")
 }
 
 /// The table of a ballistic-limit folder; `runs` is `--runs`.
@@ -32,11 +25,7 @@ pub fn listing(dir: &Path, runs: Option<&Path>) -> Result<Listing, CliError> {
         format!(
             "preset {}{}, searched {}–{} m/s to ±{} m/s",
             limit.preset,
-            if limit.overrides.is_empty() {
-                String::new()
-            } else {
-                format!(" with {}", limit.overrides.join(" "))
-            },
+            with_overrides(&limit.overrides),
             limit.range_m_s[0],
             limit.range_m_s[1],
             limit.tol_m_s

@@ -11,6 +11,7 @@ use serde::Deserialize;
 
 use super::folder::{find_run, not_found};
 use super::limit;
+use super::read_json;
 use crate::cli::CliError;
 use crate::tui::browse::{Entry, Listing, Open};
 
@@ -47,15 +48,7 @@ struct Card {
 
 /// Reads `dir/scorecard.json` (bad JSON is an input error naming the file).
 fn read_card(dir: &Path) -> Result<Card, CliError> {
-    let path = dir.join("scorecard.json");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| CliError::Input(format!("{}: cannot read: {e}", path.display())))?;
-    serde_json::from_str(&text).map_err(|e| {
-        CliError::Input(format!(
-            "{} is not a pdimpact scorecard: {e}",
-            path.display()
-        ))
-    })
+    read_json(dir, "scorecard.json", "a pdimpact scorecard")
 }
 
 /// The numbers of a statement by the case they name (the first word of each number's name).

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use super::{read_json, with_overrides};
 use crate::cli::sweep::{SweepInfo, SWEEP_INFO};
 use crate::cli::CliError;
 use crate::export::tables::SummaryRecord;
@@ -19,15 +20,7 @@ const MAX_LINES: usize = 6;
 
 /// Reads `dir/sweep.json` (bad JSON is an input error naming the file).
 pub fn read_info(dir: &Path) -> Result<SweepInfo, CliError> {
-    let path = dir.join(SWEEP_INFO);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| CliError::Input(format!("{}: cannot read: {e}", path.display())))?;
-    serde_json::from_str(&text).map_err(|e| {
-        CliError::Input(format!(
-            "{} is not a pdimpact sweep description: {e}",
-            path.display()
-        ))
-    })
+    read_json(dir, SWEEP_INFO, "a pdimpact sweep description")
 }
 
 /// The column heading of a varied key.
@@ -154,11 +147,7 @@ pub fn listing(dir: &Path) -> Result<Listing, CliError> {
         format!(
             "preset {}{}, damaged at φ ≥ {}; {} of {} points finished",
             info.preset,
-            if info.overrides.is_empty() {
-                String::new()
-            } else {
-                format!(" with {}", info.overrides.join(" "))
-            },
+            with_overrides(&info.overrides),
             info.damage_threshold,
             done,
             info.points.len()
