@@ -11,16 +11,21 @@
 //!
 //! **Quiet nodes.** Most candidates are bonds, and a bond intact at the start of the evaluation cannot be in
 //! contact while its stretch is above −0.1 (r < d_ij ≤ 0.9‖ξ‖ means s < −0.1). The bond kernel already
-//! finds every node's minimum stretch over those bonds; a node none of whose bonds ever broke and whose
-//! minimum stretch is at least [`QUIET_STRETCH`] is *quiet*, and its force sum visits only its candidates
-//! that are not bonds (the `open` list, empty in an undamaged isotropic plate). The terms skipped are
-//! exactly the ones that would have added nothing, and the others are added in the same ascending order,
-//! so the force is bit-identical to visiting every candidate.
+//! finds every node's minimum stretch over those bonds. Each node's *open* list holds its candidates that
+//! were not intact bonds when its list was made (not bonds at all, or bonds broken by then; empty in an
+//! undamaged isotropic plate), and the list remembers the node's intact-bond count of that moment. A node
+//! none of whose bonds broke since and whose minimum stretch is at least [`QUIET_STRETCH`] is *quiet*,
+//! and its force sum visits only its open list: every candidate left out is a bond intact at the start
+//! of the evaluation, so the terms skipped are exactly the ones that would have added nothing, and the
+//! others are added in the same ascending order; the force is bit-identical to visiting every
+//! candidate. An update re-classifies the lists of the nodes that lost a bond since theirs was made, so
+//! that a damaged plate (half its nodes with a broken bond after perforation) stays mostly quiet.
 
 use std::ops::ControlFlow;
 
 use rayon::prelude::*;
 
+use crate::model::bonds::BondSet;
 use crate::model::Body;
 
 /// Skin of the Verlet list, in lattice spacings (chosen by measurement, see README's performance section).
@@ -52,21 +57,124 @@ pub struct NeighbourList {
     chunks: Vec<ChunkLists>,
     /// Binned positions b_i (m).
     built_at: [Vec<f64>; 3],
+    /// Each node's intact directed bonds when its list was made (its open list is exact while the
+    /// node still has them all).
+    listed_intact: Vec<u32>,
+    /// The broken bonds, for the open lists.
+    broken: Broken,
     /// Updates so far (the first build included).
     pub builds: u64,
     /// Nodes re-binned so far, over all updates (the first build counts every node).
     pub rebinned: u64,
 }
 
-/// A candidate pair seen from one node: the other node, d_ij, and whether it is not a bond.
+/// A candidate pair seen from one node: the other node, d_ij, and whether the two are bonded (intact
+/// or broken) in the lattice.
 #[derive(Debug, Clone, Copy)]
 struct Cand {
     j: u32,
     d: f64,
-    open: bool,
+    bond: bool,
 }
 
-/// One chunk's lists: per node its candidates and, separately, those that are not bonds.
+/// What a list needs of the body besides positions: reference positions, lattice coordinates, which
+/// pairs are bonds, and which bonds are intact now (for the open lists of damaged nodes).
+pub struct Topology<'a> {
+    /// Reference positions X (m), for d_ij.
+    pub x0: &'a [[f64; 3]],
+    /// Lattice coordinates of every node.
+    pub ijk: &'a [[i32; 3]],
+    /// Which lattice pairs are bonds.
+    pub table: &'a BondTable,
+    /// The bond runs (to find the ends of broken bonds).
+    pub bonds: &'a BondSet,
+    /// Intact flag per bond (`State::intact`).
+    pub intact: &'a [u8],
+    /// Intact directed bonds per node (`State::intact_count`).
+    pub intact_count: &'a [u32],
+}
+
+/// The bonds broken so far, per node: their other ends, ascending. Kept up to date at each list update
+/// from the intact flags: only the runs whose flags changed since the last update are walked (bonds
+/// break for good, so a flag only goes from 1 to 0).
+#[derive(Debug, Clone, Default)]
+struct Broken {
+    /// The intact flags at the last update.
+    seen: Vec<u8>,
+    /// Other ends of each node's broken bonds, ascending.
+    partners: Vec<Vec<u32>>,
+}
+
+impl Broken {
+    /// Take in the bonds broken since the last call.
+    fn sync(&mut self, topo: &Topology) {
+        if self.partners.len() != topo.intact_count.len() || self.seen.len() != topo.intact.len() {
+            self.partners = vec![Vec::new(); topo.intact_count.len()];
+            self.seen = vec![1; topo.intact.len()];
+        }
+        if topo.intact == &self.seen[..] {
+            return;
+        }
+        for run in &topo.bonds.runs {
+            let (b, len) = (run.bond as usize, run.len as usize);
+            let (now, seen) = (&topo.intact[b..b + len], &mut self.seen[b..b + len]);
+            if now == seen {
+                continue;
+            }
+            for t in 0..len {
+                if now[t] != seen[t] {
+                    seen[t] = now[t];
+                    let (i, j) = (run.node + t as u32, run.nbr + t as u32);
+                    for (x, y) in [(i, j), (j, i)] {
+                        let list = &mut self.partners[x as usize];
+                        let at = list.partition_point(|&p| p < y);
+                        list.insert(at, y);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The other ends of node `i`'s broken bonds, ascending.
+    fn of_node(&self, i: usize) -> &[u32] {
+        self.partners.get(i).map_or(&[], |v| &v[..])
+    }
+
+    /// Heap bytes (the memory report).
+    fn heap_bytes(&self) -> usize {
+        self.seen.len()
+            + self.partners.len() * std::mem::size_of::<Vec<u32>>()
+            + self
+                .partners
+                .iter()
+                .map(|v| 4 * v.capacity())
+                .sum::<usize>()
+    }
+}
+
+/// Which of one node's candidates (visited ascending) are open: not bonds, or bonds among its broken ones.
+struct OpenTest<'a> {
+    /// Other ends of the node's broken bonds, ascending.
+    broken: &'a [u32],
+    /// First entry of `broken` not below the candidates seen so far.
+    at: usize,
+}
+
+impl OpenTest<'_> {
+    #[inline]
+    fn is_open(&mut self, c: Cand) -> bool {
+        if !c.bond {
+            return true;
+        }
+        while self.broken.get(self.at).is_some_and(|&b| b < c.j) {
+            self.at += 1;
+        }
+        self.broken.get(self.at) == Some(&c.j)
+    }
+}
+
+/// One chunk's lists: per node its candidates and, separately, the open ones (not intact bonds when
+/// the list was made).
 #[derive(Debug, Clone, Default)]
 struct ChunkLists {
     /// CSR offsets per node of the chunk (chunk-local).
@@ -75,23 +183,27 @@ struct ChunkLists {
     nbr: Vec<u32>,
     /// d_ij of each candidate (m).
     reach: Vec<f64>,
-    /// CSR offsets per node of the candidates that are not bonds (visited for quiet nodes).
+    /// Whether each candidate is a lattice bond (intact or broken).
+    bond: Vec<bool>,
+    /// CSR offsets per node of the open candidates (visited for quiet nodes).
     open_offsets: Vec<u32>,
-    /// Candidates that are not bonds, ascending per node.
+    /// Open candidates, ascending per node.
     open_nbr: Vec<u32>,
     /// d_ij of each open candidate (m).
     open_reach: Vec<f64>,
 }
 
 impl ChunkLists {
-    fn with_capacity(nodes: usize) -> ChunkLists {
+    /// Empty lists for `nodes` nodes with room for `cands` candidates and `open` open ones.
+    fn with_capacity(nodes: usize, cands: usize, open: usize) -> ChunkLists {
         let mut c = ChunkLists {
             offsets: Vec::with_capacity(nodes + 1),
-            nbr: Vec::with_capacity(nodes * 24),
-            reach: Vec::with_capacity(nodes * 24),
+            nbr: Vec::with_capacity(cands),
+            reach: Vec::with_capacity(cands),
+            bond: Vec::with_capacity(cands),
             open_offsets: Vec::with_capacity(nodes + 1),
-            open_nbr: Vec::new(),
-            open_reach: Vec::new(),
+            open_nbr: Vec::with_capacity(open),
+            open_reach: Vec::with_capacity(open),
         };
         c.offsets.push(0);
         c.open_offsets.push(0);
@@ -103,6 +215,7 @@ impl ChunkLists {
         let (lo, hi) = (old.offsets[t] as usize, old.offsets[t + 1] as usize);
         self.nbr.extend_from_slice(&old.nbr[lo..hi]);
         self.reach.extend_from_slice(&old.reach[lo..hi]);
+        self.bond.extend_from_slice(&old.bond[lo..hi]);
         let (lo, hi) = (
             old.open_offsets[t] as usize,
             old.open_offsets[t + 1] as usize,
@@ -112,12 +225,21 @@ impl ChunkLists {
         self.close_node();
     }
 
-    /// Append a node's list.
-    fn push_node(&mut self, cands: &[Cand]) {
-        for c in cands {
-            self.nbr.push(c.j);
-            self.reach.push(c.d);
-            if c.open {
+    /// Append a copy of local node `t`'s candidates from `old` with its open list made anew from
+    /// `broken` (as in [`ChunkLists::push_node`]).
+    fn copy_reclassified(&mut self, old: &ChunkLists, t: usize, broken: &[u32]) {
+        let (lo, hi) = (old.offsets[t] as usize, old.offsets[t + 1] as usize);
+        self.nbr.extend_from_slice(&old.nbr[lo..hi]);
+        self.reach.extend_from_slice(&old.reach[lo..hi]);
+        self.bond.extend_from_slice(&old.bond[lo..hi]);
+        let mut open = OpenTest { broken, at: 0 };
+        for k in lo..hi {
+            let c = Cand {
+                j: old.nbr[k],
+                d: old.reach[k],
+                bond: old.bond[k],
+            };
+            if open.is_open(c) {
                 self.open_nbr.push(c.j);
                 self.open_reach.push(c.d);
             }
@@ -125,21 +247,58 @@ impl ChunkLists {
         self.close_node();
     }
 
-    /// Local node `t`'s list as candidates (ascending), appended to `out`.
-    fn node_cands(&self, t: usize, out: &mut Vec<Cand>) {
-        let (lo, hi) = (self.offsets[t] as usize, self.offsets[t + 1] as usize);
-        let (olo, ohi) = (
-            self.open_offsets[t] as usize,
-            self.open_offsets[t + 1] as usize,
-        );
-        let mut open = self.open_nbr[olo..ohi].iter().peekable();
-        for (&j, &d) in self.nbr[lo..hi].iter().zip(&self.reach[lo..hi]) {
-            let is_open = open.next_if(|&&o| o == j).is_some();
-            out.push(Cand {
+    /// Append a node's list (ascending); `broken` are the other ends of its broken bonds (ascending).
+    fn push_node(&mut self, cands: &[Cand], broken: &[u32]) {
+        let mut open = OpenTest { broken, at: 0 };
+        for &c in cands {
+            self.push(c, open.is_open(c));
+        }
+        self.close_node();
+    }
+
+    /// Append local node `t`'s list from `old` without the nodes `gone`, merged with `add` (ascending,
+    /// none of them in the old list); `broken` as in [`ChunkLists::push_node`].
+    fn push_merged(
+        &mut self,
+        old: &ChunkLists,
+        t: usize,
+        gone: impl Fn(u32) -> bool,
+        add: &[Cand],
+        broken: &[u32],
+    ) {
+        let mut open = OpenTest { broken, at: 0 };
+        let mut a = 0;
+        for k in old.offsets[t] as usize..old.offsets[t + 1] as usize {
+            let j = old.nbr[k];
+            if gone(j) {
+                continue;
+            }
+            while let Some(&c) = add.get(a).filter(|c| c.j < j) {
+                self.push(c, open.is_open(c));
+                a += 1;
+            }
+            let c = Cand {
                 j,
-                d,
-                open: is_open,
-            });
+                d: old.reach[k],
+                bond: old.bond[k],
+            };
+            self.push(c, open.is_open(c));
+        }
+        for &c in &add[a..] {
+            self.push(c, open.is_open(c));
+        }
+        self.close_node();
+    }
+
+    /// Append one candidate of the node being listed, and to the open list when `open`.
+    #[inline]
+    fn push(&mut self, c: Cand, open: bool) {
+        self.nbr.push(c.j);
+        self.reach.push(c.d);
+        self.bond.push(c.bond);
+        if open {
+            self.open_nbr.push(c.j);
+            self.open_reach.push(c.d);
         }
     }
 
@@ -263,16 +422,9 @@ impl BondTable {
 impl NeighbourList {
     /// Make every node's list from the current positions `pos` (the first build), given the reference
     /// positions `x0`, lattice coordinates `ijk` and the bond table.
-    pub fn build(
-        &mut self,
-        params: &ContactParams,
-        pos: [&[f64]; 3],
-        x0: &[[f64; 3]],
-        ijk: &[[i32; 3]],
-        bonds: &BondTable,
-    ) {
+    pub fn build(&mut self, params: &ContactParams, pos: [&[f64]; 3], topo: &Topology) {
         let mut go_on = |_| ControlFlow::Continue(());
-        self.build_with(params, pos, x0, ijk, bonds, &mut go_on);
+        self.build_with(params, pos, topo, &mut go_on);
     }
 
     /// [`NeighbourList::build`] with a progress hook (the fraction of nodes listed), called between
@@ -282,18 +434,18 @@ impl NeighbourList {
         &mut self,
         params: &ContactParams,
         pos: [&[f64]; 3],
-        x0: &[[f64; 3]],
-        ijk: &[[i32; 3]],
-        bonds: &BondTable,
+        topo: &Topology,
         progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Option<()> {
         *self = NeighbourList::default();
-        let n = x0.len();
+        let n = topo.x0.len();
         let n_chunks = n.div_ceil(CHUNK);
         self.built_at = std::array::from_fn(|c| pos[c].to_vec());
+        self.broken.sync(topo);
+        let broken = &self.broken;
         let b = as_slices(&self.built_at);
         let grid = CellGrid::new(b, params.cutoff());
-        let search = Search::new(&grid, b, params, x0, ijk, bonds);
+        let search = Search::new(&grid, b, params, topo);
         let mut chunks = Vec::with_capacity(n_chunks);
         let mut start = 0;
         while start < n_chunks {
@@ -304,17 +456,18 @@ impl NeighbourList {
             let end = (start + BUILD_BATCH).min(n_chunks);
             chunks.par_extend((start..end).into_par_iter().map(|c| {
                 let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
-                let mut out = ChunkLists::with_capacity(nodes.len());
+                let mut out = ChunkLists::with_capacity(nodes.len(), nodes.len() * 48, 0);
                 let (mut found, mut cands) = (Vec::with_capacity(64), Vec::with_capacity(64));
                 for i in nodes {
                     search.list(i, &mut found, &mut cands);
-                    out.push_node(&cands);
+                    out.push_node(&cands, broken.of_node(i));
                 }
                 out
             }));
             start = end;
         }
         self.chunks = chunks;
+        self.listed_intact = topo.intact_count.to_vec();
         self.builds = 1;
         self.rebinned = n as u64;
         Some(())
@@ -322,22 +475,22 @@ impl NeighbourList {
 
     /// Called when some node has moved more than half the skin from its binned position: re-bin every
     /// node that moved more than [`REBIN_FRACTION`] of half the skin, and make new lists for them and
-    /// for every node within the search radius of their new positions (all other lists stay valid).
-    pub fn update(
-        &mut self,
-        params: &ContactParams,
-        pos: [&[f64]; 3],
-        x0: &[[f64; 3]],
-        ijk: &[[i32; 3]],
-        bonds: &BondTable,
-    ) {
+    /// for every node within the search radius of their new positions (all other lists stay valid);
+    /// the nodes that lost a bond since their list was made get their open lists anew.
+    pub fn update(&mut self, params: &ContactParams, pos: [&[f64]; 3], topo: &Topology) {
         let limit = REBIN_FRACTION * REBIN_FRACTION * params.rebuild_sq();
         let b = &self.built_at;
-        let moved = (0..x0.len())
+        let moved = (0..topo.x0.len())
             .filter(|&i| (0..3).map(|c| (pos[c][i] - b[c][i]).powi(2)).sum::<f64>() > limit)
             .map(|i| i as u32)
             .collect();
-        self.refresh(params, pos, x0, ijk, bonds, moved);
+        self.refresh(params, pos, topo, moved);
+    }
+
+    /// Each node's intact directed bonds when its list was made: a node with fewer now may have
+    /// broken bonds missing from its open list, and is not quiet.
+    pub fn listed_intact(&self) -> &[u32] {
+        &self.listed_intact
     }
 
     /// Re-bin the nodes `moved` (on a list never built: build it) and make their lists anew from a search
@@ -349,15 +502,13 @@ impl NeighbourList {
         &mut self,
         params: &ContactParams,
         pos: [&[f64]; 3],
-        x0: &[[f64; 3]],
-        ijk: &[[i32; 3]],
-        bonds: &BondTable,
+        topo: &Topology,
         moved: Vec<u32>,
     ) {
-        let n = x0.len();
+        let n = topo.x0.len();
         if self.built_at[0].len() != n || self.chunks.is_empty() {
             let (builds, rebinned) = (self.builds, self.rebinned);
-            self.build(params, pos, x0, ijk, bonds);
+            self.build(params, pos, topo);
             self.builds += builds;
             self.rebinned += rebinned;
             return;
@@ -369,7 +520,9 @@ impl NeighbourList {
         }
         let b = as_slices(&self.built_at);
         let grid = CellGrid::new(b, params.cutoff());
-        let search = Search::new(&grid, b, params, x0, ijk, bonds);
+        let search = Search::new(&grid, b, params, topo);
+        self.broken.sync(topo);
+        let broken = &self.broken;
         let fresh_of =
             |i: usize, found: &mut Vec<(u32, f64)>, out: &mut Vec<Cand>| search.list(i, found, out);
         let old = std::mem::take(&mut self.chunks);
@@ -386,14 +539,19 @@ impl NeighbourList {
                 },
             )
             .collect();
-        let plan = UpdatePlan::of(n, &moved, &fresh, &old);
-        let remake = |c: usize| plan.remake(c, n, &old[c], &fresh);
+        let plan = UpdatePlan::of(n, &moved, &fresh, &old, topo, &self.listed_intact);
+        let remake = |c: usize| plan.remake(c, n, &old[c], &fresh, broken);
         let remade: Vec<Option<ChunkLists>> = (0..n_chunks).into_par_iter().map(remake).collect();
         self.chunks = remade
             .into_iter()
             .zip(old)
             .map(|(new, old)| new.unwrap_or(old))
             .collect();
+        for (i, listed) in self.listed_intact.iter_mut().enumerate() {
+            if plan.touched[i] || plan.relisted[i] {
+                *listed = topo.intact_count[i];
+            }
+        }
         self.builds += 1;
         self.rebinned += moved.len() as u64;
     }
@@ -422,12 +580,15 @@ impl NeighbourList {
                 size_of_val(&c.offsets[..])
                     + size_of_val(&c.nbr[..])
                     + size_of_val(&c.reach[..])
+                    + size_of_val(&c.bond[..])
                     + size_of_val(&c.open_offsets[..])
                     + size_of_val(&c.open_nbr[..])
                     + size_of_val(&c.open_reach[..])
             })
             .sum();
         chunks
+            + size_of_val(&self.listed_intact[..])
+            + self.broken.heap_bytes()
             + self
                 .built_at
                 .iter()
@@ -435,7 +596,8 @@ impl NeighbourList {
                 .sum::<usize>()
     }
 
-    /// Candidates listed in all (each pair counted from both ends) and those that are not bonds.
+    /// Candidates listed in all (each pair counted from both ends) and the open ones (not intact bonds
+    /// when listed).
     pub fn len(&self) -> (usize, usize) {
         self.chunks
             .iter()
@@ -521,23 +683,6 @@ impl NeighbourList {
     }
 }
 
-/// Merge two lists ascending in the other node, with no node in both, into `out` (cleared first).
-fn merge_by_node(a: &[Cand], b: &[Cand], out: &mut Vec<Cand>) {
-    out.clear();
-    let (mut x, mut y) = (0, 0);
-    while x < a.len() && y < b.len() {
-        if a[x].j < b[y].j {
-            out.push(a[x]);
-            x += 1;
-        } else {
-            out.push(b[y]);
-            y += 1;
-        }
-    }
-    out.extend_from_slice(&a[x..]);
-    out.extend_from_slice(&b[y..]);
-}
-
 /// How an update changes the lists of the nodes that did not move: which nodes are touched (their
 /// list gains or may lose a moved node) and, per node, the pairs to insert.
 struct UpdatePlan {
@@ -545,6 +690,8 @@ struct UpdatePlan {
     slot: Vec<u32>,
     /// Nodes whose list changes (the moved ones included).
     touched: Vec<bool>,
+    /// Nodes that lost a bond since their list was made: their open lists are made anew.
+    relisted: Vec<bool>,
     /// CSR offsets into `inserts` per node.
     ins_off: Vec<u32>,
     /// Pairs to insert, per node ascending in the moved node (a counting sort by node of the moved
@@ -554,12 +701,25 @@ struct UpdatePlan {
 
 impl UpdatePlan {
     /// The plan of an update that re-binned `moved` (ascending) with fresh lists `fresh`, over the
-    /// old lists `old` of `n` nodes.
-    fn of(n: usize, moved: &[u32], fresh: &[Vec<Cand>], old: &[ChunkLists]) -> UpdatePlan {
+    /// old lists `old` of `n` nodes made when the nodes had `listed_intact` intact bonds.
+    fn of(
+        n: usize,
+        moved: &[u32],
+        fresh: &[Vec<Cand>],
+        old: &[ChunkLists],
+        topo: &Topology,
+        listed_intact: &[u32],
+    ) -> UpdatePlan {
         let mut slot = vec![u32::MAX; n];
         for (k, &i) in moved.iter().enumerate() {
             slot[i as usize] = k as u32;
         }
+        let relisted = topo
+            .intact_count
+            .iter()
+            .zip(listed_intact)
+            .map(|(now, listed)| now != listed)
+            .collect();
         let mut touched = vec![false; n];
         let mut ins_off = vec![0u32; n + 1];
         for (&i, cands) in moved.iter().zip(fresh) {
@@ -581,7 +741,7 @@ impl UpdatePlan {
         let empty = Cand {
             j: 0,
             d: 0.0,
-            open: false,
+            bond: false,
         };
         let mut inserts = vec![empty; ins_off[n] as usize];
         for (&i, cands) in moved.iter().zip(fresh) {
@@ -594,44 +754,51 @@ impl UpdatePlan {
         UpdatePlan {
             slot,
             touched,
+            relisted,
             ins_off,
             inserts,
         }
     }
 
-    /// Chunk `c`'s new lists (`None`: none of its nodes is touched, keep `old`): a moved node takes
-    /// its fresh list, a touched one its old list without the moved nodes merged with its inserts.
+    /// Chunk `c`'s new lists (`None`: none of its nodes is touched or re-listed, keep `old`): a moved
+    /// node takes its fresh list, a touched one its old list without the moved nodes merged with its
+    /// inserts, a re-listed one its old list; all three get their open lists from the bonds `broken`
+    /// now.
     fn remake(
         &self,
         c: usize,
         n: usize,
         old: &ChunkLists,
         fresh: &[Vec<Cand>],
+        broken: &Broken,
     ) -> Option<ChunkLists> {
         let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
-        if !nodes.clone().any(|i| self.touched[i]) {
+        if !nodes.clone().any(|i| self.touched[i] || self.relisted[i]) {
             return None;
         }
-        let mut out = ChunkLists::with_capacity(nodes.len());
-        let (mut kept, mut merged) = (Vec::with_capacity(64), Vec::with_capacity(64));
+        // Room for the old lists and a tenth more (no reallocation in the common case).
+        let room = |len: usize| len + len / 10 + 64;
+        let mut out =
+            ChunkLists::with_capacity(nodes.len(), room(old.nbr.len()), room(old.open_nbr.len()));
         for i in nodes {
             let t = i - c * CHUNK;
             if self.slot[i] != u32::MAX {
-                out.push_node(&fresh[self.slot[i] as usize]);
+                out.push_node(&fresh[self.slot[i] as usize], broken.of_node(i));
                 continue;
             }
             if !self.touched[i] {
-                out.copy_node(old, t);
+                if self.relisted[i] {
+                    out.copy_reclassified(old, t, broken.of_node(i));
+                } else {
+                    out.copy_node(old, t);
+                }
                 continue;
             }
-            kept.clear();
-            old.node_cands(t, &mut kept);
             // Moved nodes leave (those still near come back from their new lists), and the two
             // ascending sequences merge into one.
-            kept.retain(|e: &Cand| self.slot[e.j as usize] == u32::MAX);
+            let gone = |j: u32| self.slot[j as usize] != u32::MAX;
             let add = &self.inserts[self.ins_off[i] as usize..self.ins_off[i + 1] as usize];
-            merge_by_node(&kept, add, &mut merged);
-            out.push_node(&merged);
+            out.push_merged(old, t, gone, add, broken.of_node(i));
         }
         Some(out)
     }
@@ -659,18 +826,16 @@ impl<'a> Search<'a> {
         grid: &'a CellGrid,
         binned: [&'a [f64]; 3],
         params: &'a ContactParams,
-        x0: &'a [[f64; 3]],
-        ijk: &'a [[i32; 3]],
-        bonds: &'a BondTable,
+        topo: &Topology<'a>,
     ) -> Search<'a> {
         Search {
             grid,
             binned,
             cut: params.cutoff(),
             params,
-            x0,
-            ijk,
-            bonds,
+            x0: topo.x0,
+            ijk: topo.ijk,
+            bonds: topo.table,
         }
     }
 
@@ -712,7 +877,7 @@ fn candidates_of(
             out.push(Cand {
                 j,
                 d,
-                open: !bonds.is_bond(ijk[i], ijk[ju]),
+                bond: bonds.is_bond(ijk[i], ijk[ju]),
             });
         }
     }
@@ -957,7 +1122,16 @@ mod tests {
             let body = body(preset);
             let p = params(&body);
             let table = BondTable::of(&body);
-            let (x0, ijk) = (&body.lattice.position, &body.lattice.ijk);
+            let x0 = &body.lattice.position;
+            let intact = vec![1u8; body.bonds.pairs];
+            let topo = Topology {
+                x0,
+                ijk: &body.lattice.ijk,
+                table: &table,
+                bonds: &body.bonds,
+                intact: &intact,
+                intact_count: &body.bonds.initial_count,
+            };
             let n = body.nodes();
             let a = p.spacing_m;
             let mut pos: [Vec<f64>; 3] = std::array::from_fn(|c| x0.iter().map(|x| x[c]).collect());
@@ -965,7 +1139,7 @@ mod tests {
             let view = |pos: &[Vec<f64>; 3]| -> [Vec<f64>; 3] { pos.clone() };
             {
                 let v = view(&pos);
-                list.build(&p, [&v[0], &v[1], &v[2]], x0, ijk, &table);
+                list.build(&p, [&v[0], &v[1], &v[2]], &topo);
             }
             let mut saw_contact = false;
             let mut saw_quiet_skip = false;
@@ -988,7 +1162,7 @@ mod tests {
                 let pv = [&v[0][..], &v[1][..], &v[2][..]];
                 let drift = list.max_drift_sq(pv, 0);
                 if drift > p.rebuild_sq() {
-                    list.update(&p, pv, x0, ijk, &table);
+                    list.update(&p, pv, &topo);
                 }
                 let expect = brute_force(&body, &p, pv);
                 let all = list_forces(&list, &p, pv, &vec![false; n]);
@@ -1030,7 +1204,7 @@ mod tests {
         let scenario = config::load("small-plate", &set).unwrap();
         let mut sim = crate::sim::Simulation::new(&scenario, Some(2)).unwrap();
         let n = sim.body.nodes();
-        let (mut saw_contact, mut saw_busy) = (false, false);
+        let (mut saw_contact, mut saw_busy, mut saw_damaged_quiet) = (false, false, false);
         while !sim.is_finished() {
             sim.step().unwrap();
             let (params, list, _) = sim.contact.as_ref().unwrap();
@@ -1057,10 +1231,13 @@ mod tests {
             }
             saw_contact |= expect.iter().any(|f| f != &[0.0; 3]);
             saw_busy |= quiet.iter().any(|&q| !q) && quiet.iter().any(|&q| q);
+            // Quiet nodes with broken bonds: their open lists hold the broken ones.
+            let initial = &sim.body.bonds.initial_count;
+            saw_damaged_quiet |= (0..n).any(|i| quiet[i] && st.intact_count[i] < initial[i]);
         }
         let list = &sim.contact.as_ref().unwrap().1;
         assert!(sim.broken_bonds() > 1000, "{} broken", sim.broken_bonds());
-        assert!(saw_contact && saw_busy);
+        assert!(saw_contact && saw_busy && saw_damaged_quiet);
         assert!(list.builds > 5, "{} updates", list.builds);
     }
 }

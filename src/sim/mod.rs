@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use crate::config::{Constitutive, ContactLaw, GeometryKind, Scenario};
 use crate::model::{Body, ModelError};
-use contact::{BondTable, ContactParams, NeighbourList, QUIET_STRETCH};
+use contact::{BondTable, ContactParams, NeighbourList, Topology, QUIET_STRETCH};
 use disjoint::Disjoint;
 use force::{BondInputs, BondOutputs};
 use projectile::Sphere;
@@ -579,8 +579,8 @@ impl Simulation {
                 &self.state.pos[1][..],
                 &self.state.pos[2][..],
             ];
-            let lat = &self.body.lattice;
-            list.update(params, pos, &lat.position, &lat.ijk, table);
+            let topo = topology(&self.body, table, &self.state);
+            list.update(params, pos, &topo);
         }
     }
 
@@ -685,7 +685,11 @@ impl Simulation {
     /// broken-bond energy.
     fn finish_bond_pass(&mut self) {
         let alpha = self.body.constants.alpha();
-        let initial = &self.body.bonds.initial_count;
+        // The intact bonds each node's open list was made with (without a list: all of them).
+        let listed = self
+            .contact
+            .as_ref()
+            .map_or(&self.body.bonds.initial_count[..], |c| c.1.listed_intact());
         let st = &mut self.state;
         let intact_count = &st.intact_count;
         let quiet = Disjoint::new(&mut self.quiet);
@@ -706,7 +710,7 @@ impl Simulation {
                 for (t, (x, q)) in b.iter_mut().zip(q.iter_mut()).enumerate() {
                     // Before β replaces it: the minimum stretch itself (`sim::contact`'s quiet nodes;
                     // +∞ without intact bonds, NaN compares false).
-                    *q = intact_count[n0 + t] == initial[n0 + t] && *x >= QUIET_STRETCH;
+                    *q = intact_count[n0 + t] == listed[n0 + t] && *x >= QUIET_STRETCH;
                     // β = −α·min s over the bonds intact at the start (Eq. 6), +∞ without any.
                     *x = if x.is_finite() {
                         -alpha * *x
@@ -916,15 +920,27 @@ fn first_contact_list(
     let mut list = NeighbourList::default();
     let table = BondTable::of(body);
     let pos = [&state.pos[0][..], &state.pos[1][..], &state.pos[2][..]];
-    let lat = &body.lattice;
+    let topo = topology(body, &table, state);
     let mut hook = |f| setup(SetupStage::Contact, f);
-    let mut build = || list.build_with(&params, pos, &lat.position, &lat.ijk, &table, &mut hook);
+    let mut build = || list.build_with(&params, pos, &topo, &mut hook);
     match pool {
         Some(p) => p.install(build),
         None => build(),
     }
     .ok_or(SimError::Cancelled)?;
     Ok((params, list, table))
+}
+
+/// What the contact list needs of the body and its current damage.
+fn topology<'a>(body: &'a Body, table: &'a BondTable, state: &'a State) -> Topology<'a> {
+    Topology {
+        x0: &body.lattice.position,
+        ijk: &body.lattice.ijk,
+        table,
+        bonds: &body.bonds,
+        intact: &state.intact,
+        intact_count: &state.intact_count,
+    }
 }
 
 #[cfg(test)]
