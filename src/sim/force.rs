@@ -12,13 +12,15 @@
 
 use crate::model::bonds::{BondSet, Group};
 
-/// Read-only inputs of one force evaluation.
+/// Read-only inputs of one slab's force evaluation.
 pub struct BondInputs<'a> {
     /// The bond runs, slabs and families of the body.
     pub bonds: &'a BondSet,
     /// Current node positions x, y, z (m), one slice per component.
     pub pos: [&'a [f64]; 3],
-    /// Current node velocities (m/s), one slice per component (for the rate term, Eq. 9).
+    /// Current velocities (m/s) of the slab's write range, indexed from `writes.0`, one slice per
+    /// component (for the rate term, Eq. 9): only this range, because the slabs whose bonds are done
+    /// may be giving their own nodes the closing half kick meanwhile (`sim::schedule`).
     pub vel: [&'a [f64]; 3],
     /// β of the previous evaluation (see `State::beta`).
     pub beta: &'a [f64],
@@ -138,12 +140,14 @@ fn kernel<const RATE: bool, const ISA: u8>(
             x: [&px[i0..i0 + n], &py[i0..i0 + n], &pz[i0..i0 + n]],
             y: [&px[j0..j0 + n], &py[j0..j0 + n], &pz[j0..j0 + n]],
             vx: if RATE {
-                [&vx[i0..i0 + n], &vy[i0..i0 + n], &vz[i0..i0 + n]]
+                let i = i0 - w0;
+                [&vx[i..i + n], &vy[i..i + n], &vz[i..i + n]]
             } else {
                 [&[], &[], &[]]
             },
             vy: if RATE {
-                [&vx[j0..j0 + n], &vy[j0..j0 + n], &vz[j0..j0 + n]]
+                let j = j0 - w0;
+                [&vx[j..j + n], &vy[j..j + n], &vz[j..j + n]]
             } else {
                 [&[], &[], &[]]
             },

@@ -6,6 +6,7 @@ mod disjoint;
 pub mod force;
 pub mod observe;
 pub mod projectile;
+mod schedule;
 pub mod stability;
 pub mod state;
 
@@ -22,6 +23,7 @@ use contact::{BondTable, ContactParams, NeighbourList, Topology, QUIET_STRETCH};
 use disjoint::Disjoint;
 use force::{BondInputs, BondOutputs};
 use projectile::Sphere;
+use schedule::{Schedule, Task};
 use stability::Stability;
 use state::State;
 
@@ -95,6 +97,9 @@ struct GroupPartial {
     momentum_to_nodes: [f64; 3],
     max_drift_sq: f64,
     non_finite: bool,
+    /// Time the group's tasks spent in each part of the force pass (s): bonds (with β and the
+    /// sums), short-range contact, the projectile, the closing half kick.
+    busy: [f64; 4],
 }
 
 /// Wall time spent in each phase of the time loop so far (s), for `pdimpact bench`: the bond kernel
@@ -153,6 +158,8 @@ pub struct Simulation {
     last_break_s: f64,
     stopped_early: bool,
     partials: Vec<GroupPartial>,
+    /// The order of the force pass's tasks (`sim::schedule`).
+    schedule: Schedule,
     pool: Option<rayon::ThreadPool>,
     threads: usize,
     phases: PhaseTimes,
@@ -281,6 +288,7 @@ impl Simulation {
         let initial_kinetic_j = sphere.as_ref().map_or(0.0, Sphere::kinetic_energy);
         Ok(Simulation {
             partials: vec![GroupPartial::default(); body.bonds.groups.len()],
+            schedule: Schedule::of(&body.bonds.groups),
             quiet: vec![false; body.nodes()],
             quiet_current: false,
             body,
@@ -402,17 +410,17 @@ impl Simulation {
     pub fn evaluate_forces(&mut self) {
         match self.pool.take() {
             Some(pool) => {
-                pool.install(|| self.compute_forces());
+                pool.install(|| self.compute_forces(None));
                 self.pool = Some(pool);
             }
-            None => self.compute_forces(),
+            None => self.compute_forces(None),
         }
     }
 
     fn step_inner(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         if self.step == 0 {
-            self.compute_forces();
+            self.compute_forces(None);
         }
         let t0 = Instant::now();
         self.kick_drift(dt);
@@ -422,11 +430,12 @@ impl Simulation {
         let t1 = Instant::now();
         self.maybe_rebuild_neighbours();
         let t2 = Instant::now();
-        self.compute_forces();
+        // The nodes' closing half kick is part of the force pass (each slab once its forces are final).
+        self.compute_forces(Some(dt));
         // Midpoint rule: the power was evaluated with the half-step velocities [D7].
         self.damping_j += self.damping_power_w * dt;
         let t3 = Instant::now();
-        self.kick(dt);
+        self.kick_sphere(dt);
         let t4 = Instant::now();
         self.phases.integration_s += ((t1 - t0) + (t4 - t3)).as_secs_f64();
         self.phases.contact_s += (t2 - t1).as_secs_f64();
@@ -584,23 +593,36 @@ impl Simulation {
         }
     }
 
-    /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force,
-    /// as a list of stages: zero the per-node outputs (each slab its own nodes), the bond kernel colour
-    /// by colour (slabs of one colour write disjoint nodes), then per slab β and the sums, short-range
-    /// contact and the penalty projectile on its own nodes, and last the per-slab partials.
-    fn compute_forces(&mut self) {
-        let t_bonds = Instant::now();
+    /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force:
+    /// zero the per-node outputs (each slab its own nodes), then the task graph of `sim::schedule`:
+    /// per slab its bond kernel, and per slab, once every kernel writing its nodes is done, β and the
+    /// sums, short-range contact, the penalty force on its own nodes and, with `kick = Some(Δt)`, their
+    /// closing half kick v += ½Δt·f/ρ; last the per-slab partials. The pass's wall time is shared
+    /// among the phases in proportion to the time its tasks spent in each.
+    fn compute_forces(&mut self, kick: Option<f64>) {
+        let t0 = Instant::now();
         self.zero_node_outputs();
-        self.bond_pass();
-        self.finish_bond_pass();
-        let t_contact = Instant::now();
-        self.short_range_pass();
-        let t_projectile = Instant::now();
-        self.penalty_pass();
-        let t_end = Instant::now();
-        self.phases.bonds_s += (t_contact - t_bonds).as_secs_f64();
-        self.phases.contact_s += (t_projectile - t_contact).as_secs_f64();
-        self.phases.projectile_s += (t_end - t_projectile).as_secs_f64();
+        let t1 = Instant::now();
+        self.force_pass(kick);
+        let pass = t1.elapsed().as_secs_f64();
+        let mut busy = [0.0; 4];
+        for p in &self.partials {
+            for (b, x) in busy.iter_mut().zip(p.busy) {
+                *b += x;
+            }
+        }
+        let total: f64 = busy.iter().sum();
+        let share = |k: usize| {
+            if total > 0.0 {
+                pass * busy[k] / total
+            } else {
+                0.0
+            }
+        };
+        self.phases.bonds_s += (t1 - t0).as_secs_f64() + share(0);
+        self.phases.contact_s += share(1);
+        self.phases.projectile_s += share(2);
+        self.phases.integration_s += share(3);
         std::mem::swap(&mut self.state.beta, &mut self.state.beta_next);
         self.quiet_current = true;
         self.gather_partials();
@@ -634,155 +656,43 @@ impl Simulation {
         });
     }
 
-    /// The bond kernel (Eqs. 2–4, 6, 9–10), colour after colour, slabs of one colour in parallel.
-    fn bond_pass(&mut self) {
+    /// The tasks of the force pass on the current pool (see [`Simulation::compute_forces`]).
+    fn force_pass(&mut self, kick: Option<f64>) {
         let body = &self.body;
-        let groups = &body.bonds.groups;
         let st = &mut self.state;
-        let inputs = BondInputs {
-            bonds: &body.bonds,
+        let [f0, f1, f2] = &mut st.force;
+        let [v0, v1, v2] = &mut st.vel;
+        let pass = ForcePass {
+            body,
             pos: [&st.pos[0], &st.pos[1], &st.pos[2]],
-            vel: [&st.vel[0], &st.vel[1], &st.vel[2]],
             beta: &st.beta,
             chi: self.chi,
-            volume: body.node_volume_m3,
             box_m: st.box_m,
+            contact: self.contact.as_ref(),
+            penalty: self
+                .sphere
+                .as_ref()
+                .filter(|s| s.contact == ContactLaw::Penalty),
+            kick,
+            force: [Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2)],
+            vel: [Disjoint::new(v0), Disjoint::new(v1), Disjoint::new(v2)],
+            beta_next: Disjoint::new(&mut st.beta_next),
+            intact: Disjoint::new(&mut st.intact),
+            intact_count: Disjoint::new(&mut st.intact_count),
+            power: Disjoint::new(&mut st.damping_power),
+            broken: Disjoint::new(&mut st.broken_energy),
+            quiet: Disjoint::new(&mut self.quiet),
+            partials: Disjoint::new(&mut self.partials),
         };
-        let [f0, f1, f2] = &mut st.force;
-        let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
-        let beta_next = Disjoint::new(&mut st.beta_next);
-        let intact = Disjoint::new(&mut st.intact);
-        let count = Disjoint::new(&mut st.intact_count);
-        let power = Disjoint::new(&mut st.damping_power);
-        let broken = Disjoint::new(&mut st.broken_energy);
-        let partials = Disjoint::new(&mut self.partials);
-        for colour in &body.bonds.colours {
-            colour.par_iter().for_each(|&gi| {
-                let g = &groups[gi as usize];
-                let (w0, w1) = (g.writes.0 as usize, g.writes.1 as usize);
-                let (b0, b1) = (g.bonds.0 as usize, g.bonds.1 as usize);
-                // SAFETY: groups of one colour have disjoint write ranges (`BondSet::build`), and
-                // colours run one after the other; one range per array per task.
-                let out = unsafe {
-                    BondOutputs {
-                        force: [f0.range(w0, w1), f1.range(w0, w1), f2.range(w0, w1)],
-                        min_stretch: beta_next.range(w0, w1),
-                        intact: intact.range(b0, b1),
-                        intact_count: count.range(w0, w1),
-                        damping_power: power.range(w0, w1),
-                        broken_energy: broken.range(w0, w1),
-                    }
-                };
-                let pairs_broken = force::bond_forces(&inputs, g, out);
-                // SAFETY: each group index appears once among all colours.
-                let part = unsafe { &mut partials.range(gi as usize, gi as usize + 1)[0] };
-                part.broken_bonds = 2 * pairs_broken;
-            });
-        }
-    }
-
-    /// Per slab: β = −α·min s for the next evaluation (Eq. 6) and the slab's damping power and
-    /// broken-bond energy.
-    fn finish_bond_pass(&mut self) {
-        let alpha = self.body.constants.alpha();
-        // The intact bonds each node's open list was made with (without a list: all of them).
-        let listed = self
-            .contact
-            .as_ref()
-            .map_or(&self.body.bonds.initial_count[..], |c| c.1.listed_intact());
-        let st = &mut self.state;
-        let intact_count = &st.intact_count;
-        let quiet = Disjoint::new(&mut self.quiet);
-        let beta_next = Disjoint::new(&mut st.beta_next);
-        let power = Disjoint::new(&mut st.damping_power);
-        let broken = Disjoint::new(&mut st.broken_energy);
-        self.body
-            .bonds
-            .groups
-            .par_iter()
-            .zip(self.partials.par_iter_mut())
-            .for_each(|(g, part)| {
-                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-                // SAFETY: the node ranges of distinct groups are disjoint; the bond pass has ended.
-                let b = unsafe { beta_next.range(n0, n1) };
-                // SAFETY: as above.
-                let q = unsafe { quiet.range(n0, n1) };
-                for (t, (x, q)) in b.iter_mut().zip(q.iter_mut()).enumerate() {
-                    // Before β replaces it: the minimum stretch itself (`sim::contact`'s quiet nodes;
-                    // +∞ without intact bonds, NaN compares false).
-                    *q = intact_count[n0 + t] == listed[n0 + t] && *x >= QUIET_STRETCH;
-                    // β = −α·min s over the bonds intact at the start (Eq. 6), +∞ without any.
-                    *x = if x.is_finite() {
-                        -alpha * *x
-                    } else {
-                        f64::INFINITY
-                    };
-                }
-                // SAFETY: as above, one range per array.
-                let pw = unsafe { power.range(n0, n1) };
-                // SAFETY: as above.
-                let eb = unsafe { broken.range(n0, n1) };
-                part.damping_power = pw.iter().sum::<f64>();
-                part.broken_energy = eb.iter().sum::<f64>();
-            });
-    }
-
-    /// Short-range repulsion between nodes (docs/MODEL.md §5 [D11]), each slab its own nodes.
-    fn short_range_pass(&mut self) {
-        let Some((params, list, _)) = self.contact.as_ref() else {
-            return;
-        };
-        let quiet = &self.quiet;
-        let st = &mut self.state;
-        let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
-        let [f0, f1, f2] = &mut st.force;
-        let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
-        self.body.bonds.groups.par_iter().for_each(|g| {
-            let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-            // SAFETY: the node ranges of distinct groups are disjoint, one range per component.
-            let [a, b, c] = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
-            list.add_forces(params, pos, n0, &quiet[n0..n1], [a, b, c]);
+        // The schedule runs each task once, a slab's bonds after every slab of an earlier colour writing
+        // the same nodes and its finish after every slab writing its nodes (`sim::schedule`); slabs of
+        // one colour write disjoint ranges (`BondSet::build`).
+        self.schedule.run(&|task| match task {
+            // SAFETY: as just said, no other task holds this group's write range or partial.
+            Task::Bonds(g) => unsafe { pass.bonds(g) },
+            // SAFETY: as just said, every kernel writing this group's nodes has ended.
+            Task::Finish(g) => unsafe { pass.finish(g) },
         });
-    }
-
-    /// The projectile's penalty force on the nodes inside it (docs/MODEL.md §5 [D10]), each slab its own
-    /// nodes, and the opposite sum per slab for the sphere.
-    fn penalty_pass(&mut self) {
-        let penalty = self
-            .sphere
-            .as_ref()
-            .filter(|s| s.contact == ContactLaw::Penalty);
-        let volume = self.body.node_volume_m3;
-        let st = &mut self.state;
-        let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
-        let [f0, f1, f2] = &mut st.force;
-        let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
-        self.body
-            .bonds
-            .groups
-            .par_iter()
-            .zip(self.partials.par_iter_mut())
-            .for_each(|(g, part)| {
-                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-                part.sphere_force = [0.0; 3];
-                part.contact_nodes = 0;
-                let Some(s) = penalty else {
-                    return;
-                };
-                // SAFETY: the node ranges of distinct groups are disjoint, one range per component.
-                let f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
-                for t in 0..n1 - n0 {
-                    let i = n0 + t;
-                    let p = [pos[0][i], pos[1][i], pos[2][i]];
-                    if let Some((fnode, _)) = s.penalty_force(p) {
-                        for c in 0..3 {
-                            f[c][t] += fnode[c] / volume;
-                            part.sphere_force[c] -= fnode[c];
-                        }
-                        part.contact_nodes += 1;
-                    }
-                }
-            });
     }
 
     /// Sums the per-slab partials in slab order (the same order for any thread count): the sphere's
@@ -821,41 +731,13 @@ impl Simulation {
         }
     }
 
-    /// v += ½Δt f/ρ for free nodes and the free sphere.
-    fn kick(&mut self, dt: f64) {
-        let half = 0.5 * dt;
-        let rho = self.body.constants.density_kg_m3();
+    /// v += ½Δt f/ρ for the free sphere (the nodes' half kick is in the force pass).
+    fn kick_sphere(&mut self, dt: f64) {
         if let Some(s) = self.sphere.as_mut() {
             if s.is_free() {
-                s.vel += s.force.map(|f| half * f / s.mass);
+                s.vel += s.force.map(|f| 0.5 * dt * f / s.mass);
             }
         }
-        let body = &self.body;
-        let st = &mut self.state;
-        let [v0, v1, v2] = &mut st.vel;
-        let (v0, v1, v2) = (Disjoint::new(v0), Disjoint::new(v1), Disjoint::new(v2));
-        let force = &st.force;
-        body.bonds
-            .groups
-            .par_iter()
-            .zip(self.partials.par_iter_mut())
-            .for_each(|(g, part)| {
-                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-                // SAFETY: group node ranges are disjoint.
-                let v = unsafe { [v0.range(n0, n1), v1.range(n0, n1), v2.range(n0, n1)] };
-                let mut bad = false;
-                for t in 0..n1 - n0 {
-                    let i = n0 + t;
-                    if body.lattice.clamped[i] {
-                        continue;
-                    }
-                    for c in 0..3 {
-                        v[c][t] += half * force[c][i] / rho;
-                        bad |= !v[c][t].is_finite();
-                    }
-                }
-                part.non_finite = bad;
-            });
     }
 
     /// Energy given to the damping so far (J).
@@ -901,6 +783,163 @@ impl Simulation {
             Some(p) => p.install(f),
             None => f(),
         }
+    }
+}
+
+/// What the tasks of one force pass read, and the arrays they write, each task its own ranges.
+struct ForcePass<'a> {
+    body: &'a Body,
+    pos: [&'a [f64]; 3],
+    beta: &'a [f64],
+    chi: f64,
+    box_m: [f64; 3],
+    contact: Option<&'a (ContactParams, NeighbourList, BondTable)>,
+    penalty: Option<&'a Sphere>,
+    /// Δt of the closing half kick, `None` for an evaluation without one.
+    kick: Option<f64>,
+    force: [Disjoint<'a, f64>; 3],
+    vel: [Disjoint<'a, f64>; 3],
+    beta_next: Disjoint<'a, f64>,
+    intact: Disjoint<'a, u8>,
+    intact_count: Disjoint<'a, u32>,
+    power: Disjoint<'a, f64>,
+    broken: Disjoint<'a, f64>,
+    quiet: Disjoint<'a, bool>,
+    partials: Disjoint<'a, GroupPartial>,
+}
+
+impl ForcePass<'_> {
+    /// Group `gi`'s bond kernel (Eqs. 2–4, 6, 9–10) over its write range.
+    ///
+    /// # Safety
+    /// No other task may hold group `gi`'s write range or partial: run only as `sim::schedule` orders.
+    unsafe fn bonds(&self, gi: usize) {
+        let t0 = Instant::now();
+        let g = &self.body.bonds.groups[gi];
+        let (w0, w1) = (g.writes.0 as usize, g.writes.1 as usize);
+        let (b0, b1) = (g.bonds.0 as usize, g.bonds.1 as usize);
+        let [f0, f1, f2] = &self.force;
+        let [v0, v1, v2] = &self.vel;
+        // SAFETY: the caller's contract; one range per array. The velocities are only read, and only
+        // inside the write range (both ends of every bond of the group lie in it).
+        let (vel, out) = unsafe {
+            let vel: [&[f64]; 3] = [v0.range(w0, w1), v1.range(w0, w1), v2.range(w0, w1)];
+            let out = BondOutputs {
+                force: [f0.range(w0, w1), f1.range(w0, w1), f2.range(w0, w1)],
+                min_stretch: self.beta_next.range(w0, w1),
+                intact: self.intact.range(b0, b1),
+                intact_count: self.intact_count.range(w0, w1),
+                damping_power: self.power.range(w0, w1),
+                broken_energy: self.broken.range(w0, w1),
+            };
+            (vel, out)
+        };
+        let inputs = BondInputs {
+            bonds: &self.body.bonds,
+            pos: self.pos,
+            vel,
+            beta: self.beta,
+            chi: self.chi,
+            volume: self.body.node_volume_m3,
+            box_m: self.box_m,
+        };
+        let pairs_broken = force::bond_forces(&inputs, g, out);
+        // SAFETY: the caller's contract.
+        let part = unsafe { &mut self.partials.range(gi, gi + 1)[0] };
+        part.broken_bonds = 2 * pairs_broken;
+        part.busy = [t0.elapsed().as_secs_f64(), 0.0, 0.0, 0.0];
+    }
+
+    /// Group `gi`'s own nodes once their bond forces are final: β = −α·min s for the next evaluation
+    /// (Eq. 6), the quiet flags, the slab's damping power and broken-bond energy, short-range contact
+    /// (docs/MODEL.md §5 [D11]), the projectile's penalty force and its opposite sum for the sphere
+    /// ([D10]), and the closing half kick v += ½Δt·f/ρ of the free nodes.
+    ///
+    /// # Safety
+    /// Every bond task writing group `gi`'s nodes must have ended, and no other task may hold its node
+    /// range or partial: run only as `sim::schedule` orders.
+    unsafe fn finish(&self, gi: usize) {
+        let t0 = Instant::now();
+        let body = self.body;
+        let g = &body.bonds.groups[gi];
+        let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
+        // SAFETY: the caller's contract; one range per array.
+        let (b, q, pw, eb, count, part) = unsafe {
+            (
+                self.beta_next.range(n0, n1),
+                self.quiet.range(n0, n1),
+                self.power.range(n0, n1),
+                self.broken.range(n0, n1),
+                &*self.intact_count.range(n0, n1),
+                &mut self.partials.range(gi, gi + 1)[0],
+            )
+        };
+        // The intact bonds each node's open list was made with (without a list: all of them).
+        let listed = self
+            .contact
+            .map_or(&body.bonds.initial_count[..], |c| c.1.listed_intact());
+        let alpha = body.constants.alpha();
+        for (t, (x, q)) in b.iter_mut().zip(q.iter_mut()).enumerate() {
+            // Before β replaces it: the minimum stretch itself (`sim::contact`'s quiet nodes;
+            // +∞ without intact bonds, NaN compares false).
+            *q = count[t] == listed[n0 + t] && *x >= QUIET_STRETCH;
+            // β = −α·min s over the bonds intact at the start (Eq. 6), +∞ without any.
+            *x = if x.is_finite() {
+                -alpha * *x
+            } else {
+                f64::INFINITY
+            };
+        }
+        part.damping_power = pw.iter().sum::<f64>();
+        part.broken_energy = eb.iter().sum::<f64>();
+        let t1 = Instant::now();
+        let [f0, f1, f2] = &self.force;
+        // SAFETY: the caller's contract, one range per component.
+        let mut f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
+        if let Some((params, list, _)) = self.contact {
+            let [a, b, c] = &mut f;
+            list.add_forces(params, self.pos, n0, q, [&mut **a, &mut **b, &mut **c]);
+        }
+        let t2 = Instant::now();
+        part.sphere_force = [0.0; 3];
+        part.contact_nodes = 0;
+        if let Some(s) = self.penalty {
+            let volume = body.node_volume_m3;
+            for t in 0..n1 - n0 {
+                let i = n0 + t;
+                let p = [self.pos[0][i], self.pos[1][i], self.pos[2][i]];
+                if let Some((fnode, _)) = s.penalty_force(p) {
+                    for c in 0..3 {
+                        f[c][t] += fnode[c] / volume;
+                        part.sphere_force[c] -= fnode[c];
+                    }
+                    part.contact_nodes += 1;
+                }
+            }
+        }
+        let t3 = Instant::now();
+        if let Some(dt) = self.kick {
+            let half = 0.5 * dt;
+            let rho = body.constants.density_kg_m3();
+            let [v0, v1, v2] = &self.vel;
+            // SAFETY: the caller's contract, one range per component.
+            let v = unsafe { [v0.range(n0, n1), v1.range(n0, n1), v2.range(n0, n1)] };
+            let mut bad = false;
+            for t in 0..n1 - n0 {
+                if body.lattice.clamped[n0 + t] {
+                    continue;
+                }
+                for c in 0..3 {
+                    v[c][t] += half * f[c][t] / rho;
+                    bad |= !v[c][t].is_finite();
+                }
+            }
+            part.non_finite = bad;
+        }
+        part.busy[0] += (t1 - t0).as_secs_f64();
+        part.busy[1] = (t2 - t1).as_secs_f64();
+        part.busy[2] = (t3 - t2).as_secs_f64();
+        part.busy[3] = t3.elapsed().as_secs_f64();
     }
 }
 
