@@ -8,7 +8,9 @@
 //! terms in one fixed order whatever the thread count, and results are bit-identical for 1 or N threads.
 //! The loop body is branch-free so that the compiler vectorises it (AVX2/AVX-512 where the CPU has
 //! them, chosen at run time; only IEEE add/mul/div/sqrt/min are used, so every code path gives the same
-//! bits).
+//! bits). Breaking is rare, so a run's loop only marks the bonds breaking now; the intact counts and
+//! broken-bond energies of those few are booked in a second, scalar pass that runs only when one broke
+//! (every other bond would add 0 to them).
 
 use crate::model::bonds::{BondSet, Group};
 
@@ -379,7 +381,8 @@ fn pair_run_disjoint<const RATE: bool>(
             [bi[t], bj[t]],
             ok[t],
         );
-        ok[t] = p.ok;
+        // 2 marks a bond breaking now (its bookkeeping follows below); 1 intact, 0 broken.
+        ok[t] = p.ok + 2 * p.brk as u8;
         let (fx, fy, fz) = (p.f * p.d[0], p.f * p.d[1], p.f * p.d[2]);
         axi[t] += fx;
         ayi[t] += fy;
@@ -389,12 +392,25 @@ fn pair_run_disjoint<const RATE: bool>(
         azj[t] -= fz;
         smi[t] = smi[t].min(p.stretch);
         smj[t] = smj[t].min(p.stretch);
-        ci[t] -= p.brk as u32;
-        cj[t] -= p.brk as u32;
         broken += p.brk as u32;
-        eb[t] += p.energy;
         if RATE {
             pw[t] += p.power;
+        }
+    }
+    if broken > 0 {
+        // Rare: the counts and the broken-bond energy of the bonds that broke now (every other bond
+        // would add 0 to them), with the stretch computed by the same operations as above.
+        for t in 0..n {
+            if ok[t] == 2 {
+                ok[t] = 0;
+                ci[t] -= 1;
+                cj[t] -= 1;
+                let dx = xj[t] - xi[t] + k.shift[0];
+                let dy = yj[t] - yi[t] + k.shift[1];
+                let dz = zj[t] - zi[t] + k.shift[2];
+                let s = ((dx * dx + dy * dy + dz * dz).sqrt() - k.l) * k.inv_l;
+                eb[t] += 1.0 * k.break_coef * s * s;
+            }
         }
     }
     u64::from(broken)
