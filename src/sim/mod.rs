@@ -160,6 +160,8 @@ pub struct Simulation {
     partials: Vec<GroupPartial>,
     /// The order of the force pass's tasks (`sim::schedule`).
     schedule: Schedule,
+    /// True when the drift has already zeroed the outputs of the coming force evaluation.
+    outputs_zeroed: bool,
     pool: Option<rayon::ThreadPool>,
     threads: usize,
     phases: PhaseTimes,
@@ -289,6 +291,7 @@ impl Simulation {
         Ok(Simulation {
             partials: vec![GroupPartial::default(); body.bonds.groups.len()],
             schedule: Schedule::of(&body.bonds.groups),
+            outputs_zeroed: false,
             quiet: vec![false; body.nodes()],
             quiet_current: false,
             body,
@@ -424,6 +427,7 @@ impl Simulation {
         }
         let t0 = Instant::now();
         self.kick_drift(dt);
+        self.outputs_zeroed = true;
         if self.partials.iter().any(|p| p.non_finite) {
             return Err(self.non_finite());
         }
@@ -500,7 +504,12 @@ impl Simulation {
         let [v0, v1, v2] = &mut st.vel;
         let (p0, p1, p2) = (Disjoint::new(p0), Disjoint::new(p1), Disjoint::new(p2));
         let (v0, v1, v2) = (Disjoint::new(v0), Disjoint::new(v1), Disjoint::new(v2));
-        let force = &st.force;
+        let outputs = NodeOutputs::of(
+            &mut st.force,
+            &mut st.beta_next,
+            &mut st.damping_power,
+            &mut st.broken_energy,
+        );
         let neighbours = self.contact.as_ref().map(|c| &c.1);
         body.bonds
             .groups
@@ -519,6 +528,8 @@ impl Simulation {
                         v2.range(n0, n1),
                     )
                 };
+                // SAFETY: as above, the group's own node range of each output array.
+                let force = unsafe { outputs.force(n0, n1) };
                 let mut bad = false;
                 let mut momentum = [0.0; 3];
                 for t in 0..n1 - n0 {
@@ -527,9 +538,9 @@ impl Simulation {
                         continue;
                     }
                     let old = [px[t], py[t], pz[t]];
-                    vx[t] += half * force[0][i] / rho;
-                    vy[t] += half * force[1][i] / rho;
-                    vz[t] += half * force[2][i] / rho;
+                    vx[t] += half * force[0][t] / rho;
+                    vy[t] += half * force[1][t] / rho;
+                    vz[t] += half * force[2][t] / rho;
                     px[t] += dt * vx[t];
                     py[t] += dt * vy[t];
                     pz[t] += dt * vz[t];
@@ -553,6 +564,9 @@ impl Simulation {
                 part.momentum_to_nodes = momentum;
                 part.max_drift_sq =
                     neighbours.map_or(0.0, |l| l.max_drift_sq([&*px, &*py, &*pz], n0));
+                // The forces are used; the coming evaluation starts from zero outputs.
+                // SAFETY: as above.
+                unsafe { outputs.clear(n0, n1, force) };
             });
         if let Some(s) = self
             .sphere
@@ -594,14 +608,17 @@ impl Simulation {
     }
 
     /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force:
-    /// zero the per-node outputs (each slab its own nodes), then the task graph of `sim::schedule`:
+    /// zero the per-node outputs (each slab its own nodes) unless the drift did, then the task graph of `sim::schedule`:
     /// per slab its bond kernel, and per slab, once every kernel writing its nodes is done, β and the
     /// sums, short-range contact, the penalty force on its own nodes and, with `kick = Some(Δt)`, their
     /// closing half kick v += ½Δt·f/ρ; last the per-slab partials. The pass's wall time is shared
     /// among the phases in proportion to the time its tasks spent in each.
     fn compute_forces(&mut self, kick: Option<f64>) {
         let t0 = Instant::now();
-        self.zero_node_outputs();
+        if !self.outputs_zeroed {
+            self.zero_node_outputs();
+        }
+        self.outputs_zeroed = false;
         let t1 = Instant::now();
         self.force_pass(kick);
         let pass = t1.elapsed().as_secs_f64();
@@ -628,31 +645,20 @@ impl Simulation {
         self.gather_partials();
     }
 
-    /// Forces, damping power and broken-bond energy to 0, and the next β to +∞, each slab its own nodes.
+    /// Forces, damping power and broken-bond energy to 0, and the next β to +∞, each slab its own nodes
+    /// (the drift does the same for its nodes in a step).
     fn zero_node_outputs(&mut self) {
         let st = &mut self.state;
-        let [f0, f1, f2] = &mut st.force;
-        let (f0, f1, f2) = (Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2));
-        let beta_next = Disjoint::new(&mut st.beta_next);
-        let power = Disjoint::new(&mut st.damping_power);
-        let broken = Disjoint::new(&mut st.broken_energy);
+        let outputs = NodeOutputs::of(
+            &mut st.force,
+            &mut st.beta_next,
+            &mut st.damping_power,
+            &mut st.broken_energy,
+        );
         self.body.bonds.groups.par_iter().for_each(|g| {
             let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-            // SAFETY: the node ranges of distinct groups are disjoint (one range per array here).
-            let zero = unsafe {
-                [
-                    f0.range(n0, n1),
-                    f1.range(n0, n1),
-                    f2.range(n0, n1),
-                    power.range(n0, n1),
-                    broken.range(n0, n1),
-                ]
-            };
-            for a in zero {
-                a.fill(0.0);
-            }
-            // SAFETY: as above, the group's own node range of `beta_next`.
-            unsafe { beta_next.range(n0, n1) }.fill(f64::INFINITY);
+            // SAFETY: the node ranges of distinct groups are disjoint.
+            unsafe { outputs.clear(n0, n1, outputs.force(n0, n1)) };
         });
     }
 
@@ -782,6 +788,58 @@ impl Simulation {
         match &self.pool {
             Some(p) => p.install(f),
             None => f(),
+        }
+    }
+}
+
+/// The per-node outputs of a force evaluation, handed out per slab: forces, the next β, damping power
+/// and broken-bond energy.
+struct NodeOutputs<'a> {
+    force: [Disjoint<'a, f64>; 3],
+    beta_next: Disjoint<'a, f64>,
+    power: Disjoint<'a, f64>,
+    broken: Disjoint<'a, f64>,
+}
+
+impl<'a> NodeOutputs<'a> {
+    /// The state's output arrays (the fields, so that the caller may hold others).
+    fn of(
+        [f0, f1, f2]: &'a mut [Vec<f64>; 3],
+        beta_next: &'a mut [f64],
+        power: &'a mut [f64],
+        broken: &'a mut [f64],
+    ) -> NodeOutputs<'a> {
+        NodeOutputs {
+            force: [Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2)],
+            beta_next: Disjoint::new(beta_next),
+            power: Disjoint::new(power),
+            broken: Disjoint::new(broken),
+        }
+    }
+
+    /// The force densities of nodes `n0..n1`, one slice per component.
+    ///
+    /// # Safety
+    /// As `Disjoint::range`: no other live range of these arrays may overlap `n0..n1`.
+    unsafe fn force(&self, n0: usize, n1: usize) -> [&'a mut [f64]; 3] {
+        let [f0, f1, f2] = &self.force;
+        // SAFETY: the caller's contract.
+        unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] }
+    }
+
+    /// Zero the outputs of nodes `n0..n1` (`force` is their force range) and set their next β to +∞.
+    ///
+    /// # Safety
+    /// As [`NodeOutputs::force`].
+    unsafe fn clear(&self, n0: usize, n1: usize, force: [&mut [f64]; 3]) {
+        for f in force {
+            f.fill(0.0);
+        }
+        // SAFETY: the caller's contract, one range per array.
+        unsafe {
+            self.power.range(n0, n1).fill(0.0);
+            self.broken.range(n0, n1).fill(0.0);
+            self.beta_next.range(n0, n1).fill(f64::INFINITY);
         }
     }
 }
