@@ -17,9 +17,10 @@
 //! thick in y (all layers), each one contiguous range of nodes, runs and bonds. A slab writes the nodes of
 //! its own rows and of the rows its forward bonds reach, one contiguous range (`Group::writes`). Slabs get
 //! a colour greedily in order, the first colour none of whose earlier slabs' write ranges overlap; on a
-//! plate this gives two colours (even and odd slabs). The kernel runs colour after colour, slabs of one
-//! colour in parallel: no node is written by two tasks at once, and every node receives its terms in
-//! one order (colour, then slab, then run), whatever the thread count.
+//! plate this gives two colours (even and odd slabs). The time loop starts a slab's kernel once the slabs
+//! of earlier colours whose write ranges overlap its own are done (`sim::schedule`): no node is written
+//! by two tasks at once, and every node receives its terms in one order (colour, then slab, then run),
+//! whatever the thread count.
 
 use std::ops::ControlFlow;
 

@@ -35,8 +35,8 @@ pub const CAP_SPACINGS: f64 = 1.35;
 /// At an update, nodes that moved more than this fraction of half the skin are re-binned (not only the
 /// ones past half the skin), so that the next update is not due at once (chosen by measurement).
 pub const REBIN_FRACTION: f64 = 0.5;
-/// A node whose bonds are all intact and whose minimum bond stretch is at least this cannot touch any of
-/// its bonded neighbours: contact needs s < −0.1 (d_ij ≤ 0.9‖ξ‖); the 1e-4 of slack covers the round-off
+/// A node whose minimum stretch over its intact bonds is at least this cannot touch any of the neighbours
+/// it is still bonded to: contact needs s < −0.1 (d_ij ≤ 0.9‖ξ‖); the 1e-4 of slack covers the round-off
 /// between the kernel's stretch and the contact's distance test many times over.
 pub const QUIET_STRETCH: f64 = -0.0999;
 
@@ -123,6 +123,7 @@ impl Broken {
             }
             for t in 0..len {
                 if now[t] != seen[t] {
+                    debug_assert_eq!(now[t], 0, "a broken bond cannot heal");
                     seen[t] = now[t];
                     let (i, j) = (run.node + t as u32, run.nbr + t as u32);
                     for (x, y) in [(i, j), (j, i)] {
@@ -420,8 +421,8 @@ impl BondTable {
 }
 
 impl NeighbourList {
-    /// Make every node's list from the current positions `pos` (the first build), given the reference
-    /// positions `x0`, lattice coordinates `ijk` and the bond table.
+    /// Make every node's list from the current positions `pos` (the first build), given the body's
+    /// topology and intact bonds `topo`.
     pub fn build(&mut self, params: &ContactParams, pos: [&[f64]; 3], topo: &Topology) {
         let mut go_on = |_| ControlFlow::Continue(());
         self.build_with(params, pos, topo, &mut go_on);
@@ -491,6 +492,18 @@ impl NeighbourList {
     /// broken bonds missing from its open list, and is not quiet.
     pub fn listed_intact(&self) -> &[u32] {
         &self.listed_intact
+    }
+
+    /// Forget which bonds the open lists were made with (the caller may have changed the intact flags
+    /// by hand): no node is quiet until the next update makes every open list anew from the flags.
+    pub fn forget_open_lists(&mut self) {
+        self.listed_intact.fill(u32::MAX);
+        self.broken = Broken::default();
+    }
+
+    /// True after [`NeighbourList::forget_open_lists`] until the next update.
+    pub fn open_lists_forgotten(&self) -> bool {
+        self.listed_intact.first() == Some(&u32::MAX)
     }
 
     /// Re-bin the nodes `moved` (on a list never built: build it) and make their lists anew from a search
@@ -1206,8 +1219,15 @@ mod tests {
         let n = sim.body.nodes();
         let (mut saw_contact, mut saw_busy, mut saw_damaged_quiet) = (false, false, false);
         while !sim.is_finished() {
+            // A hand-changed state: the open lists are forgotten and made anew at the next step.
+            let by_hand = sim.step_count() == 40;
+            if by_hand {
+                sim.state_mut();
+                assert!(sim.contact.as_ref().unwrap().1.open_lists_forgotten());
+            }
             sim.step().unwrap();
             let (params, list, _) = sim.contact.as_ref().unwrap();
+            assert!(!list.open_lists_forgotten());
             let st = &sim.state;
             let pos = [&st.pos[0][..], &st.pos[1][..], &st.pos[2][..]];
             let expect = brute_force(&sim.body, params, pos);

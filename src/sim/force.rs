@@ -3,14 +3,16 @@
 //!
 //! One call handles one slab (`model::bonds::Group`). Each bond is stored once; its pair force f is
 //! computed once and applied as +f to the node and −f to the neighbour, both streamed from contiguous
-//! memory. The slab writes only inside its `writes` range, and slabs of one colour have disjoint ranges,
-//! so the caller runs the colours in order with the slabs of one colour in parallel: every node sums its
-//! terms in one fixed order whatever the thread count, and results are bit-identical for 1 or N threads.
+//! memory. The slab writes only inside its `writes` range, and slabs of one colour have disjoint ranges;
+//! the caller (`sim::schedule`) starts a slab only after the slabs of earlier colours whose ranges
+//! overlap its own, so every node sums its terms in one fixed order whatever the thread count, and
+//! results are bit-identical for 1 or N threads.
 //! The loop body is branch-free so that the compiler vectorises it (AVX2/AVX-512 where the CPU has
 //! them, chosen at run time; only IEEE add/mul/div/sqrt/min are used, so every code path gives the same
-//! bits). Breaking is rare, so a run's loop only marks the bonds breaking now; the intact counts and
-//! broken-bond energies of those few are booked in a second, scalar pass that runs only when one broke
-//! (every other bond would add 0 to them).
+//! bits). Breaking is rare, so the loop of a run whose two ends do not overlap only marks the bonds
+//! breaking now; the intact counts and broken-bond energies of those few are booked in a second, scalar
+//! pass that runs only when one broke (every other bond would add 0 to them). Runs along x whose ends
+//! overlap (a few stencils) book them in their loop.
 
 use crate::model::bonds::{BondSet, Group};
 

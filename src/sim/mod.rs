@@ -105,6 +105,8 @@ struct GroupPartial {
 /// Wall time spent in each phase of the time loop so far (s), for `pdimpact bench`: the bond kernel
 /// (with β and the energy sums), short-range contact (forces and list rebuilds), the projectile
 /// (penalty forces, or the kinematic projection inside the drift), and the velocity-Verlet updates.
+/// The force pass runs its phases' tasks together (`sim::schedule`), so its wall time is shared among
+/// them in proportion to the time its tasks spent in each.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct PhaseTimes {
     /// The bond kernel (s).
@@ -131,8 +133,9 @@ pub struct Simulation {
     /// The case being run.
     pub scenario: Scenario,
     contact: Option<(ContactParams, NeighbourList, BondTable)>,
-    /// Per node, from the last force evaluation: every bond intact and the smallest stretch at least
-    /// [`QUIET_STRETCH`], so no bonded neighbour can be in short-range contact (`sim::contact`).
+    /// Per node, from the last force evaluation: no bond lost since its contact list was made and the
+    /// smallest stretch at least [`QUIET_STRETCH`], so no neighbour it is still bonded to can be in
+    /// short-range contact (`sim::contact`).
     quiet: Vec<bool>,
     /// True while `quiet` describes the current positions: set by every force evaluation, cleared by
     /// [`Simulation::state_mut`] (the observers then visit every candidate).
@@ -160,8 +163,6 @@ pub struct Simulation {
     partials: Vec<GroupPartial>,
     /// The order of the force pass's tasks (`sim::schedule`).
     schedule: Schedule,
-    /// True when the drift has already zeroed the outputs of the coming force evaluation.
-    outputs_zeroed: bool,
     pool: Option<rayon::ThreadPool>,
     threads: usize,
     phases: PhaseTimes,
@@ -291,7 +292,6 @@ impl Simulation {
         Ok(Simulation {
             partials: vec![GroupPartial::default(); body.bonds.groups.len()],
             schedule: Schedule::of(&body.bonds.groups),
-            outputs_zeroed: false,
             quiet: vec![false; body.nodes()],
             quiet_current: false,
             body,
@@ -382,6 +382,10 @@ impl Simulation {
     /// Let the user swap the state (verification tests prescribe displacements and velocities).
     pub fn state_mut(&mut self) -> &mut State {
         self.quiet_current = false;
+        // The caller may change which bonds are intact: the open lists are made anew at the next step.
+        if let Some((_, list, _)) = self.contact.as_mut() {
+            list.forget_open_lists();
+        }
         &mut self.state
     }
 
@@ -413,21 +417,20 @@ impl Simulation {
     pub fn evaluate_forces(&mut self) {
         match self.pool.take() {
             Some(pool) => {
-                pool.install(|| self.compute_forces(None));
+                pool.install(|| self.compute_forces(None, false));
                 self.pool = Some(pool);
             }
-            None => self.compute_forces(None),
+            None => self.compute_forces(None, false),
         }
     }
 
     fn step_inner(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         if self.step == 0 {
-            self.compute_forces(None);
+            self.compute_forces(None, false);
         }
         let t0 = Instant::now();
         self.kick_drift(dt);
-        self.outputs_zeroed = true;
         if self.partials.iter().any(|p| p.non_finite) {
             return Err(self.non_finite());
         }
@@ -435,7 +438,7 @@ impl Simulation {
         self.maybe_rebuild_neighbours();
         let t2 = Instant::now();
         // The nodes' closing half kick is part of the force pass (each slab once its forces are final).
-        self.compute_forces(Some(dt));
+        self.compute_forces(Some(dt), true);
         // Midpoint rule: the power was evaluated with the half-step velocities [D7].
         self.damping_j += self.damping_power_w * dt;
         let t3 = Instant::now();
@@ -596,7 +599,7 @@ impl Simulation {
             .iter()
             .map(|p| p.max_drift_sq)
             .fold(0.0, f64::max);
-        if drift > params.rebuild_sq() {
+        if drift > params.rebuild_sq() || list.open_lists_forgotten() {
             let pos = [
                 &self.state.pos[0][..],
                 &self.state.pos[1][..],
@@ -608,17 +611,16 @@ impl Simulation {
     }
 
     /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force:
-    /// zero the per-node outputs (each slab its own nodes) unless the drift did, then the task graph of `sim::schedule`:
+    /// zero the per-node outputs (each slab its own nodes) unless the drift did (`zeroed`), then the task graph of `sim::schedule`:
     /// per slab its bond kernel, and per slab, once every kernel writing its nodes is done, β and the
     /// sums, short-range contact, the penalty force on its own nodes and, with `kick = Some(Δt)`, their
     /// closing half kick v += ½Δt·f/ρ; last the per-slab partials. The pass's wall time is shared
     /// among the phases in proportion to the time its tasks spent in each.
-    fn compute_forces(&mut self, kick: Option<f64>) {
+    fn compute_forces(&mut self, kick: Option<f64>, zeroed: bool) {
         let t0 = Instant::now();
-        if !self.outputs_zeroed {
+        if !zeroed {
             self.zero_node_outputs();
         }
-        self.outputs_zeroed = false;
         let t1 = Instant::now();
         self.force_pass(kick);
         let pass = t1.elapsed().as_secs_f64();

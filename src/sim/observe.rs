@@ -155,7 +155,7 @@ pub fn contact_energy(sim: &Simulation) -> f64 {
     if let Some((params, list)) = sim.contact() {
         // Fixed chunks summed in order: the same value for any thread count.
         let n = sim.body.nodes();
-        // Quiet nodes (from the evaluation at these positions) skip the bonds, which cannot touch.
+        // Quiet nodes (from the evaluation at these positions) skip their intact bonds, which cannot touch.
         let quiet = sim.quiet_nodes();
         let chunks: Vec<f64> = sim.install(|| {
             (0..n.div_ceil(1024))

@@ -4,8 +4,8 @@
 //!
 //! Dependencies (`model::bonds::Group`): the bonds of a slab wait for every slab of an earlier colour
 //! whose write range overlaps theirs, so each node still receives its bond terms in colour order, one
-//! slab per colour; the finish of a slab waits for every slab whose bonds write its nodes (they read and
-//! write the neighbours' velocities only inside that write range). The order of the terms every node
+//! slab per colour; the finish of a slab waits for every slab whose write range overlaps its nodes (the
+//! kernels read velocities only inside their write ranges, and the finish kicks its nodes'). The order of the terms every node
 //! sums is therefore the one of the colour-by-colour loop, whatever the thread count or the order in
 //! which the tasks happen to run: the results are bit-identical.
 
@@ -45,7 +45,8 @@ impl Schedule {
                     then[g].push(h as u32);
                     waits[h] += 1;
                 }
-                if overlap(gg.writes, gh.nodes) {
+                // A slab's finish also waits for its own kernel (both write its partial).
+                if g == h || overlap(gg.writes, gh.nodes) {
                     then[g].push((n + h) as u32);
                     waits[n + h] += 1;
                 }
