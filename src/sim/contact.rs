@@ -9,15 +9,6 @@
 //! it get new binned positions and new lists, and the other nodes' lists only drop or gain those nodes.
 //! Each node lists its own candidates in ascending order, so the force sum has a fixed order.
 //!
-//! **An update** runs in parallel and sequential parts only over the moved nodes: blocks of
-//! [`MOVED_BLOCK`] moved nodes are searched anew, and each block counting-sorts by chunk the pairs its
-//! nodes give to and take from the unmoved nodes (by symmetry, the nodes of a moved node's fresh list
-//! gain it, those of its old list lose it); then each chunk of [`CHUNK`] nodes sorts its share per node
-//! and is remade by itself. A node whose candidates come out the same (a moved node that found its old
-//! list again, an unmoved one that gains back exactly the moved nodes it loses) and that lost no bond
-//! keeps its list, copied in runs; the lists are the ones a sequential update gives, whatever the
-//! thread count. The cell grid is kept between updates and refilled in place.
-//!
 //! **Quiet nodes.** Most candidates are bonds, and a bond intact at the start of the evaluation cannot be in
 //! contact while its stretch is above −0.1 (r < d_ij ≤ 0.9‖ξ‖ means s < −0.1). The bond kernel already
 //! finds every node's minimum stretch over those bonds. Each node's *open* list holds its candidates that
@@ -71,8 +62,6 @@ pub struct NeighbourList {
     listed_intact: Vec<u32>,
     /// The broken bonds, for the open lists.
     broken: Broken,
-    /// The cell grid of the binned positions, kept for its allocations.
-    grid: CellGrid,
     /// Updates so far (the first build included).
     pub builds: u64,
     /// Nodes re-binned so far, over all updates (the first build counts every node).
@@ -222,29 +211,19 @@ impl ChunkLists {
         c
     }
 
-    /// Append a copy of the lists of local nodes `ts` from `old`.
-    fn copy_nodes(&mut self, old: &ChunkLists, ts: std::ops::Range<usize>) {
-        if ts.is_empty() {
-            return;
-        }
-        let (lo, hi) = (old.offsets[ts.start] as usize, old.offsets[ts.end] as usize);
-        let shift = self.nbr.len() as i64 - lo as i64;
+    /// Append a copy of local node `t`'s lists from `old`.
+    fn copy_node(&mut self, old: &ChunkLists, t: usize) {
+        let (lo, hi) = (old.offsets[t] as usize, old.offsets[t + 1] as usize);
         self.nbr.extend_from_slice(&old.nbr[lo..hi]);
         self.reach.extend_from_slice(&old.reach[lo..hi]);
         self.bond.extend_from_slice(&old.bond[lo..hi]);
-        let ends = &old.offsets[ts.start + 1..=ts.end];
-        self.offsets
-            .extend(ends.iter().map(|&o| (o as i64 + shift) as u32));
         let (lo, hi) = (
-            old.open_offsets[ts.start] as usize,
-            old.open_offsets[ts.end] as usize,
+            old.open_offsets[t] as usize,
+            old.open_offsets[t + 1] as usize,
         );
-        let shift = self.open_nbr.len() as i64 - lo as i64;
         self.open_nbr.extend_from_slice(&old.open_nbr[lo..hi]);
         self.open_reach.extend_from_slice(&old.open_reach[lo..hi]);
-        let ends = &old.open_offsets[ts.start + 1..=ts.end];
-        self.open_offsets
-            .extend(ends.iter().map(|&o| (o as i64 + shift) as u32));
+        self.close_node();
     }
 
     /// Append a copy of local node `t`'s candidates from `old` with its open list made anew from
@@ -466,8 +445,8 @@ impl NeighbourList {
         self.broken.sync(topo);
         let broken = &self.broken;
         let b = as_slices(&self.built_at);
-        self.grid.fill(b, params.cutoff());
-        let search = Search::new(&self.grid, b, params, topo);
+        let grid = CellGrid::new(b, params.cutoff());
+        let search = Search::new(&grid, b, params, topo);
         let mut chunks = Vec::with_capacity(n_chunks);
         let mut start = 0;
         while start < n_chunks {
@@ -502,14 +481,9 @@ impl NeighbourList {
     pub fn update(&mut self, params: &ContactParams, pos: [&[f64]; 3], topo: &Topology) {
         let limit = REBIN_FRACTION * REBIN_FRACTION * params.rebuild_sq();
         let b = &self.built_at;
-        // In parallel, in node order (rayon's collect keeps it).
-        let moved = (0..topo.x0.len() as u32)
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&i| {
-                let i = i as usize;
-                (0..3).map(|c| (pos[c][i] - b[c][i]).powi(2)).sum::<f64>() > limit
-            })
+        let moved = (0..topo.x0.len())
+            .filter(|&i| (0..3).map(|c| (pos[c][i] - b[c][i]).powi(2)).sum::<f64>() > limit)
+            .map(|i| i as u32)
             .collect();
         self.refresh(params, pos, topo, moved);
     }
@@ -532,11 +506,11 @@ impl NeighbourList {
         self.listed_intact.first() == Some(&u32::MAX)
     }
 
-    /// Re-bin the nodes `moved` (ascending; on a list never built: build it) and make their lists anew
-    /// from a search around their new binned positions; then, in every other node's list, drop the
-    /// moved nodes and insert those whose new list holds it (the pair relation is symmetric). The
-    /// searches run per block of moved nodes and the chunks are remade each its own, both in parallel,
-    /// and only chunks with a changed node; the lists do not depend on the thread count.
+    /// Re-bin the nodes `moved` (on a list never built: build it) and make their lists anew from a search
+    /// around their new binned positions; then, in every other node's list, drop the moved nodes and
+    /// insert those whose new list holds it (the pair relation is symmetric). Chunks are remade in
+    /// parallel, each its own, and only those with a changed node; the lists do not depend on the thread
+    /// count.
     fn refresh(
         &mut self,
         params: &ContactParams,
@@ -558,40 +532,39 @@ impl NeighbourList {
             }
         }
         let b = as_slices(&self.built_at);
-        self.grid.fill(b, params.cutoff());
-        let search = Search::new(&self.grid, b, params, topo);
+        let grid = CellGrid::new(b, params.cutoff());
+        let search = Search::new(&grid, b, params, topo);
         self.broken.sync(topo);
-        let mut is_moved = vec![false; n];
-        for &i in &moved {
-            is_moved[i as usize] = true;
-        }
+        let broken = &self.broken;
+        let fresh_of =
+            |i: usize, found: &mut Vec<(u32, f64)>, out: &mut Vec<Cand>| search.list(i, found, out);
+        let old = std::mem::take(&mut self.chunks);
         let n_chunks = n.div_ceil(CHUNK);
-        // New lists of the moved nodes and the pairs they give the others, per block of moved nodes.
-        let blocks: Vec<FreshBlock> = moved
-            .par_chunks(MOVED_BLOCK)
-            .map(|block| FreshBlock::of(block, &search, &is_moved, &self.chunks, n_chunks))
+        // New lists of the moved nodes, in node order.
+        let fresh: Vec<Vec<Cand>> = moved
+            .par_iter()
+            .map_init(
+                || Vec::with_capacity(64),
+                |found, &i| {
+                    let mut cands = Vec::with_capacity(32);
+                    fresh_of(i as usize, found, &mut cands);
+                    cands
+                },
+            )
             .collect();
-        let update = Update {
-            moved: &moved,
-            is_moved: &is_moved,
-            blocks: &blocks,
-            broken: &self.broken,
-            intact_count: topo.intact_count,
-            listed_intact: &self.listed_intact,
-        };
-        let old = &self.chunks;
-        let remade: Vec<Option<ChunkLists>> = (0..n_chunks)
-            .into_par_iter()
-            .map(|c| update.remake(c, n, &old[c]))
+        let plan = UpdatePlan::of(n, &moved, &fresh, &old, topo, &self.listed_intact);
+        let remake = |c: usize| plan.remake(c, n, &old[c], &fresh, broken);
+        let remade: Vec<Option<ChunkLists>> = (0..n_chunks).into_par_iter().map(remake).collect();
+        self.chunks = remade
+            .into_iter()
+            .zip(old)
+            .map(|(new, old)| new.unwrap_or(old))
             .collect();
-        for (chunk, new) in self.chunks.iter_mut().zip(remade) {
-            if let Some(new) = new {
-                *chunk = new;
+        for (i, listed) in self.listed_intact.iter_mut().enumerate() {
+            if plan.touched[i] || plan.relisted[i] {
+                *listed = topo.intact_count[i];
             }
         }
-        // Every list made or kept now is exact for the bonds intact now: a node whose list was
-        // neither remade nor re-classified lost no bond since it was made.
-        self.listed_intact.copy_from_slice(topo.intact_count);
         self.builds += 1;
         self.rebinned += moved.len() as u64;
     }
@@ -629,7 +602,6 @@ impl NeighbourList {
         chunks
             + size_of_val(&self.listed_intact[..])
             + self.broken.heap_bytes()
-            + self.grid.heap_bytes()
             + self
                 .built_at
                 .iter()
@@ -724,252 +696,123 @@ impl NeighbourList {
     }
 }
 
-/// Moved nodes per task of an update's fresh searches (the lists do not depend on it).
-const MOVED_BLOCK: usize = 128;
-
-/// A pair gained by a node that did not move: `c` seen from `node` (`c.j` is the moved node).
-#[derive(Debug, Clone, Copy)]
-struct Insert {
-    node: u32,
-    c: Cand,
+/// How an update changes the lists of the nodes that did not move: which nodes are touched (their
+/// list gains or may lose a moved node) and, per node, the pairs to insert.
+struct UpdatePlan {
+    /// Index of each node in `moved`, `u32::MAX` for the nodes that did not move.
+    slot: Vec<u32>,
+    /// Nodes whose list changes (the moved ones included).
+    touched: Vec<bool>,
+    /// Nodes that lost a bond since their list was made: their open lists are made anew.
+    relisted: Vec<bool>,
+    /// CSR offsets into `inserts` per node.
+    ins_off: Vec<u32>,
+    /// Pairs to insert, per node ascending in the moved node (a counting sort by node of the moved
+    /// nodes' fresh candidates; ascending since `moved` is).
+    inserts: Vec<Cand>,
 }
 
-/// What one block of consecutive moved nodes (ascending) brings to an update: their fresh lists, the
-/// pairs they give the nodes that did not move (grouped by chunk), and the chunks whose old lists held
-/// one of them.
-struct FreshBlock {
-    /// CSR offsets into `cands` per moved node of the block.
-    offsets: Vec<u32>,
-    /// The moved nodes' new lists, each ascending.
-    cands: Vec<Cand>,
-    /// CSR offsets into `inserts` per chunk.
-    chunk_off: Vec<u32>,
-    /// Pairs gained by unmoved nodes, grouped by their chunk; within a chunk ascending in the moved
-    /// node (the block's nodes are ascending and each is visited once).
-    inserts: Vec<Insert>,
-    /// CSR offsets into `losses` per chunk.
-    loss_off: Vec<u32>,
-    /// Pairs lost by unmoved nodes (their old lists held a moved node of the block), grouped by
-    /// their chunk; within a chunk ascending in the moved node (`c.j`).
-    losses: Vec<Insert>,
-}
-
-impl FreshBlock {
-    /// Search the moved nodes `block` anew (`is_moved` marks every moved node of the update) over the
-    /// old lists `old` of `n_chunks` chunks.
+impl UpdatePlan {
+    /// The plan of an update that re-binned `moved` (ascending) with fresh lists `fresh`, over the
+    /// old lists `old` of `n` nodes made when the nodes had `listed_intact` intact bonds.
     fn of(
-        block: &[u32],
-        search: &Search,
-        is_moved: &[bool],
+        n: usize,
+        moved: &[u32],
+        fresh: &[Vec<Cand>],
         old: &[ChunkLists],
-        n_chunks: usize,
-    ) -> FreshBlock {
-        let mut offsets = Vec::with_capacity(block.len() + 1);
-        offsets.push(0);
-        let mut cands = Vec::with_capacity(block.len() * 48);
-        let (mut found, mut one) = (Vec::with_capacity(96), Vec::with_capacity(64));
-        for &i in block {
-            search.list(i as usize, &mut found, &mut one);
-            cands.extend_from_slice(&one);
-            offsets.push(cands.len() as u32);
+        topo: &Topology,
+        listed_intact: &[u32],
+    ) -> UpdatePlan {
+        let mut slot = vec![u32::MAX; n];
+        for (k, &i) in moved.iter().enumerate() {
+            slot[i as usize] = k as u32;
         }
-        let unmoved = |c: &&Cand| !is_moved[c.j as usize];
-        let fresh = |k: usize| &cands[offsets[k] as usize..offsets[k + 1] as usize];
-        let (chunk_off, inserts) = by_chunk(block, n_chunks, |k| fresh(k).iter().filter(unmoved));
-        // The old lists are symmetric, so the nodes that lose moved node i are those of its old list.
-        let listed = |k: usize| {
-            let i = block[k] as usize;
-            let (ch, t) = (&old[i / CHUNK], i % CHUNK);
-            let (lo, hi) = (ch.offsets[t] as usize, ch.offsets[t + 1] as usize);
-            ch.nbr[lo..hi]
-                .iter()
-                .zip(&ch.reach[lo..hi])
-                .zip(&ch.bond[lo..hi])
-        };
-        let lost = |k: usize| {
-            listed(k)
-                .filter(|((&j, _), _)| !is_moved[j as usize])
-                .map(|((&j, &d), &bond)| Cand { j, d, bond })
-        };
-        let (loss_off, losses) = by_chunk_owned(block, n_chunks, lost);
-        FreshBlock {
-            offsets,
-            cands,
-            chunk_off,
-            inserts,
-            loss_off,
-            losses,
+        let relisted = topo
+            .intact_count
+            .iter()
+            .zip(listed_intact)
+            .map(|(now, listed)| now != listed)
+            .collect();
+        let mut touched = vec![false; n];
+        let mut ins_off = vec![0u32; n + 1];
+        for (&i, cands) in moved.iter().zip(fresh) {
+            touched[i as usize] = true;
+            for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
+                ins_off[c.j as usize + 1] += 1;
+                touched[c.j as usize] = true;
+            }
+            let ch = &old[i as usize / CHUNK];
+            let t = i as usize % CHUNK;
+            for &j in &ch.nbr[ch.offsets[t] as usize..ch.offsets[t + 1] as usize] {
+                touched[j as usize] = true;
+            }
         }
-    }
-
-    /// The pairs gained by the unmoved nodes of chunk `c`.
-    fn inserts_of(&self, c: usize) -> &[Insert] {
-        &self.inserts[self.chunk_off[c] as usize..self.chunk_off[c + 1] as usize]
-    }
-
-    /// The pairs lost by the unmoved nodes of chunk `c`.
-    fn losses_of(&self, c: usize) -> &[Insert] {
-        &self.losses[self.loss_off[c] as usize..self.loss_off[c + 1] as usize]
-    }
-}
-
-/// The pairs `pairs(k)` of the block's moved nodes `block[k]` seen from their other ends, grouped by
-/// the chunk of the other end (a counting sort; within a chunk ascending in the moved node): CSR
-/// offsets per chunk and the pairs.
-fn by_chunk<'c, I: Iterator<Item = &'c Cand>>(
-    block: &[u32],
-    n_chunks: usize,
-    pairs: impl Fn(usize) -> I,
-) -> (Vec<u32>, Vec<Insert>) {
-    by_chunk_owned(block, n_chunks, |k| pairs(k).copied())
-}
-
-/// [`by_chunk`] over pairs given by value.
-fn by_chunk_owned<I: Iterator<Item = Cand>>(
-    block: &[u32],
-    n_chunks: usize,
-    pairs: impl Fn(usize) -> I,
-) -> (Vec<u32>, Vec<Insert>) {
-    let mut off = vec![0u32; n_chunks + 1];
-    for k in 0..block.len() {
-        for c in pairs(k) {
-            off[c.j as usize / CHUNK + 1] += 1;
+        for k in 0..n {
+            ins_off[k + 1] += ins_off[k];
         }
-    }
-    for k in 0..n_chunks {
-        off[k + 1] += off[k];
-    }
-    let mut fill = off.clone();
-    let empty = Insert {
-        node: 0,
-        c: Cand {
+        let mut fill = ins_off.clone();
+        let empty = Cand {
             j: 0,
             d: 0.0,
             bond: false,
-        },
-    };
-    let mut out = vec![empty; off[n_chunks] as usize];
-    for (k, &i) in block.iter().enumerate() {
-        for c in pairs(k) {
-            let at = &mut fill[c.j as usize / CHUNK];
-            out[*at as usize] = Insert {
-                node: c.j,
-                c: Cand { j: i, ..c },
-            };
-            *at += 1;
+        };
+        let mut inserts = vec![empty; ins_off[n] as usize];
+        for (&i, cands) in moved.iter().zip(fresh) {
+            for c in cands.iter().filter(|c| slot[c.j as usize] == u32::MAX) {
+                let k = &mut fill[c.j as usize];
+                inserts[*k as usize] = Cand { j: i, ..*c };
+                *k += 1;
+            }
+        }
+        UpdatePlan {
+            slot,
+            touched,
+            relisted,
+            ins_off,
+            inserts,
         }
     }
-    (off, out)
-}
 
-/// Pairs seen from the nodes of one chunk, per local node ascending in the other end: CSR offsets per
-/// local node and the other ends' pairs (a counting sort of the blocks' pairs taken in block order).
-fn per_node<'b>(
-    start: usize,
-    pairs: impl Iterator<Item = &'b [Insert]> + Clone,
-) -> ([u32; CHUNK + 1], Vec<Cand>) {
-    let mut off = [0u32; CHUNK + 1];
-    for e in pairs.clone().flatten() {
-        off[e.node as usize - start + 1] += 1;
-    }
-    for t in 0..CHUNK {
-        off[t + 1] += off[t];
-    }
-    let mut fill = off;
-    let empty = Cand {
-        j: 0,
-        d: 0.0,
-        bond: false,
-    };
-    let mut out = vec![empty; off[CHUNK] as usize];
-    for e in pairs.flatten() {
-        let at = &mut fill[e.node as usize - start];
-        out[*at as usize] = e.c;
-        *at += 1;
-    }
-    (off, out)
-}
-
-/// One update's changes: the moved nodes (ascending), their fresh blocks, and the bonds now.
-struct Update<'a> {
-    moved: &'a [u32],
-    is_moved: &'a [bool],
-    /// The blocks of `moved`, [`MOVED_BLOCK`] nodes each, in order.
-    blocks: &'a [FreshBlock],
-    broken: &'a Broken,
-    intact_count: &'a [u32],
-    listed_intact: &'a [u32],
-}
-
-impl Update<'_> {
-    /// Chunk `c`'s new lists (`None`: none of its nodes changes, keep `old`): a moved node takes its
-    /// fresh list; an unmoved node whose old list held a moved node or that gains pairs takes its old
-    /// list without the moved nodes merged with its gains; one that lost a bond since its list was
-    /// made takes its old list; these three get their open lists from the bonds `broken` now; every
-    /// other node keeps its list.
-    fn remake(&self, c: usize, n: usize, old: &ChunkLists) -> Option<ChunkLists> {
+    /// Chunk `c`'s new lists (`None`: none of its nodes is touched or re-listed, keep `old`): a moved
+    /// node takes its fresh list, a touched one its old list without the moved nodes merged with its
+    /// inserts, a re-listed one its old list; all three get their open lists from the bonds `broken`
+    /// now.
+    fn remake(
+        &self,
+        c: usize,
+        n: usize,
+        old: &ChunkLists,
+        fresh: &[Vec<Cand>],
+        broken: &Broken,
+    ) -> Option<ChunkLists> {
         let nodes = c * CHUNK..((c + 1) * CHUNK).min(n);
-        let first = self.moved.partition_point(|&i| (i as usize) < nodes.start);
-        let last = self.moved.partition_point(|&i| (i as usize) < nodes.end);
-        let gains = self.blocks.iter().any(|b| !b.inserts_of(c).is_empty());
-        let loses = self.blocks.iter().any(|b| !b.losses_of(c).is_empty());
-        let relisted = |i: usize| self.intact_count[i] != self.listed_intact[i];
-        if first == last && !gains && !loses && !nodes.clone().any(relisted) {
+        if !nodes.clone().any(|i| self.touched[i] || self.relisted[i]) {
             return None;
         }
-        let (gain_off, gained) = per_node(nodes.start, self.blocks.iter().map(|b| b.inserts_of(c)));
-        let (loss_off, lost) = per_node(nodes.start, self.blocks.iter().map(|b| b.losses_of(c)));
         // Room for the old lists and a tenth more (no reallocation in the common case).
         let room = |len: usize| len + len / 10 + 64;
         let mut out =
             ChunkLists::with_capacity(nodes.len(), room(old.nbr.len()), room(old.open_nbr.len()));
-        let gone = |j: u32| self.is_moved[j as usize];
-        // Unmoved nodes with nothing to change are copied in runs.
-        let mut run = 0;
-        let mut k = first;
-        for (t, i) in nodes.clone().enumerate() {
-            let listed = &old.nbr[old.offsets[t] as usize..old.offsets[t + 1] as usize];
-            let (fresh, add) = if self.is_moved[i] {
-                let b = &self.blocks[k / MOVED_BLOCK];
-                let l = k % MOVED_BLOCK;
-                k += 1;
-                (
-                    Some(&b.cands[b.offsets[l] as usize..b.offsets[l + 1] as usize]),
-                    &[][..],
-                )
-            } else {
-                (
-                    None,
-                    &gained[gain_off[t] as usize..gain_off[t + 1] as usize],
-                )
-            };
-            // The same candidates as before (d_ij and the bond flag depend on the pair only): a moved
-            // node found its old list again, or an unmoved one gains back exactly the moved nodes it
-            // loses.
-            let same = match fresh {
-                Some(fresh) => listed.iter().copied().eq(fresh.iter().map(|c| c.j)),
-                None => {
-                    let lose = &lost[loss_off[t] as usize..loss_off[t + 1] as usize];
-                    lose.iter().map(|c| c.j).eq(add.iter().map(|c| c.j))
-                }
-            };
-            if same && !relisted(i) {
+        for i in nodes {
+            let t = i - c * CHUNK;
+            if self.slot[i] != u32::MAX {
+                out.push_node(&fresh[self.slot[i] as usize], broken.of_node(i));
                 continue;
             }
-            out.copy_nodes(old, run..t);
-            run = t + 1;
-            let broken = self.broken.of_node(i);
-            if same {
-                out.copy_reclassified(old, t, broken);
-            } else if let Some(fresh) = fresh {
-                out.push_node(fresh, broken);
-            } else {
-                // Moved nodes leave (those still near come back from their new lists), and the two
-                // ascending sequences merge into one.
-                out.push_merged(old, t, gone, add, broken);
+            if !self.touched[i] {
+                if self.relisted[i] {
+                    out.copy_reclassified(old, t, broken.of_node(i));
+                } else {
+                    out.copy_node(old, t);
+                }
+                continue;
             }
+            // Moved nodes leave (those still near come back from their new lists), and the two
+            // ascending sequences merge into one.
+            let gone = |j: u32| self.slot[j as usize] != u32::MAX;
+            let add = &self.inserts[self.ins_off[i] as usize..self.ins_off[i + 1] as usize];
+            out.push_merged(old, t, gone, add, broken.of_node(i));
         }
-        out.copy_nodes(old, run..nodes.len());
         Some(out)
     }
 }
@@ -1015,7 +858,7 @@ impl<'a> Search<'a> {
         near(self.grid, self.binned, self.cut, i, |j, r2| {
             found.push((j, r2))
         });
-        found.sort_by_key(|&(j, _)| j);
+        found.sort_unstable_by_key(|&(j, _)| j);
         candidates_of(out, self.params, found, i, self.x0, self.ijk, self.bonds);
     }
 }
@@ -1033,21 +876,16 @@ fn candidates_of(
     bonds: &BondTable,
 ) {
     let cap = CAP_SPACINGS * params.spacing_m;
-    // Pairs whose reference distance is surely past cap/0.9 have d_ij = cap (no square root needed).
-    let capped_sq = (cap / 0.9).powi(2) * (1.0 + 1e-6);
     // A hair more than the skin, so that round-off at the boundary can only add candidates.
     let skin = params.skin() * (1.0 + 1e-9);
     out.clear();
     for &(j, r2) in found {
         let ju = j as usize;
-        let d0_sq = (x0[ju][0] - x0[i][0]).powi(2)
+        let d0 = ((x0[ju][0] - x0[i][0]).powi(2)
             + (x0[ju][1] - x0[i][1]).powi(2)
-            + (x0[ju][2] - x0[i][2]).powi(2);
-        let d = if d0_sq > capped_sq {
-            cap
-        } else {
-            (0.9 * d0_sq.sqrt()).min(cap)
-        };
+            + (x0[ju][2] - x0[i][2]).powi(2))
+        .sqrt();
+        let d = (0.9 * d0).min(cap);
         if r2 < (d + skin) * (d + skin) {
             out.push(Cand {
                 j,
@@ -1067,9 +905,7 @@ fn near(grid: &CellGrid, pos: [&[f64]; 3], cut: f64, i: usize, visit: impl FnMut
 
 /// A dense cell grid over the nodes' bounding box, filled by counting sort; cells are numbered x
 /// fastest, so the cells of one (y, z) row are contiguous and a search streams a row's nodes and
-/// their positions (structure of arrays) in one slice. The list keeps its grid between updates and
-/// refills it in place ([`CellGrid::fill`]), so an update allocates and zeroes no fresh pages.
-#[derive(Debug, Clone, Default)]
+/// their positions (structure of arrays) in one slice.
 struct CellGrid {
     lo: [f64; 3],
     size: f64,
@@ -1078,14 +914,10 @@ struct CellGrid {
     items: Vec<u32>,
     /// Position of each entry of `items`, per component.
     item_pos: [Vec<f64>; 3],
-    /// Scratch: the cell of each node.
-    cells: Vec<u32>,
 }
 
 impl CellGrid {
-    /// Bin the nodes at `pos` in cells about half of `cut` wide (the allocations of the last fill are
-    /// reused). Within a cell the nodes are ascending.
-    fn fill(&mut self, pos: [&[f64]; 3], cut: f64) {
+    fn new(pos: [&[f64]; 3], cut: f64) -> CellGrid {
         let n = pos[0].len();
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
@@ -1106,58 +938,38 @@ impl CellGrid {
             }
             size *= 1.5;
         };
-        (self.lo, self.size, self.dims) = (lo, size, dims);
-        let n_cells = dims[0] * dims[1] * dims[2];
-        let mut cells = std::mem::take(&mut self.cells);
-        cells.resize(n, 0);
-        cells.par_iter_mut().enumerate().for_each(|(i, c)| {
-            *c = self.cell_of([pos[0][i], pos[1][i], pos[2][i]]) as u32;
-        });
-        // Counting sort: counts, inclusive prefix sums, then the nodes placed from the last one
-        // down, each cell's end moving to its start (so no second array of cursors is needed).
-        self.start.clear();
-        self.start.resize(n_cells + 1, 0);
+        let mut grid = CellGrid {
+            lo,
+            size,
+            dims,
+            start: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            items: vec![0; n],
+            item_pos: std::array::from_fn(|_| vec![0.0; n]),
+        };
+        let cells: Vec<u32> = (0..n)
+            .map(|i| grid.cell_of([pos[0][i], pos[1][i], pos[2][i]]) as u32)
+            .collect();
         for &c in &cells {
-            self.start[c as usize] += 1;
+            grid.start[c as usize + 1] += 1;
         }
-        let mut sum = 0;
-        for s in &mut self.start {
-            sum += *s;
-            *s = sum;
+        for c in 0..grid.start.len() - 1 {
+            grid.start[c + 1] += grid.start[c];
         }
-        self.items.resize(n, 0);
-        for a in 0..3 {
-            self.item_pos[a].resize(n, 0.0);
-        }
-        for (i, &c) in cells.iter().enumerate().rev() {
-            let k = &mut self.start[c as usize];
-            *k -= 1;
-            let k = *k as usize;
-            self.items[k] = i as u32;
+        let mut fill = grid.start.clone();
+        for (i, &c) in cells.iter().enumerate() {
+            let k = fill[c as usize] as usize;
+            grid.items[k] = i as u32;
             for a in 0..3 {
-                self.item_pos[a][k] = pos[a][i];
+                grid.item_pos[a][k] = pos[a][i];
             }
+            fill[c as usize] += 1;
         }
-        self.cells = cells;
-    }
-
-    /// Heap bytes (the memory report).
-    fn heap_bytes(&self) -> usize {
-        use std::mem::size_of_val;
-        size_of_val(&self.start[..])
-            + size_of_val(&self.items[..])
-            + size_of_val(&self.cells[..])
-            + self
-                .item_pos
-                .iter()
-                .map(|v| size_of_val(&v[..]))
-                .sum::<usize>()
+        grid
     }
 
     /// Cell index along axis `a` of coordinate `x`, clamped to the grid.
     fn index(&self, a: usize, x: f64) -> usize {
-        // `as` truncates towards zero and takes negative values and NaN to 0: the floor, clamped.
-        (((x - self.lo[a]) / self.size) as usize).min(self.dims[a] - 1)
+        (((x - self.lo[a]) / self.size).floor().max(0.0) as usize).min(self.dims[a] - 1)
     }
 
     fn cell_of(&self, p: [f64; 3]) -> usize {
@@ -1176,23 +988,17 @@ impl CellGrid {
             (lo - p[a]).max(p[a] - (lo + self.size)).max(0.0)
         };
         let range = |a: usize| self.index(a, p[a] - cut)..=self.index(a, p[a] + cut);
+        let (x_lo, x_hi) = (self.index(0, p[0] - cut), self.index(0, p[0] + cut));
         let [xs, ys, zs] = &self.item_pos;
-        // y outer, z inner: the lattice numbers its nodes by rows (j, k), so the nodes come nearly
-        // ascending, which is cheap to sort.
-        for y in range(1) {
-            let gy = gap(1, y).powi(2);
-            if gy >= cut2 {
+        for z in range(2) {
+            let gz = gap(2, z).powi(2);
+            if gz >= cut2 {
                 continue;
             }
-            for z in range(2) {
-                let rest = cut2 - (gy + gap(2, z).powi(2));
-                if rest <= 0.0 {
+            for y in range(1) {
+                if gz + gap(1, y).powi(2) >= cut2 {
                     continue;
                 }
-                // Only the cells within the row's own half-width √(cut² − gap²) (widened far beyond
-                // round-off) can hold a node closer than `cut`.
-                let half = rest.sqrt() + 1e-6 * cut;
-                let (x_lo, x_hi) = (self.index(0, p[0] - half), self.index(0, p[0] + half));
                 let row = (z * self.dims[1] + y) * self.dims[0];
                 let (lo, hi) = (
                     self.start[row + x_lo] as usize,
