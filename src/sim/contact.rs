@@ -226,28 +226,6 @@ impl ChunkLists {
         self.close_node();
     }
 
-    /// Append a copy of local node `t`'s candidates from `old` with its open list made anew from
-    /// `broken` (as in [`ChunkLists::push_node`]).
-    fn copy_reclassified(&mut self, old: &ChunkLists, t: usize, broken: &[u32]) {
-        let (lo, hi) = (old.offsets[t] as usize, old.offsets[t + 1] as usize);
-        self.nbr.extend_from_slice(&old.nbr[lo..hi]);
-        self.reach.extend_from_slice(&old.reach[lo..hi]);
-        self.bond.extend_from_slice(&old.bond[lo..hi]);
-        let mut open = OpenTest { broken, at: 0 };
-        for k in lo..hi {
-            let c = Cand {
-                j: old.nbr[k],
-                d: old.reach[k],
-                bond: old.bond[k],
-            };
-            if open.is_open(c) {
-                self.open_nbr.push(c.j);
-                self.open_reach.push(c.d);
-            }
-        }
-        self.close_node();
-    }
-
     /// Append a node's list (ascending); `broken` are the other ends of its broken bonds (ascending).
     fn push_node(&mut self, cands: &[Cand], broken: &[u32]) {
         let mut open = OpenTest { broken, at: 0 };
@@ -801,7 +779,8 @@ impl UpdatePlan {
             }
             if !self.touched[i] {
                 if self.relisted[i] {
-                    out.copy_reclassified(old, t, broken.of_node(i));
+                    // The same candidates, the open list made anew.
+                    out.push_merged(old, t, |_| false, &[], broken.of_node(i));
                 } else {
                     out.copy_node(old, t);
                 }

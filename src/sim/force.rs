@@ -289,6 +289,18 @@ fn pair<const RATE: bool>(k: &RunCoefs, e: &Ends, t: usize, ok: u8) -> PairOut {
     pair_of::<RATE>(k, x, v, [bi, bj], ok)
 }
 
+/// One bond's vector y = x_j − x_i (with the periodic shift), its length ‖y‖ and its stretch
+/// s = (‖y‖ − ‖ξ‖)/‖ξ‖ (Eq. 4), from its ends' positions (x_i, y_i, z_i, x_j, y_j, z_j). The one
+/// copy of these operations, so that the break bookkeeping recomputes the kernel's stretch bit for bit.
+#[inline(always)]
+fn geometry(k: &RunCoefs, p: [f64; 6]) -> ([f64; 3], f64, f64) {
+    let dx = p[3] - p[0] + k.shift[0];
+    let dy = p[4] - p[1] + k.shift[1];
+    let dz = p[5] - p[2] + k.shift[2];
+    let r = (dx * dx + dy * dy + dz * dz).sqrt();
+    ([dx, dy, dz], r, (r - k.l) * k.inv_l)
+}
+
 /// The physics of one bond from its ends' positions and velocities (x_i, y_i, z_i, x_j, y_j, z_j),
 /// β of both ends and its intact flag at the start of the evaluation.
 #[inline(always)]
@@ -299,13 +311,8 @@ fn pair_of<const RATE: bool>(
     beta: [f64; 2],
     ok: u8,
 ) -> PairOut {
-    let dx = p[3] - p[0] + k.shift[0];
-    let dy = p[4] - p[1] + k.shift[1];
-    let dz = p[5] - p[2] + k.shift[2];
-    let r = (dx * dx + dy * dy + dz * dz).sqrt();
+    let ([dx, dy, dz], r, s) = geometry(k, p);
     let inv_r = 1.0 / r;
-    // Stretch s = (‖y‖ − ‖ξ‖)/‖ξ‖ (Eq. 4).
-    let s = (r - k.l) * k.inv_l;
     let was = ok != 0;
     let wasf = if was { 1.0 } else { 0.0 };
     // Break test (Eq. 6, LAMMPS semantics [D6]): strict, against the previous evaluation's β.
@@ -407,10 +414,7 @@ fn pair_run_disjoint<const RATE: bool>(
                 ok[t] = 0;
                 ci[t] -= 1;
                 cj[t] -= 1;
-                let dx = xj[t] - xi[t] + k.shift[0];
-                let dy = yj[t] - yi[t] + k.shift[1];
-                let dz = zj[t] - zi[t] + k.shift[2];
-                let s = ((dx * dx + dy * dy + dz * dz).sqrt() - k.l) * k.inv_l;
+                let (_, _, s) = geometry(k, [xi[t], yi[t], zi[t], xj[t], yj[t], zj[t]]);
                 eb[t] += 1.0 * k.break_coef * s * s;
             }
         }

@@ -611,8 +611,8 @@ impl Simulation {
     }
 
     /// Bonds (with breaking and the β update), short-range contact and the projectile's penalty force:
-    /// zero the per-node outputs (each slab its own nodes) unless the drift did (`zeroed`), then the task graph of `sim::schedule`:
-    /// per slab its bond kernel, and per slab, once every kernel writing its nodes is done, β and the
+    /// zero the per-node outputs (each slab its own nodes) unless the drift did (`zeroed`), then the
+    /// task graph of `sim::schedule`: per slab its bond kernel, and per slab, once every kernel writing its nodes is done, β and the
     /// sums, short-range contact, the penalty force on its own nodes and, with `kick = Some(Δt)`, their
     /// closing half kick v += ½Δt·f/ρ; last the per-slab partials. The pass's wall time is shared
     /// among the phases in proportion to the time its tasks spent in each.
@@ -668,7 +668,6 @@ impl Simulation {
     fn force_pass(&mut self, kick: Option<f64>) {
         let body = &self.body;
         let st = &mut self.state;
-        let [f0, f1, f2] = &mut st.force;
         let [v0, v1, v2] = &mut st.vel;
         let pass = ForcePass {
             body,
@@ -682,13 +681,15 @@ impl Simulation {
                 .as_ref()
                 .filter(|s| s.contact == ContactLaw::Penalty),
             kick,
-            force: [Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2)],
+            out: NodeOutputs::of(
+                &mut st.force,
+                &mut st.beta_next,
+                &mut st.damping_power,
+                &mut st.broken_energy,
+            ),
             vel: [Disjoint::new(v0), Disjoint::new(v1), Disjoint::new(v2)],
-            beta_next: Disjoint::new(&mut st.beta_next),
             intact: Disjoint::new(&mut st.intact),
             intact_count: Disjoint::new(&mut st.intact_count),
-            power: Disjoint::new(&mut st.damping_power),
-            broken: Disjoint::new(&mut st.broken_energy),
             quiet: Disjoint::new(&mut self.quiet),
             partials: Disjoint::new(&mut self.partials),
         };
@@ -857,13 +858,10 @@ struct ForcePass<'a> {
     penalty: Option<&'a Sphere>,
     /// Δt of the closing half kick, `None` for an evaluation without one.
     kick: Option<f64>,
-    force: [Disjoint<'a, f64>; 3],
+    out: NodeOutputs<'a>,
     vel: [Disjoint<'a, f64>; 3],
-    beta_next: Disjoint<'a, f64>,
     intact: Disjoint<'a, u8>,
     intact_count: Disjoint<'a, u32>,
-    power: Disjoint<'a, f64>,
-    broken: Disjoint<'a, f64>,
     quiet: Disjoint<'a, bool>,
     partials: Disjoint<'a, GroupPartial>,
 }
@@ -878,19 +876,19 @@ impl ForcePass<'_> {
         let g = &self.body.bonds.groups[gi];
         let (w0, w1) = (g.writes.0 as usize, g.writes.1 as usize);
         let (b0, b1) = (g.bonds.0 as usize, g.bonds.1 as usize);
-        let [f0, f1, f2] = &self.force;
         let [v0, v1, v2] = &self.vel;
+        let o = &self.out;
         // SAFETY: the caller's contract; one range per array. The velocities are only read, and only
         // inside the write range (both ends of every bond of the group lie in it).
         let (vel, out) = unsafe {
             let vel: [&[f64]; 3] = [v0.range(w0, w1), v1.range(w0, w1), v2.range(w0, w1)];
             let out = BondOutputs {
-                force: [f0.range(w0, w1), f1.range(w0, w1), f2.range(w0, w1)],
-                min_stretch: self.beta_next.range(w0, w1),
+                force: o.force(w0, w1),
+                min_stretch: o.beta_next.range(w0, w1),
                 intact: self.intact.range(b0, b1),
                 intact_count: self.intact_count.range(w0, w1),
-                damping_power: self.power.range(w0, w1),
-                broken_energy: self.broken.range(w0, w1),
+                damping_power: o.power.range(w0, w1),
+                broken_energy: o.broken.range(w0, w1),
             };
             (vel, out)
         };
@@ -926,10 +924,10 @@ impl ForcePass<'_> {
         // SAFETY: the caller's contract; one range per array.
         let (b, q, pw, eb, count, part) = unsafe {
             (
-                self.beta_next.range(n0, n1),
+                self.out.beta_next.range(n0, n1),
                 self.quiet.range(n0, n1),
-                self.power.range(n0, n1),
-                self.broken.range(n0, n1),
+                self.out.power.range(n0, n1),
+                self.out.broken.range(n0, n1),
                 &*self.intact_count.range(n0, n1),
                 &mut self.partials.range(gi, gi + 1)[0],
             )
@@ -953,9 +951,8 @@ impl ForcePass<'_> {
         part.damping_power = pw.iter().sum::<f64>();
         part.broken_energy = eb.iter().sum::<f64>();
         let t1 = Instant::now();
-        let [f0, f1, f2] = &self.force;
-        // SAFETY: the caller's contract, one range per component.
-        let mut f = unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] };
+        // SAFETY: the caller's contract.
+        let mut f = unsafe { self.out.force(n0, n1) };
         if let Some((params, list, _)) = self.contact {
             let [a, b, c] = &mut f;
             list.add_forces(params, self.pos, n0, q, [&mut **a, &mut **b, &mut **c]);
