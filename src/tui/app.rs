@@ -58,6 +58,9 @@ pub enum Effect {
     StopCompare,
     /// Write an export folder in the background; report back with [`App::on_export_done`].
     WriteExport(ExportJob),
+    /// Stop the export being written (the user quit twice): the writer removes its partial folder
+    /// and reports back with [`App::on_export_done`].
+    AbandonExport,
 }
 
 /// What to export: one report (or two in compare mode) and a folder name stem; or a past frame.
@@ -331,7 +334,8 @@ pub struct App {
     pub hitboxes: Hitboxes,
     /// Set when the state changed in a way that needs a redraw; the event loop clears it.
     pub dirty: bool,
-    /// Set when the user asked to quit.
+    /// Set when the explorer may end now: the user asked to quit and no export is being written
+    /// (see [`App::request_quit`]).
     pub quit: bool,
     /// The past frames of the main run (the live ring, or a recorded run's frames).
     pub timeline: Timeline,
@@ -345,6 +349,22 @@ pub struct App {
     export_time_us: Option<f64>,
     /// The export being written is of a past frame (maps only).
     export_past: bool,
+    /// An export folder is being written (between [`Effect::WriteExport`] and
+    /// [`App::on_export_done`]).
+    writing_export: bool,
+    /// A quit asked for while an export was in progress.
+    quit_request: QuitRequest,
+}
+
+/// Where a quit asked for during an export stands (see [`App::request_quit`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum QuitRequest {
+    /// No quit asked for, or none pending.
+    None,
+    /// Quit once the export is done.
+    AfterExport,
+    /// Asked twice: the export is abandoned; quit once the writer has cleaned up.
+    Abandoned,
 }
 
 impl App {
@@ -371,6 +391,8 @@ impl App {
             pending_export: None,
             export_time_us: None,
             export_past: false,
+            writing_export: false,
+            quit_request: QuitRequest::None,
         }
     }
 
@@ -555,10 +577,7 @@ impl App {
     /// only change what is shown or edited do not.
     pub fn apply(&mut self, action: Action) -> Vec<Effect> {
         match action {
-            Action::Quit => {
-                self.quit = true;
-                Vec::new()
-            }
+            Action::Quit => self.request_quit(),
             Action::TogglePause | Action::Step | Action::Restart | Action::ToggleCompare
                 if self.recorded.is_some() =>
             {
@@ -928,7 +947,57 @@ impl App {
         }
     }
 
+    /// Whether an export has been asked for and its folder is not yet complete (waiting for the
+    /// runners' state, or being written).
+    pub fn export_in_progress(&self) -> bool {
+        self.pending_export.is_some() || self.writing_export
+    }
+
+    /// Whether a second quit request has abandoned the export being written (the explorer ends
+    /// when the writer has cleaned up).
+    pub fn abandoning(&self) -> bool {
+        self.quit_request == QuitRequest::Abandoned
+    }
+
+    /// The user (a quit key) or a signal asked to end the explorer. With no export in progress it
+    /// ends at once ([`App::quit`]). Otherwise it ends when the export is done, so that an export is
+    /// never lost half written; a second request abandons the export (the writer removes its partial
+    /// folder) and ends when the writer has cleaned up.
+    pub fn request_quit(&mut self) -> Vec<Effect> {
+        self.dirty = true;
+        if !self.export_in_progress() {
+            self.quit = true;
+            return Vec::new();
+        }
+        match self.quit_request {
+            QuitRequest::None => {
+                self.quit_request = QuitRequest::AfterExport;
+                self.say(
+                    "finishing the export before quitting (q again to abandon it)",
+                    false,
+                );
+                Vec::new()
+            }
+            QuitRequest::AfterExport => {
+                // An export still waiting for the runners has written nothing.
+                self.quit_request = QuitRequest::Abandoned;
+                self.pending_export = None;
+                if self.writing_export {
+                    self.say("abandoning the export…", true);
+                    vec![Effect::AbandonExport]
+                } else {
+                    self.quit = true;
+                    Vec::new()
+                }
+            }
+            QuitRequest::Abandoned => Vec::new(),
+        }
+    }
+
     fn export(&mut self) -> Vec<Effect> {
+        if self.quit_request != QuitRequest::None {
+            return Vec::new();
+        }
         if self.pending_export.is_some() {
             self.say("an export is already being written", false);
             return Vec::new();
@@ -946,6 +1015,7 @@ impl App {
                 format!("t = {t:.2} µs is a past frame: only its maps and time series can be exported (state.vtu needs the live run's present: End)"),
                 false,
             );
+            self.writing_export = true;
             return vec![Effect::WriteExport(ExportJob {
                 name: export_stem(self.form.applied_value(FieldId::Preset)),
                 parts: Vec::new(),
@@ -989,6 +1059,7 @@ impl App {
             Err(no) => {
                 self.pending_export = None;
                 self.say(format!("export failed: {}", no.reason), true);
+                self.quit |= self.quit_request != QuitRequest::None;
                 return Vec::new();
             }
         };
@@ -1020,6 +1091,7 @@ impl App {
         } else {
             name
         };
+        self.writing_export = true;
         vec![Effect::WriteExport(ExportJob {
             name,
             parts: done.parts,
@@ -1030,6 +1102,8 @@ impl App {
     /// The export writer finished: where it wrote, or why it failed.
     pub fn on_export_done(&mut self, result: Result<PathBuf, String>) {
         self.dirty = true;
+        self.writing_export = false;
+        self.quit |= self.quit_request != QuitRequest::None;
         match result {
             Ok(dir) => {
                 let at = self

@@ -4,7 +4,8 @@
 //! never waits on the simulation.
 
 use std::path::Path;
-use std::sync::atomic::Ordering;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
 
 use crossbeam_channel::{unbounded, Receiver, Sender};
@@ -39,6 +40,16 @@ pub struct Options {
 
 /// How often the speed goes to the log.
 const LOG_EVERY: Duration = Duration::from_secs(5);
+
+/// How long a quit asked for by a signal waits for an export in progress before abandoning it (a
+/// signal cannot press `q` a second time, and a second signal ends the process at once).
+const SIGNAL_EXPORT_WAIT: Duration = Duration::from_secs(10);
+
+/// The export writers: where their results go, and the flag that abandons the one being written.
+struct Exports {
+    done: Sender<Result<std::path::PathBuf, String>>,
+    abandon: Arc<AtomicBool>,
+}
 
 /// The runner threads: the main one, and the compare pair while compare mode is on.
 struct Runners {
@@ -89,11 +100,7 @@ fn retire(runners: Vec<Runner>) {
 }
 
 /// Carry out the app's effects.
-fn execute(
-    effects: Vec<Effect>,
-    runners: &mut Runners,
-    exports: &Sender<Result<std::path::PathBuf, String>>,
-) -> std::io::Result<()> {
+fn execute(effects: Vec<Effect>, runners: &mut Runners, exports: &Exports) -> std::io::Result<()> {
     for effect in effects {
         match effect {
             Effect::Send(target, command) => {
@@ -110,16 +117,20 @@ fn execute(
                 retire(retired);
             }
             Effect::WriteExport(job) => {
-                let tx = exports.clone();
+                let tx = exports.done.clone();
+                let abandon = exports.abandon.clone();
+                abandon.store(false, Ordering::SeqCst);
                 std::thread::Builder::new()
                     .name("pdimpact-export".into())
                     .spawn(move || {
-                        let result = write_export(Path::new(EXPORT_ROOT), &job, SystemTime::now())
-                            .map_err(|e| e.to_string());
+                        let result =
+                            write_export(Path::new(EXPORT_ROOT), &job, SystemTime::now(), &abandon)
+                                .map_err(|e| e.to_string());
                         log::line(&format!("export: {result:?}"));
                         let _ = tx.send(result);
                     })?;
             }
+            Effect::AbandonExport => exports.abandon.store(true, Ordering::SeqCst),
         }
     }
     Ok(())
@@ -211,15 +222,19 @@ pub fn drive(options: &Options, mut app: App) -> anyhow::Result<()> {
         rate: None,
         threads: options.threads,
     };
-    let (export_tx, export_rx): (_, Receiver<Result<std::path::PathBuf, String>>) = unbounded();
-    execute(app.start(), &mut runners, &export_tx)?;
+    let (done, export_rx): (_, Receiver<Result<std::path::PathBuf, String>>) = unbounded();
+    let exports = Exports {
+        done,
+        abandon: Arc::new(AtomicBool::new(false)),
+    };
+    execute(app.start(), &mut runners, &exports)?;
     let result = {
         let mut guard = TerminalGuard::new()?;
         event_loop(
             &mut guard,
             &mut app,
             &mut runners,
-            &export_tx,
+            &exports,
             &export_rx,
             options.fps,
         )
@@ -236,7 +251,7 @@ fn event_loop(
     guard: &mut TerminalGuard,
     app: &mut App,
     runners: &mut Runners,
-    export_tx: &Sender<Result<std::path::PathBuf, String>>,
+    exports: &Exports,
     export_rx: &Receiver<Result<std::path::PathBuf, String>>,
     fps: u32,
 ) -> anyhow::Result<()> {
@@ -244,16 +259,33 @@ fn event_loop(
     // In raw mode Ctrl-C is a key; SIGINT, SIGTERM, SIGHUP or SIGQUIT from elsewhere (`kill`, a closed
     // terminal) end the loop cleanly too, so that the terminal is restored.
     let interrupted = crate::stop::install_with_quit();
+    // When a signal asked to quit (it waits for an export in progress, at most SIGNAL_EXPORT_WAIT).
+    let mut signalled: Option<Instant> = None;
     let mut last_draw: Option<Instant> = None;
     let mut last_log = Instant::now();
     let mut size = super::term::SizeWatch::new();
     loop {
         let effects = poll_runners(app, runners);
-        execute(effects, runners, export_tx)?;
+        execute(effects, runners, exports)?;
         while let Ok(result) = export_rx.try_recv() {
             app.on_export_done(result);
         }
-        if app.quit || interrupted.load(Ordering::SeqCst) {
+        if interrupted.load(Ordering::SeqCst) {
+            // A signal quits as `q` does, waiting for an export in progress; after the wait it
+            // abandons the export, and after twice the wait it ends whatever the writer does.
+            match signalled {
+                None => {
+                    signalled = Some(Instant::now());
+                    execute(app.request_quit(), runners, exports)?;
+                }
+                Some(t) if t.elapsed() > 2 * SIGNAL_EXPORT_WAIT => return Ok(()),
+                Some(t) if t.elapsed() > SIGNAL_EXPORT_WAIT && !app.abandoning() => {
+                    execute(app.request_quit(), runners, exports)?;
+                }
+                Some(_) => {}
+            }
+        }
+        if app.quit {
             return Ok(());
         }
         let now = Instant::now();
@@ -295,7 +327,7 @@ fn event_loop(
                         }
                         _ => Vec::new(),
                     };
-                    execute(effects, runners, export_tx)?;
+                    execute(effects, runners, exports)?;
                 }
             }
         }

@@ -13,6 +13,7 @@
 use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use super::app::{ExportJob, PastFrame};
@@ -53,8 +54,14 @@ pub fn timestamp(now: SystemTime) -> String {
 
 /// Write one run's files into `dir` (which exists): maps, summary, time series, preset, and
 /// `state.vtu` when the report carries the node state.
-fn write_part(dir: &Path, report: &Report) -> io::Result<Vec<String>> {
+/// `go_on` is asked before each of the larger files (an abandoned export stops there).
+fn write_part(
+    dir: &Path,
+    report: &Report,
+    go_on: &dyn Fn() -> io::Result<()>,
+) -> io::Result<Vec<String>> {
     let mut files = write_maps(dir, &report.snapshot, &report.scenario)?;
+    go_on()?;
     report::write_summary(&dir.join("summary.json"), &report.summary)?;
     files.push("summary.json".to_string());
     files.extend(write_series_and_preset(
@@ -63,6 +70,7 @@ fn write_part(dir: &Path, report: &Report) -> io::Result<Vec<String>> {
         &report.scenario,
     )?);
     if let Some(state) = &report.state {
+        go_on()?;
         let bytes = state.encode()?;
         write_atomic(&dir.join("state.vtu"), &bytes)?;
         files.push("state.vtu".to_string());
@@ -164,10 +172,45 @@ fn write_difference(dir: &Path, pmb: &Report, rate: &Report) -> io::Result<()> {
         .write_png(&dir.join("difference.png"))
 }
 
+/// Suffix of a folder being assembled: `.{name}.partial-{pid}`.
+const PARTIAL: &str = ".partial-";
+
+/// The process id in the name of a partial export folder (`.{name}.partial-{pid}`), if `name` is one.
+fn partial_owner(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix('.')?;
+    let (_, pid) = rest.rsplit_once(PARTIAL)?;
+    pid.parse().ok()
+}
+
+/// Remove the partial export folders that processes which no longer exist left in `root` (a SIGKILL
+/// or power loss during an export). Those of running explorers stay. Best effort.
+fn remove_orphan_partials(root: &Path) {
+    let Ok(entries) = fs::read_dir(root) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let Some(pid) = partial_owner(&entry.file_name().to_string_lossy()) else {
+            continue;
+        };
+        if pid != std::process::id() && crate::atomic::process_is_gone(pid) {
+            let _ = fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
 /// Write `job` into a new folder under `root` named `<name>-<timestamp>` (with `-2`, `-3`… if taken);
-/// returns the folder. Nothing is left behind on failure.
-pub fn write_export(root: &Path, job: &ExportJob, now: SystemTime) -> io::Result<PathBuf> {
+/// returns the folder. The folder is assembled as `.<name>-<timestamp>.partial-<pid>` and renamed
+/// when complete; nothing is left behind on failure, or when `abandon` is set (checked between
+/// files: the error is then [`io::ErrorKind::Interrupted`]). Partial folders of dead processes are
+/// removed first.
+pub fn write_export(
+    root: &Path,
+    job: &ExportJob,
+    now: SystemTime,
+    abandon: &AtomicBool,
+) -> io::Result<PathBuf> {
     fs::create_dir_all(root)?;
+    remove_orphan_partials(root);
     let stem = format!("{}-{}", job.name, timestamp(now));
     let mut name = stem.clone();
     let mut n = 2;
@@ -175,27 +218,41 @@ pub fn write_export(root: &Path, job: &ExportJob, now: SystemTime) -> io::Result
         name = format!("{stem}-{n}");
         n += 1;
     }
-    let partial = root.join(format!(".{name}.partial"));
+    let partial = root.join(format!(".{name}{PARTIAL}{}", std::process::id()));
     if partial.exists() {
         fs::remove_dir_all(&partial)?;
     }
+    let go_on = || {
+        if abandon.load(Ordering::SeqCst) {
+            Err(io::Error::new(
+                io::ErrorKind::Interrupted,
+                "export abandoned",
+            ))
+        } else {
+            Ok(())
+        }
+    };
     let result = (|| {
         fs::create_dir_all(&partial)?;
         for (label, report) in &job.parts {
+            go_on()?;
             let dir = if label.is_empty() {
                 partial.clone()
             } else {
                 partial.join(label)
             };
             fs::create_dir_all(&dir)?;
-            write_part(&dir, report)?;
+            write_part(&dir, report, &go_on)?;
         }
         if let Some(past) = &job.past {
+            go_on()?;
             write_past(&partial, past)?;
         }
         if let [(_, pmb), (_, rate)] = job.parts.as_slice() {
+            go_on()?;
             write_difference(&partial, pmb, rate)?;
         }
+        go_on()?;
         let target = root.join(&name);
         fs::rename(&partial, &target)?;
         Ok(target)

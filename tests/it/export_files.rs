@@ -625,7 +625,13 @@ fn explorer_export_of_a_laminate_writes_every_map_through_the_svg_pipeline() {
         parts: vec![(String::new(), report)],
         past: None,
     };
-    let folder = write_export(dir.path(), &job, UNIX_EPOCH).expect("export");
+    let folder = write_export(
+        dir.path(),
+        &job,
+        UNIX_EPOCH,
+        &std::sync::atomic::AtomicBool::new(false),
+    )
+    .expect("export");
     for file in [
         "faces.png",
         "edge.png",

@@ -3,6 +3,7 @@
 //! bad folders), and the `e` export's `state.vtu` of the live run's present.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant, UNIX_EPOCH};
 
@@ -263,6 +264,111 @@ fn export_of_a_past_frame_writes_only_its_maps_and_says_so() {
     );
 }
 
+/// Issue 19 item 3: `e` then `q` used to exit at once, killing the export thread mid-folder. Quitting
+/// now waits for the export in progress; a second `q` abandons it, and the explorer ends only once the
+/// writer has cleaned up.
+#[test]
+fn quitting_during_an_export_waits_for_it_and_a_second_quit_abandons_it() {
+    let q = KeyEvent::new(KeyCode::Char('q'), KeyModifiers::NONE);
+    let e = KeyEvent::new(KeyCode::Char('e'), KeyModifiers::NONE);
+    // Nothing in progress: q quits at once.
+    let mut idle = live(50);
+    press(&mut idle, &[q]);
+    assert!(idle.quit);
+
+    // Quit while the folder is being written: wait, then quit when it is done.
+    let mut app = live(50);
+    press(&mut app, &[key(KeyCode::Left)]);
+    let effects = press(&mut app, &[e]);
+    assert!(matches!(effects.as_slice(), [Effect::WriteExport(_)]));
+    assert!(app.export_in_progress());
+    assert!(press(&mut app, &[q]).is_empty());
+    assert!(!app.quit, "the export is still being written");
+    let notice = app.notice.as_ref().expect("notice").text.clone();
+    assert!(notice.contains("q again to abandon"), "{notice}");
+    assert!(
+        press(&mut app, &[e]).is_empty(),
+        "no new export while quitting"
+    );
+    app.on_export_done(Ok(PathBuf::from("exports/x")));
+    assert!(app.quit, "done: quit");
+
+    // A second q abandons the writer, and the explorer ends when the writer reports back.
+    let mut app = live(50);
+    press(&mut app, &[key(KeyCode::Left), e, q]);
+    let effects = press(&mut app, &[q]);
+    assert!(
+        matches!(effects.as_slice(), [Effect::AbandonExport]),
+        "{effects:?}"
+    );
+    assert!(app.abandoning() && !app.quit);
+    assert!(
+        press(&mut app, &[q]).is_empty(),
+        "a third q changes nothing"
+    );
+    app.on_export_done(Err("export abandoned".into()));
+    assert!(app.quit);
+
+    // Quit while the export still waits for the runner's state: nothing is written yet, so a second
+    // q ends at once; and a state that never comes does not hold the first q for ever.
+    let mut app = live(50);
+    let effects = press(&mut app, &[e]);
+    assert!(matches!(
+        effects.as_slice(),
+        [Effect::Send(Target::Main, Command::ReportState(_))]
+    ));
+    press(&mut app, &[q]);
+    assert!(!app.quit && app.export_in_progress());
+    assert!(press(&mut app, &[q]).is_empty());
+    assert!(app.quit);
+}
+
+/// Issue 19 item 3: an abandoned export leaves nothing behind, and partial folders of processes
+/// that no longer exist (a SIGKILL during an export) are removed by the next export.
+#[test]
+fn an_abandoned_export_leaves_nothing_and_orphans_of_dead_processes_are_removed() {
+    let mut app = live(50);
+    press(&mut app, &[key(KeyCode::Left)]);
+    let effects = press(
+        &mut app,
+        &[KeyEvent::new(KeyCode::Char('e'), KeyModifiers::NONE)],
+    );
+    let [Effect::WriteExport(job)] = effects.as_slice() else {
+        panic!("one export job: {effects:?}");
+    };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let err =
+        write_export(dir.path(), job, UNIX_EPOCH, &AtomicBool::new(true)).expect_err("abandoned");
+    assert_eq!(err.kind(), std::io::ErrorKind::Interrupted);
+    let listing = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .expect("read")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert!(listing(dir.path()).is_empty(), "{:?}", listing(dir.path()));
+
+    // A dead process's partial folder (pid 2^22 + 1 is above Linux's pid_max default of 2^22), a
+    // live one's (ours is skipped: it is this export's own; pid 1 always exists) and a user folder.
+    for name in [".old-1.partial-4194305", ".live-1.partial-1", "mine"] {
+        std::fs::create_dir(dir.path().join(name)).expect("mkdir");
+        std::fs::write(dir.path().join(name).join("faces.png"), b"x").expect("file");
+    }
+    let folder =
+        write_export(dir.path(), job, UNIX_EPOCH, &AtomicBool::new(false)).expect("export");
+    let name = folder
+        .file_name()
+        .expect("name")
+        .to_string_lossy()
+        .into_owned();
+    assert_eq!(
+        listing(dir.path()),
+        [".live-1.partial-1".to_string(), "mine".to_string(), name]
+    );
+}
+
 /// A recorded laminate run (radius 4 mm, 6 plies, 4 µs, a sample every 4 steps: 21 frames), written
 /// once by `pdimpact run` on one thread.
 fn recorded() -> &'static Path {
@@ -486,7 +592,8 @@ fn export_at_the_present_writes_state_vtu_with_every_node() {
         parts: vec![(String::new(), report)],
         past: None,
     };
-    let folder = write_export(dir.path(), &job, UNIX_EPOCH).expect("export");
+    let folder =
+        write_export(dir.path(), &job, UNIX_EPOCH, &AtomicBool::new(false)).expect("export");
     let vtu = Vtu::read(&folder.join("state.vtu"));
     assert_eq!(vtu.points, nodes, "one point per plate node");
     assert_eq!(vtu.values("damage").len(), nodes);
