@@ -61,6 +61,8 @@ pub enum Effect {
     /// Stop the export being written (the user quit twice): the writer removes its partial folder
     /// and reports back with [`App::on_export_done`].
     AbandonExport,
+    /// Give the terminal back and stop the process until it is continued (Ctrl-Z, as SIGTSTP).
+    Suspend,
 }
 
 /// What to export: one report (or two in compare mode) and a folder name stem; or a past frame.
@@ -578,6 +580,7 @@ impl App {
     pub fn apply(&mut self, action: Action) -> Vec<Effect> {
         match action {
             Action::Quit => self.request_quit(),
+            Action::Suspend => vec![Effect::Suspend],
             Action::TogglePause | Action::Step | Action::Restart | Action::ToggleCompare
                 if self.recorded.is_some() =>
             {

@@ -131,6 +131,7 @@ fn execute(effects: Vec<Effect>, runners: &mut Runners, exports: &Exports) -> st
                     })?;
             }
             Effect::AbandonExport => exports.abandon.store(true, Ordering::SeqCst),
+            Effect::Suspend => super::term::request_suspend(),
         }
     }
     Ok(())
@@ -287,6 +288,10 @@ fn event_loop(
         }
         if app.quit {
             return Ok(());
+        }
+        if guard.suspend_if_requested()? {
+            app.dirty = true;
+            last_draw = None;
         }
         let now = Instant::now();
         let next_frame = last_draw.map_or(now, |t| t + frame_time);

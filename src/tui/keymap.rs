@@ -81,6 +81,8 @@ impl Context {
 pub enum Action {
     /// Leave the explorer.
     Quit,
+    /// Suspend to the shell (as SIGTSTP; `fg` continues).
+    Suspend,
     /// Pause or resume the run.
     TogglePause,
     /// Take one step (pausing first).
@@ -211,7 +213,15 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[ctrl('c')],
         label: "Ctrl-C",
         action: Action::Quit,
-        help: "quit at once",
+        help: "quit, also while typing",
+        hint: None,
+    },
+    Binding {
+        context: Context::Any,
+        keys: &[ctrl('z')],
+        label: "Ctrl-Z",
+        action: Action::Suspend,
+        help: "suspend (fg resumes)",
         hint: None,
     },
     Binding {
@@ -562,11 +572,12 @@ pub fn lookup(context: Context, key: &KeyEvent) -> Option<Action> {
 /// The bindings shown in the help overlay, grouped by context in table order: `(heading, rows)` with
 /// rows of `(keys, description)`; bindings with an empty description continue the previous row.
 pub fn help_sections() -> Vec<(&'static str, Vec<(&'static str, &'static str)>)> {
+    // The help's own keys are in its title (see `overlay::render_help`), so that the whole map fits
+    // an 80×24 terminal.
     let order = [
         Context::Main,
         Context::Editing,
         Context::Picker,
-        Context::Help,
         Context::Any,
     ];
     order

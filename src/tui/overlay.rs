@@ -83,8 +83,12 @@ pub fn render_help(frame: &mut Frame, area: Rect, theme: &Theme) {
     } else {
         frame.render_widget(Clear, window);
     }
-    let panel =
-        block(theme, " Keys ").title(Line::styled(" Esc closes ", theme.dim).right_aligned());
+    let close = keymap::KEYMAP
+        .iter()
+        .find(|b| b.context == keymap::Context::Help)
+        .map_or("Esc", |b| b.label);
+    let panel = block(theme, " Keys ")
+        .title(Line::styled(format!(" {close} close "), theme.dim).right_aligned());
     let inner = panel.inner(window);
     frame.render_widget(panel, window);
     if two_columns {

@@ -2,9 +2,15 @@
 //! and a hidden cursor are undone by [`TerminalGuard`]'s `Drop` (normal exit and errors) and by a panic
 //! hook (panics on the UI thread). A panic on another thread (a simulation runner) must not tear the
 //! screen down under a UI that goes on, so the hook only logs those.
+//!
+//! Job control works as in other full-screen programs: SIGTSTP (`kill -TSTP`; in raw mode Ctrl-Z is a
+//! key, which the loops turn into the same request with [`request_suspend`]) gives the terminal back
+//! and stops the process; SIGCONT (`fg`) continues it and the loops take the terminal again and
+//! redraw ([`TerminalGuard::suspend_if_requested`]).
 
 use std::io::{self, stdout, Stdout};
-use std::sync::{Once, OnceLock};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Once, OnceLock};
 use std::thread::ThreadId;
 
 use ratatui::backend::CrosstermBackend;
@@ -21,6 +27,25 @@ use super::log;
 /// The thread that owns the terminal.
 static UI_THREAD: OnceLock<ThreadId> = OnceLock::new();
 static HOOK: Once = Once::new();
+
+/// Set by SIGTSTP (its handler is installed with the first [`TerminalGuard`]) and by
+/// [`request_suspend`]; taken by [`TerminalGuard::suspend_if_requested`].
+fn suspend_flag() -> &'static Arc<AtomicBool> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        // Registration fails only for a forbidden signal, which SIGTSTP is not; then SIGTSTP keeps
+        // its default action (the process stops without giving the terminal back), as before.
+        #[cfg(unix)]
+        let _ = signal_hook::flag::register(signal_hook::consts::SIGTSTP, flag.clone());
+        flag
+    })
+}
+
+/// Ask the event loop to suspend the explorer as SIGTSTP would (the Ctrl-Z key).
+pub fn request_suspend() {
+    suspend_flag().store(true, Ordering::SeqCst);
+}
 
 /// Put the terminal back: mouse capture off, main screen, cursor shown, raw mode off. Every step is
 /// tried even if an earlier one fails; the first error is returned.
@@ -60,6 +85,7 @@ impl TerminalGuard {
     pub fn new() -> io::Result<TerminalGuard> {
         let _ = UI_THREAD.set(std::thread::current().id());
         install_panic_hook();
+        suspend_flag();
         let setup = (|| {
             enable_raw_mode()?;
             execute!(stdout(), EnterAlternateScreen, EnableMouseCapture, Hide)?;
@@ -72,6 +98,25 @@ impl TerminalGuard {
                 Err(e)
             }
         }
+    }
+}
+
+impl TerminalGuard {
+    /// If a suspend was asked for (SIGTSTP, or [`request_suspend`]): give the terminal back, stop the
+    /// process as SIGTSTP's default action does, and when continued (SIGCONT) take the terminal again
+    /// and clear it. Returns whether it suspended, so that the caller redraws everything.
+    pub fn suspend_if_requested(&mut self) -> io::Result<bool> {
+        if !suspend_flag().swap(false, Ordering::SeqCst) {
+            return Ok(false);
+        }
+        restore()?;
+        #[cfg(unix)]
+        signal_hook::low_level::emulate_default_handler(signal_hook::consts::SIGTSTP)?;
+        // Continued.
+        enable_raw_mode()?;
+        execute!(stdout(), EnterAlternateScreen, EnableMouseCapture, Hide)?;
+        self.terminal.clear()?;
+        Ok(true)
     }
 }
 

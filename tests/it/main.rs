@@ -4,6 +4,7 @@
 //! exporters write (also used by `src/export/vtu.rs`'s unit tests).
 
 mod common;
+mod tmux;
 mod vtu_reader;
 
 mod ballistic_cli;

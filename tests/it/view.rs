@@ -110,6 +110,7 @@ fn execute(b: &mut Browser, effects: Vec<Effect>) -> Vec<PathBuf> {
             Effect::LoadPair { names, dirs } => {
                 b.show_pair(browse::load_pair(names, dirs, &last_frame))
             }
+            Effect::Suspend => panic!("no test suspends the browser"),
         }
     }
     opened

@@ -65,6 +65,7 @@ fn execute(
                 let pair = load_pair(names, dirs, hooks.last_frame);
                 browser.show_pair(pair);
             }
+            Effect::Suspend => crate::tui::term::request_suspend(),
         }
     }
     Ok(())
@@ -81,6 +82,9 @@ pub fn run(mut browser: Browser, hooks: &mut Hooks) -> anyhow::Result<()> {
     loop {
         if browser.quit || interrupted.load(Ordering::SeqCst) {
             return Ok(());
+        }
+        if let Some(g) = guard.as_mut() {
+            dirty |= g.suspend_if_requested()?;
         }
         if let (true, Some(g)) = (dirty, guard.as_mut()) {
             g.terminal.draw(|frame| render::draw(frame, &browser))?;

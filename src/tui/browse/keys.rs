@@ -30,6 +30,8 @@ pub enum Action {
     Help,
     /// Quit.
     Quit,
+    /// Suspend to the shell (Ctrl-Z, as SIGTSTP; `fg` continues).
+    Suspend,
 }
 
 /// One binding: the keys, how the help writes them, what they do.
@@ -130,7 +132,7 @@ pub const BINDINGS: &[Binding] = &[
         codes: &[KeyCode::Char('q')],
         shown: "q",
         word: "quit",
-        help: "quit (Ctrl-C too)",
+        help: "quit (Ctrl-C too; Ctrl-Z suspends, fg continues)",
         action: Action::Quit,
     },
 ];
@@ -141,7 +143,11 @@ pub fn lookup(key: &KeyEvent) -> Option<Action> {
         return None;
     }
     if key.modifiers.contains(KeyModifiers::CONTROL) {
-        return (key.code == KeyCode::Char('c')).then_some(Action::Quit);
+        return match key.code {
+            KeyCode::Char('c') => Some(Action::Quit),
+            KeyCode::Char('z') => Some(Action::Suspend),
+            _ => None,
+        };
     }
     BINDINGS
         .iter()

@@ -58,6 +58,8 @@ pub enum Effect {
         /// Their folders.
         dirs: [PathBuf; 2],
     },
+    /// Give the terminal back and stop until continued (Ctrl-Z, as SIGTSTP).
+    Suspend,
 }
 
 /// The whole state of the browser.
@@ -165,6 +167,7 @@ impl Browser {
             Action::Open => return self.open(),
             Action::Mark => self.mark(),
             Action::Compare => return self.compare(),
+            Action::Suspend => return vec![Effect::Suspend],
         }
         Vec::new()
     }
