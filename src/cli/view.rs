@@ -152,6 +152,6 @@ pub fn last_frame(dir: &Path) -> Result<crate::snapshot::Snapshot, String> {
     let frames = Frames::open(dir).map_err(|e| e.to_string())?;
     match frames.len() {
         0 => Err(format!("{}: holds no frames", file.display())),
-        n => Ok(frames.snapshot(n - 1)),
+        n => frames.snapshot(n - 1).map_err(|e| e.to_string()),
     }
 }

@@ -3,12 +3,16 @@
 //!
 //! # API (stable: `pdimpact view` and the explorer's run view call it)
 //!
-//! - [`Frames::open`]`(run_dir) -> Result<Frames, FramesError>`: read and check `run_dir/frames.bin`
-//!   whole (magic, version, every frame's zlib checksum, the end marker); every error names the file.
+//! - [`Frames::open`]`(run_dir) -> Result<Frames, FramesError>`: read and check the header and frame
+//!   table of `run_dir/frames.bin` (magic, version, the records filling the file up to the end marker);
+//!   the records are read from the file when a frame is asked for, so memory does not grow with the
+//!   file. Every error names the file.
 //! - [`Frames::len`], [`Frames::is_empty`], [`Frames::times_s`] (simulated time of each frame, s),
 //!   [`Frames::steps`], [`Frames::samples`] (the time-series row of each frame).
-//! - [`Frames::snapshot`]`(i) -> Snapshot`: a full [`Snapshot`] of frame `i` (grids, sample, and
-//!   `history` = the samples of frames `0..=i`), drawn by the explorer's panels unchanged.
+//! - [`Frames::snapshot`]`(i) -> Result<Snapshot, FramesError>`: a full [`Snapshot`] of frame `i`
+//!   (grids, sample, and `history` = the samples of frames `0..=i`), drawn by the explorer's panels
+//!   unchanged; a damaged record (zlib's checksum) is reported here, naming the frame.
+//! - [`Frames::iter`]: every frame in order, each record inflated once.
 //! - Writing: [`FramesWriter::push_sim`] (headless runs, every sample step) or
 //!   [`FramesWriter::push_snapshot`], then [`FramesWriter::finish`] with the run's samples, and
 //!   [`write_frames`] (atomic).
@@ -25,9 +29,9 @@
 //! almost nothing. Quantising to u8/u16 was rejected: φ = broken/initial bonds is not a multiple of 1/255,
 //! so it would not be bit-identical.
 
-use std::io::{Read, Write};
-use std::ops::Range;
+use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
 use flate2::read::ZlibDecoder;
 use flate2::write::ZlibEncoder;
@@ -482,7 +486,54 @@ fn sample_of(v: &[f64; 26]) -> Sample {
     }
 }
 
-/// A frames file read into memory and checked: see the module documentation.
+/// Where a frames file's bytes come from: the file itself, read on demand (so that a viewer holds the
+/// header and the frame table, not the records, whatever the file's size), or bytes already in memory.
+#[derive(Debug)]
+enum Source {
+    /// An open regular file.
+    File(Mutex<std::fs::File>),
+    /// The whole file's bytes.
+    Bytes(Vec<u8>),
+}
+
+impl Source {
+    fn len(&self) -> std::io::Result<u64> {
+        match self {
+            Source::File(f) => Ok(lock(f).metadata()?.len()),
+            Source::Bytes(b) => Ok(b.len() as u64),
+        }
+    }
+
+    /// `len` bytes at `offset` (the caller has checked that they are inside the file).
+    fn read_at(&self, offset: u64, len: usize) -> std::io::Result<Vec<u8>> {
+        match self {
+            Source::File(f) => {
+                let mut file = lock(f);
+                file.seek(SeekFrom::Start(offset))?;
+                let mut out = vec![0; len];
+                file.read_exact(&mut out)?;
+                Ok(out)
+            }
+            Source::Bytes(b) => {
+                let start = usize::try_from(offset).map_err(std::io::Error::other)?;
+                b.get(start..start + len)
+                    .map(<[u8]>::to_vec)
+                    .ok_or_else(|| std::io::ErrorKind::UnexpectedEof.into())
+            }
+        }
+    }
+}
+
+fn lock(f: &Mutex<std::fs::File>) -> std::sync::MutexGuard<'_, std::fs::File> {
+    f.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The largest JSON header accepted (a paper plate's is under 2 kB): a damaged length is refused
+/// before anything that size is read.
+const MAX_HEADER: usize = 1 << 20;
+
+/// A frames file whose header and frame table have been read and checked; each frame's grids are read
+/// from the file when asked for (see the module documentation).
 #[derive(Debug, Clone)]
 pub struct Frames {
     path: PathBuf,
@@ -490,46 +541,88 @@ pub struct Frames {
     meta: Vec<FrameMeta>,
     times: Vec<f64>,
     samples: Vec<Sample>,
-    records: Vec<Range<usize>>,
-    data: Vec<u8>,
+    /// Offset and length of each frame's record.
+    records: Vec<(u64, usize)>,
+    source: Arc<Source>,
 }
 
 impl Frames {
-    /// Read `run_dir/frames.bin`, checking all of it (so that [`snapshot`](Self::snapshot) cannot fail).
+    /// Open `run_dir/frames.bin` and check its structure: magic, version, header, frame table, that
+    /// the records fill the file exactly up to the end marker. The records themselves are inflated
+    /// (and their checksums checked) when a frame is read: a damaged one is reported then, naming it.
+    /// Only regular files are read (not a FIFO or a device, which could block or never end).
     pub fn open(run_dir: &Path) -> Result<Frames, FramesError> {
         let path = run_dir.join(FRAMES_FILE);
-        let data = std::fs::read(&path).map_err(|source| FramesError::Io {
+        let io = |source| FramesError::Io {
             file: path.display().to_string(),
             source,
-        })?;
-        Frames::from_bytes(&path, data)
+        };
+        let meta = std::fs::metadata(&path).map_err(io)?;
+        if !meta.is_file() {
+            return Err(FramesError::Format {
+                file: path.display().to_string(),
+                reason: "not a regular file (a frames file is never a FIFO, a device or a folder)"
+                    .into(),
+            });
+        }
+        let file = std::fs::File::open(&path).map_err(io)?;
+        Frames::from_source(&path, Source::File(Mutex::new(file)))
     }
 
-    /// Parse and check the bytes of a frames file; `path` is used in messages.
+    /// Parse and check the bytes of a frames file held in memory; `path` is used in messages.
     pub fn from_bytes(path: &Path, data: Vec<u8>) -> Result<Frames, FramesError> {
+        Frames::from_source(path, Source::Bytes(data))
+    }
+
+    fn from_source(path: &Path, source: Source) -> Result<Frames, FramesError> {
         let file = path.display().to_string();
         let bad = |reason: String| FramesError::Format {
             file: file.clone(),
             reason,
         };
-        let truncated = || {
-            bad("the file is truncated (the run writing it was cut short, or it was copied in part)".into())
+        let io = |source| FramesError::Io {
+            file: file.clone(),
+            source,
         };
-        if data.len() < 16 || data[..8] != MAGIC {
-            return Err(bad(format!(
+        let truncated = |need: u64, have: u64| {
+            bad(format!(
+                "the file is truncated: it has {have} bytes, its frames need {need} (the run writing it was cut short, or it was copied in part)"
+            ))
+        };
+        let size = source.len().map_err(io)?;
+        let not_frames = || {
+            bad(format!(
                 "not a pdimpact frames file (it does not start with {:?})",
                 String::from_utf8_lossy(&MAGIC)
-            )));
+            ))
+        };
+        if size < 8 {
+            return Err(not_frames());
         }
-        let version = u32::from_le_bytes(slice4(&data, 8));
+        let start = source.read_at(0, size.min(16) as usize).map_err(io)?;
+        if start[..8] != MAGIC {
+            return Err(not_frames());
+        }
+        if size < 16 {
+            return Err(truncated(16, size));
+        }
+        let version = u32::from_le_bytes(slice4(&start, 8));
         if version != VERSION {
             return Err(bad(format!(
                 "frames format version {version}; this pdimpact reads version {VERSION} (re-run the case, or use the pdimpact that wrote it)"
             )));
         }
-        let h = u32::from_le_bytes(slice4(&data, 12)) as usize;
-        let json = data.get(16..16 + h).ok_or_else(truncated)?;
-        let header: Header = serde_json::from_slice(json)
+        let h = u32::from_le_bytes(slice4(&start, 12)) as usize;
+        if h > MAX_HEADER {
+            return Err(bad(format!(
+                "the header is damaged (it claims {h} bytes; a frames header is a few kB)"
+            )));
+        }
+        if 16 + h as u64 > size {
+            return Err(truncated(16 + h as u64, size));
+        }
+        let json = source.read_at(16, h).map_err(io)?;
+        let header: Header = serde_json::from_slice(&json)
             .map_err(|e| bad(format!("the header is damaged ({e})")))?;
         if header.grids.len() < 4
             || header.key_every == 0
@@ -542,43 +635,46 @@ impl Frames {
         let delams = header.grids.len() - 4;
         let row = ROW_FIXED + 8 * (delams + SAMPLE_COLUMNS.len());
         let table = 16 + h;
-        let table_end = header
+        let table_len = header
             .frames
             .checked_mul(row)
-            .and_then(|n| n.checked_add(table))
-            .ok_or_else(|| bad("the header is damaged (frame count)".into()))?;
-        if data.len() < table_end + END.len() {
-            return Err(truncated());
+            .filter(|&n| (n as u64) <= size)
+            .ok_or_else(|| truncated(u64::MAX, size))?;
+        let table_end = (table + table_len) as u64;
+        if table_end + END.len() as u64 > size {
+            return Err(truncated(table_end + END.len() as u64, size));
         }
-        if data[data.len() - END.len()..] != END {
-            return Err(truncated());
-        }
-        let body_end = data.len() - END.len();
+        let rows = source.read_at(table as u64, table_len).map_err(io)?;
         let mut meta = Vec::with_capacity(header.frames);
         let mut samples = Vec::with_capacity(header.frames);
         let mut records = Vec::with_capacity(header.frames);
+        // The records follow the table one after the other, as the writer lays them out.
+        let mut expected = table_end;
         for i in 0..header.frames {
-            let mut at = table + i * row;
+            let mut at = i * row;
             let f64_at = |at: &mut usize| {
-                let v = f64::from_le_bytes(slice8(&data, *at));
+                let v = f64::from_le_bytes(slice8(&rows, *at));
                 *at += 8;
                 v
             };
-            let step = u64::from_le_bytes(slice8(&data, at));
+            let step = u64::from_le_bytes(slice8(&rows, at));
             at += 8;
             let time_s = f64_at(&mut at);
-            let finished = data[at] != 0;
+            let finished = rows[at] != 0;
             at += 1;
             let delamination_mm2: Vec<f64> = (0..delams).map(|_| f64_at(&mut at)).collect();
             let mut v = [0.0; 26];
             for x in &mut v {
                 *x = f64_at(&mut at);
             }
-            let offset = u64::from_le_bytes(slice8(&data, at)) as usize;
-            let len = u32::from_le_bytes(slice4(&data, at + 8)) as usize;
-            if offset < table_end || offset.checked_add(len).is_none_or(|e| e > body_end) {
-                return Err(bad(format!("frame {i} points outside the file (damaged)")));
+            let offset = u64::from_le_bytes(slice8(&rows, at));
+            let len = u32::from_le_bytes(slice4(&rows, at + 8)) as usize;
+            if offset != expected {
+                return Err(bad(format!(
+                    "frame {i}'s record is at byte {offset}, not {expected} where the one before it ends (damaged table)"
+                )));
             }
+            expected += len as u64;
             meta.push(FrameMeta {
                 step,
                 time_s,
@@ -586,33 +682,34 @@ impl Frames {
                 delamination_mm2,
             });
             samples.push(sample_of(&v));
-            records.push(offset..offset + len);
+            records.push((offset, len));
+        }
+        let complete = expected + END.len() as u64;
+        if complete > size {
+            return Err(truncated(complete, size));
+        }
+        let end = source.read_at(expected, END.len()).map_err(io)?;
+        if end != END {
+            return Err(bad(format!(
+                "no end marker after the last frame (at byte {expected}): the file is damaged"
+            )));
+        }
+        if complete < size {
+            return Err(bad(format!(
+                "{} bytes follow the end marker (at byte {expected}): the file was padded or appended to after it was written",
+                size - complete
+            )));
         }
         let times = meta.iter().map(|m| m.time_s).collect();
-        let frames = Frames {
+        Ok(Frames {
             path: path.to_path_buf(),
             header,
             meta,
             times,
             samples,
             records,
-            data,
-        };
-        // Inflate every frame once, so that a damaged one is found here rather than while viewing.
-        let cells: usize = frames.header.grids.iter().map(GridLayout::cells).sum();
-        for i in 0..frames.len() {
-            let bytes = frames
-                .inflate(i)
-                .map_err(|reason| bad(format!("frame {i} is damaged ({reason})")))?;
-            if bytes.len() != 4 * cells {
-                return Err(bad(format!(
-                    "frame {i} is damaged ({} bytes of grids, {} expected)",
-                    bytes.len(),
-                    4 * cells
-                )));
-            }
-        }
-        Ok(frames)
+            source: Arc::new(source),
+        })
     }
 
     /// The file it was read from.
@@ -660,37 +757,85 @@ impl Frames {
         &self.header.grids
     }
 
-    /// Index of the last frame at or before `t_s` (0 when `t_s` is before the first).
-    pub fn index_at(&self, t_s: f64) -> usize {
-        self.times.partition_point(|&t| t <= t_s).saturating_sub(1)
+    fn damaged(&self, i: usize, reason: impl std::fmt::Display) -> FramesError {
+        FramesError::Format {
+            file: self.path.display().to_string(),
+            reason: format!("frame {i} is damaged ({reason})"),
+        }
     }
 
-    fn inflate(&self, i: usize) -> Result<Vec<u8>, String> {
-        let mut out = Vec::new();
-        ZlibDecoder::new(&self.data[self.records[i].clone()])
+    /// The words of frame `i`'s record: read, inflated (zlib checks its Adler-32) and size-checked.
+    fn words(&self, i: usize) -> Result<Vec<u32>, FramesError> {
+        let (offset, len) = self.records[i];
+        let compressed = self
+            .source
+            .read_at(offset, len)
+            .map_err(|source| FramesError::Io {
+                file: self.path.display().to_string(),
+                source,
+            })?;
+        let cells: usize = self.header.grids.iter().map(GridLayout::cells).sum();
+        let mut out = Vec::with_capacity(4 * cells);
+        ZlibDecoder::new(&compressed[..])
+            .take(4 * cells as u64 + 1)
             .read_to_end(&mut out)
-            .map_err(|e| e.to_string())?;
-        Ok(out)
+            .map_err(|e| self.damaged(i, e))?;
+        if out.len() != 4 * cells {
+            return Err(self.damaged(
+                i,
+                format!("{} bytes of grids, {} expected", out.len(), 4 * cells),
+            ));
+        }
+        Ok(words_of_planes(&out))
     }
 
-    /// The cell bits of frame `i`, all grids concatenated.
-    fn bits(&self, i: usize) -> Vec<u32> {
+    /// The cell bits of frame `i`, all grids concatenated: from its key frame on.
+    fn bits(&self, i: usize) -> Result<Vec<u32>, FramesError> {
         let key = i - i % self.header.key_every;
-        // Every frame was inflated and size-checked in `from_bytes`.
-        let word = |k: usize| words_of_planes(&self.inflate(k).expect("checked on open"));
-        let mut bits = word(key);
+        let mut bits = self.words(key)?;
         for k in key + 1..=i {
-            for (b, d) in bits.iter_mut().zip(word(k)) {
+            for (b, d) in bits.iter_mut().zip(self.words(k)?) {
                 *b ^= d;
             }
         }
-        bits
+        Ok(bits)
     }
 
-    /// A full snapshot of frame `i` (`i < len()`): its grids, its sample as `current`, and the samples of
-    /// frames `0..=i` as `history`; `run_id` 0. Panics when `i` is out of range.
-    pub fn snapshot(&self, i: usize) -> Snapshot {
-        let bits = self.bits(i);
+    /// A full snapshot of frame `i`: its grids, its sample as `current`, and the samples of frames
+    /// `0..=i` as `history`; `run_id` 0. An error names the file and the frame (out of range,
+    /// damaged, or unreadable).
+    pub fn snapshot(&self, i: usize) -> Result<Snapshot, FramesError> {
+        if i >= self.len() {
+            return Err(FramesError::Format {
+                file: self.path.display().to_string(),
+                reason: format!(
+                    "there is no frame {i}: the file holds {} (0 to {})",
+                    self.len(),
+                    self.len().saturating_sub(1)
+                ),
+            });
+        }
+        Ok(self.snapshot_of(i, &self.bits(i)?))
+    }
+
+    /// Every frame's snapshot in order, each record inflated once (reading frame by frame with
+    /// [`snapshot`](Self::snapshot) inflates up to [`KEY_EVERY`] records each).
+    pub fn iter(&self) -> impl Iterator<Item = Result<Snapshot, FramesError>> + '_ {
+        let mut previous: Vec<u32> = Vec::new();
+        (0..self.len()).map(move |i| {
+            let words = self.words(i)?;
+            if i % self.header.key_every == 0 {
+                previous = words;
+            } else {
+                for (b, d) in previous.iter_mut().zip(words) {
+                    *b ^= d;
+                }
+            }
+            Ok(self.snapshot_of(i, &previous))
+        })
+    }
+
+    fn snapshot_of(&self, i: usize, bits: &[u32]) -> Snapshot {
         let mut at = 0;
         let mut grids: Vec<Grid> = self
             .header

@@ -554,11 +554,15 @@ impl App {
             return;
         }
         let latest = self.main.snapshot.as_deref();
-        if let Some(snapshot) = self.timeline.snapshot(target, latest) {
-            self.scrub = Some(Scrub {
-                index: target,
-                snapshot: Arc::new(snapshot),
-            });
+        match self.timeline.snapshot(target, latest) {
+            Ok(Some(snapshot)) => {
+                self.scrub = Some(Scrub {
+                    index: target,
+                    snapshot: Arc::new(snapshot),
+                })
+            }
+            Ok(None) => {}
+            Err(e) => self.say(e, true),
         }
     }
 

@@ -140,12 +140,21 @@ impl Timeline {
         }
     }
 
-    /// The full snapshot of frame `k`: its maps and sample, with `history` the samples up to it. Live,
-    /// the history comes from `latest` (the newest snapshot of the run, which holds every sample).
-    pub fn snapshot(&self, k: usize, latest: Option<&Snapshot>) -> Option<Snapshot> {
+    /// The full snapshot of frame `k` (`None` when it is not held): its maps and sample, with
+    /// `history` the samples up to it. Live, the history comes from `latest` (the newest snapshot of
+    /// the run, which holds every sample). A recorded frame is read from its file, which can fail
+    /// (a damaged record): the error names the file and the frame.
+    pub fn snapshot(
+        &self,
+        k: usize,
+        latest: Option<&Snapshot>,
+    ) -> Result<Option<Snapshot>, String> {
         match self {
-            Timeline::Live(r) => r.get(k).map(|frame| compose(frame, latest)),
-            Timeline::Recorded(f) => (k < f.len()).then(|| f.snapshot(k)),
+            Timeline::Live(r) => Ok(r.get(k).map(|frame| compose(frame, latest))),
+            Timeline::Recorded(f) if k < f.len() => {
+                f.snapshot(k).map(Some).map_err(|e| e.to_string())
+            }
+            Timeline::Recorded(_) => Ok(None),
         }
     }
 

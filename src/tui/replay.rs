@@ -115,7 +115,7 @@ pub fn open_run(dir: &Path, theme: Theme) -> Result<App, ReplayError> {
         build_time_s: 0.0,
     };
     let last = frames.len() - 1;
-    let snapshot = Arc::new(frames.snapshot(last));
+    let snapshot = Arc::new(frames.snapshot(last)?);
     let n = frames.len();
     let mut app = App::new(
         theme,

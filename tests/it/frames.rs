@@ -116,8 +116,24 @@ fn a_round_trip_gives_bit_identical_grids_and_the_same_samples() {
     let mut order: Vec<usize> = (0..snaps.len()).rev().collect();
     order.extend(0..snaps.len());
     for i in order {
-        same_snapshot(&frames.snapshot(i), &snaps[i], i);
+        same_snapshot(&frames.snapshot(i).expect("frame"), &snaps[i], i);
     }
+    // One pass in order gives the same frames.
+    let mut n = 0;
+    for (i, got) in frames.iter().enumerate() {
+        same_snapshot(&got.expect("frame"), &snaps[i], i);
+        n += 1;
+    }
+    assert_eq!(n, snaps.len());
+    let past = frames.snapshot(snaps.len()).expect_err("one past the end");
+    assert!(
+        past.to_string().contains(&format!(
+            "no frame {}: the file holds {}",
+            snaps.len(),
+            snaps.len()
+        )),
+        "{past}"
+    );
 }
 
 #[test]
@@ -170,7 +186,7 @@ fn run_writes_one_frame_per_time_series_row_and_no_frames_leaves_it_out() {
     for (t, r) in frames.times_s().iter().zip(&rows) {
         assert!((t - r).abs() <= 1e-12 * r.abs().max(1e-9), "{t} vs {r}");
     }
-    let last = frames.snapshot(frames.len() - 1);
+    let last = frames.snapshot(frames.len() - 1).expect("last frame");
     assert!(last.finished);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).expect("summary"))
@@ -229,12 +245,23 @@ fn truncated_damaged_and_other_version_files_get_clear_errors() {
         .to_string()
         .contains("not a pdimpact frames file"));
 
-    // A flipped byte in the compressed grids, just before the end marker (the last frame's record).
+    // A flipped byte in the compressed grids, just before the end marker (the last frame's record):
+    // the file opens (the table is intact), and reading that frame names it as damaged.
     let mut damaged = bytes.clone();
     let at = damaged.len() - 8 - 3;
     damaged[at] ^= 0x5a;
-    let e = open_bytes(damaged).to_string();
-    assert!(e.contains("is damaged"), "{e}");
+    let frames = Frames::from_bytes(Path::new("some/run/frames.bin"), damaged).expect("opens");
+    let last = frames.len() - 1;
+    let e = frames.snapshot(last).expect_err("damaged").to_string();
+    assert!(e.contains(&format!("frame {last} is damaged")), "{e}");
+    assert!(frames.snapshot(0).is_ok(), "the other frames still read");
+    assert!(frames.iter().any(|f| f.is_err()));
+
+    // Issue 19 item 7: a padded file was called "truncated"; now it says what is wrong.
+    let mut padded = bytes.clone();
+    padded.extend_from_slice(&[0; 4096]);
+    let e = open_bytes(padded).to_string();
+    assert!(e.contains("4096 bytes follow the end marker"), "{e}");
 }
 
 #[test]
@@ -282,10 +309,49 @@ fn sweep_points_get_frames_unless_no_frames() {
     assert_eq!(points(&with).len(), 2);
     for p in points(&with) {
         let frames = Frames::open(&p).expect("each point has frames");
-        assert!(frames.snapshot(frames.len() - 1).finished);
+        assert!(frames.snapshot(frames.len() - 1).expect("last").finished);
     }
     assert_eq!(points(&without).len(), 2);
     for p in points(&without) {
         assert!(!p.join(FRAMES_FILE).exists(), "{}", p.display());
+    }
+}
+
+/// Issue 19 item 7: `view` read the whole `frames.bin` into memory (a 2 GB file reached 1.78 GB). Now
+/// only the header and the frame table are read: a 2 GB sparse file (no disk used) of a valid file
+/// padded at its end is refused at once with a message saying it is padded, and a valid file's frames
+/// are read from disk one at a time. A FIFO or a device is refused without being opened for reading
+/// (which would block, or never end).
+#[test]
+fn large_padded_and_non_regular_files_are_refused_without_reading_them_whole() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = dir.path().join("run");
+    let bytes = tiny_frames(&run);
+    let big = dir.path().join("big");
+    std::fs::create_dir(&big).expect("mkdir");
+    let file = std::fs::File::create(big.join(FRAMES_FILE)).expect("create");
+    std::io::Write::write_all(&mut &file, &bytes).expect("write");
+    file.set_len(2 << 30).expect("sparse 2 GB");
+    let e = Frames::open(&big).expect_err("padded").to_string();
+    assert!(
+        e.contains("follow the end marker") && e.contains("big/frames.bin"),
+        "{e}"
+    );
+
+    #[cfg(unix)]
+    {
+        let fifo = dir.path().join("fifo");
+        std::fs::create_dir(&fifo).expect("mkdir");
+        let path = fifo.join(FRAMES_FILE);
+        let c = std::ffi::CString::new(path.to_str().expect("utf-8")).expect("c path");
+        // SAFETY: a valid NUL-terminated path; mkfifo only creates the node.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let e = Frames::open(&fifo).expect_err("a FIFO").to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+        let dev = dir.path().join("dev");
+        std::fs::create_dir(&dev).expect("mkdir");
+        std::os::unix::fs::symlink("/dev/zero", dev.join(FRAMES_FILE)).expect("symlink");
+        let e = Frames::open(&dev).expect_err("/dev/zero").to_string();
+        assert!(e.contains("not a regular file"), "{e}");
     }
 }
