@@ -20,6 +20,9 @@ pub struct BatchResult {
     pub interrupted: bool,
     /// The run failed (non-finite state); what was computed up to then is kept.
     pub failure: Option<SimError>,
+    /// The last sample of `history` closes a run that stopped at a step not due for one (an
+    /// interruption or a failure): an uninterrupted run does not have it.
+    pub closing_sample: bool,
 }
 
 /// Whether the step just taken is one to record a [`Sample`] of: every `run.sample_every_steps`
@@ -37,30 +40,54 @@ pub fn run_to_end(
     stop: &dyn Fn() -> bool,
     progress: &mut dyn FnMut(&Simulation),
 ) -> BatchResult {
-    run_to_end_with(sim, stop, progress, &mut |_| ControlFlow::Continue(()))
+    run_to_end_with(sim, stop, progress, &mut |_, _| ControlFlow::Continue(()))
 }
 
 /// [`run_to_end`] with a hook called after every step (and once before the first), for exports that
-/// must see exact steps (VTU frames every N steps). The hook returning `Break` ends the run as an
-/// interruption; the caller keeps the reason (e.g. the I/O error).
+/// must see exact steps (VTU frames every N steps, checkpoints); it sees the samples so far. The hook
+/// returning `Break` ends the run as an interruption; the caller keeps the reason (e.g. the I/O error).
 pub fn run_to_end_with(
     sim: &mut Simulation,
     stop: &dyn Fn() -> bool,
     progress: &mut dyn FnMut(&Simulation),
-    on_step: &mut dyn FnMut(&Simulation) -> ControlFlow<()>,
+    on_step: &mut dyn FnMut(&Simulation, &[Sample]) -> ControlFlow<()>,
 ) -> BatchResult {
     let start = Instant::now();
-    let mut sampling = 0.0;
-    let mut take = |sim: &Simulation, history: &mut Vec<Sample>| {
-        let t = Instant::now();
-        history.push(observe::sample(sim));
-        sampling += t.elapsed().as_secs_f64();
-    };
-    let mut history = Vec::new();
-    take(sim, &mut history);
-    let mut interrupted = on_step(sim).is_break();
+    let first = observe::sample(sim);
+    let sampling = start.elapsed().as_secs_f64();
+    let history = vec![first];
+    if on_step(sim, &history).is_break() {
+        progress(sim);
+        return finish(sim, history, start, sampling, true, None);
+    }
+    drive(sim, history, (start, sampling), stop, progress, on_step)
+}
+
+/// The loop of [`run_to_end_with`] from a run already under way: `history` holds its samples so far
+/// (a resumed checkpoint's), up to the current step; the hook is not called again for that step. The
+/// wall times count this call only.
+pub fn continue_to_end_with(
+    sim: &mut Simulation,
+    history: Vec<Sample>,
+    stop: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(&Simulation),
+    on_step: &mut dyn FnMut(&Simulation, &[Sample]) -> ControlFlow<()>,
+) -> BatchResult {
+    drive(sim, history, (Instant::now(), 0.0), stop, progress, on_step)
+}
+
+/// The time loop of both: `clock` is when the call started and the sampling time so far (s).
+fn drive(
+    sim: &mut Simulation,
+    mut history: Vec<Sample>,
+    (start, mut sampling): (Instant, f64),
+    stop: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(&Simulation),
+    on_step: &mut dyn FnMut(&Simulation, &[Sample]) -> ControlFlow<()>,
+) -> BatchResult {
+    let mut interrupted = false;
     let mut failure = None;
-    while !interrupted && !sim.is_finished() {
+    while !sim.is_finished() {
         if stop() {
             interrupted = true;
             break;
@@ -70,24 +97,43 @@ pub fn run_to_end_with(
             break;
         }
         if sample_due(sim) {
-            take(sim, &mut history);
+            let t = Instant::now();
+            history.push(observe::sample(sim));
+            sampling += t.elapsed().as_secs_f64();
         }
         if sim.step_count().is_multiple_of(10) {
             progress(sim);
         }
-        if on_step(sim).is_break() {
+        if on_step(sim, &history).is_break() {
             interrupted = true;
+            break;
         }
     }
-    if history.last().map(|s| s.t_s) != Some(sim.time_s()) {
-        take(sim, &mut history);
-    }
     progress(sim);
+    finish(sim, history, start, sampling, interrupted, failure)
+}
+
+/// Close a history at the current state and make the result.
+fn finish(
+    sim: &Simulation,
+    mut history: Vec<Sample>,
+    start: Instant,
+    mut sampling: f64,
+    interrupted: bool,
+    failure: Option<SimError>,
+) -> BatchResult {
+    let closing_sample = history.last().map(|s| s.t_s) != Some(sim.time_s());
+    if closing_sample {
+        let t = Instant::now();
+        history.push(observe::sample(sim));
+        sampling += t.elapsed().as_secs_f64();
+    }
     BatchResult {
         history,
         wall_time_s: start.elapsed().as_secs_f64(),
         sampling_time_s: sampling,
         interrupted,
         failure,
+        closing_sample,
     }
 }

@@ -294,7 +294,7 @@ pub fn write_damage(path: &Path, sim: &Simulation) -> io::Result<()> {
     let body = &sim.body;
     let phi = observe::damage(sim);
     let (below, above) = observe::delamination_fractions(&observe::interlayer_counts(sim));
-    let angles = ply_angles(sim);
+    let angles = node_ply_angles_deg(sim);
     write_atomic_with(path, |w: &mut dyn Write| {
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record([
@@ -318,7 +318,7 @@ pub fn write_damage(path: &Path, sim: &Simulation) -> io::Result<()> {
                 layer.to_string(),
                 u8::from(body.lattice.clamped[i]).to_string(),
                 format!("{:e}", phi[i]),
-                angles.get(layer).map_or(String::new(), |a| format!("{a}")),
+                format!("{}", angles[i]),
                 format!("{:e}", below[i]),
                 format!("{:e}", above[i]),
             ])?;
@@ -326,6 +326,21 @@ pub fn write_damage(path: &Path, sim: &Simulation) -> io::Result<()> {
         csv.flush()?;
         Ok(())
     })
+}
+
+/// The `ply_angle_deg` column of `damage.csv` and of the VTU files, one value per node: the fibre angle
+/// of its layer (degrees), and NaN where there is no fibre (isotropic bodies). The CSV writes NaN as
+/// `NaN`, as the ASCII VTU does; `numpy.loadtxt`, pandas and ParaView read it as not-a-number.
+pub fn node_ply_angles_deg(sim: &Simulation) -> Vec<f64> {
+    let angles = ply_angles(sim);
+    (0..sim.body.nodes())
+        .map(|i| {
+            angles
+                .get(sim.body.lattice.layer(i))
+                .copied()
+                .unwrap_or(f64::NAN)
+        })
+        .collect()
 }
 
 /// Fibre angle of each layer (degrees), empty for isotropic bodies.

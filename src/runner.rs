@@ -439,6 +439,7 @@ impl Run {
             sampling_time_s: self.stats.sampling_s,
             interrupted: !self.sim.is_finished(),
             failure: None,
+            closing_sample: false,
         }
     }
 }

@@ -56,7 +56,7 @@ impl Grid {
 }
 
 /// The projectile at one instant.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ProjectileSample {
     /// Height of the sphere's centre above the plate's bottom face (m).
     pub z_m: f64,
@@ -121,7 +121,7 @@ pub struct DamageAreas {
 }
 
 /// One row of the time series (`timeseries.csv`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     /// Simulated time (s).
     pub t_s: f64,

@@ -13,6 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::batch::{self, BatchResult};
 use crate::config::Scenario;
+use crate::export::checkpoint::{self, CheckpointError, Payload, PayloadRef};
 use crate::export::frames::{self, FramesWriter};
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
 use crate::export::{self, OutDir, VtuFormat, VtuSeries};
@@ -50,6 +51,11 @@ pub struct RunArgs {
     /// Also write vtu/step-NNNNNN.vtu every T µs of simulated time, listed in run.pvd (needs --out).
     #[arg(long, value_name = "T", requires = "out")]
     pub export_every_us: Option<f64>,
+    /// Write the run's whole state every T µs of simulated time (and when stopped by a signal) into
+    /// .NAME.checkpoint beside --out; the same command run again resumes from it, to the same bits
+    /// (needs --out; see docs/REPRODUCING.md).
+    #[arg(long, value_name = "T", requires = "out")]
+    pub checkpoint_every_us: Option<f64>,
     /// Do not write final.vtu.
     #[arg(long)]
     pub no_vtu: bool,
@@ -82,6 +88,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         frames: !args.no_frames,
         vtu_format: args.vtu_format,
         export_every_us: args.export_every_us,
+        checkpoint_every_us: args.checkpoint_every_us,
     };
     let stop = interrupt_flag();
     let mut bar: Option<ProgressBar> = None;
@@ -185,6 +192,8 @@ pub(super) struct Outputs<'a> {
     pub vtu_format: VtuFormat,
     /// Write a VTU frame every this many µs of simulated time.
     pub export_every_us: Option<f64>,
+    /// Write a checkpoint every this many µs of simulated time, and resume from one found.
+    pub checkpoint_every_us: Option<f64>,
 }
 
 /// What a case reports to and asks of its caller while it sets up and runs.
@@ -265,11 +274,31 @@ fn execute_case(
     if let Some(t) = threads {
         super::check_threads(t).map_err(|e| CliError::Input(format!("--threads {e}")))?;
     }
-    let mut sim =
-        Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?;
+    let (ckpt_path, resumed) = open_checkpoint(out, scenario)?;
+    let (mut sim, prior) = match resumed {
+        Some(p) => {
+            let Payload {
+                sim: saved,
+                history,
+                frames,
+                wall_time_s,
+            } = p;
+            let sim = Simulation::resume(scenario, threads, saved, setup)
+                .map_err(|e| sim_error(scenario, e))?;
+            (sim, Some((history, frames, wall_time_s)))
+        }
+        None => (
+            Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?,
+            None,
+        ),
+    };
     let every_steps = out
         .export_every_us
-        .map(|t| frame_interval(t, sim.dt_s()))
+        .map(|t| interval_steps("--export-every-us", t, sim.dt_s()))
+        .transpose()?;
+    let ckpt_every = out
+        .checkpoint_every_us
+        .map(|t| interval_steps("--checkpoint-every-us", t, sim.dt_s()))
         .transpose()?;
     let folder = out
         .dir
@@ -289,24 +318,57 @@ fn execute_case(
         );
     }
     let mut export_error = None;
+    let (history, prior_frames, prior_wall_s) = match prior {
+        Some((h, f, w)) => (Some(h), f, w),
+        None => (None, None, 0.0),
+    };
     // The maps of every sample step (the steps `batch` samples), compressed as they come.
-    let mut frames = (folder.is_some() && out.frames).then(FramesWriter::new);
+    let mut frames = (folder.is_some() && out.frames).then(|| prior_frames.unwrap_or_default());
     let mut frames_error = None;
-    let result = batch::run_to_end_with(&mut sim, stop, progress, &mut |s| {
+    let mut saver = ckpt_path
+        .as_deref()
+        .zip(ckpt_every)
+        .map(|(path, every)| Saver {
+            path,
+            every,
+            spec: &scenario.spec,
+            prior_wall_s,
+            start: Instant::now(),
+            last_step: sim.step_count(),
+        });
+    let mut on_step = |s: &Simulation, history: &[crate::snapshot::Sample]| {
         if let Some(w) = frames.as_mut().filter(|_| batch::sample_due(s)) {
             if let Err(e) = w.push_sim(s) {
                 frames_error = Some(e);
                 return ControlFlow::Break(());
             }
         }
-        match series.as_mut().map(|v| v.observe(s)) {
-            Some(Err(e)) => {
-                export_error = Some(e);
-                ControlFlow::Break(())
-            }
-            _ => ControlFlow::Continue(()),
+        if let Some(Err(e)) = series.as_mut().map(|v| v.observe(s)) {
+            export_error = Some(e);
+            return ControlFlow::Break(());
         }
-    });
+        if let Some(saver) = saver.as_mut() {
+            if s.step_count().is_multiple_of(saver.every) && !s.is_finished() {
+                saver.save(s, history, frames.as_ref());
+            }
+        }
+        ControlFlow::Continue(())
+    };
+    let mut result = match history {
+        Some(h) => batch::continue_to_end_with(&mut sim, h, stop, progress, &mut on_step),
+        None => batch::run_to_end_with(&mut sim, stop, progress, &mut on_step),
+    };
+    result.wall_time_s += prior_wall_s;
+    // A run stopped by a signal, or at its end before the results are written, leaves a checkpoint
+    // of where it is (without the closing sample of an interruption, which a run never stopped
+    // does not have): a rerun resumes there. Not after a failure or a failed frame write.
+    if let Some(saver) = saver.as_mut() {
+        let clean = result.failure.is_none() && frames_error.is_none() && export_error.is_none();
+        if clean && (sim.is_finished() || result.interrupted) {
+            let kept = result.history.len() - usize::from(result.closing_sample);
+            saver.save(&sim, &result.history[..kept], frames.as_ref());
+        }
+    }
     // An interrupted or failed run ends with a sample of a step that was not due: add its maps too.
     if let Some(w) = frames.as_mut() {
         let last = result.history.last().map(|s| s.t_s.to_bits());
@@ -350,6 +412,21 @@ fn execute_case(
             Err(e) => write_error = Some(e),
         }
     }
+    // The results of a complete run are in place: its checkpoint has served.
+    if let Some(path) = &ckpt_path {
+        let complete = write_error.is_none() && !summary.interrupted && result.failure.is_none();
+        if complete {
+            if let Err(e) = checkpoint::remove(path) {
+                eprintln!("warning: cannot remove {}: {e}", path.display());
+            }
+        } else if path.exists() && result.failure.is_none() {
+            eprintln!(
+                "note: {} holds the run at step {}; the same command resumes it",
+                path.display(),
+                sim.step_count()
+            );
+        }
+    }
     Ok(CaseOutcome {
         summary,
         files,
@@ -359,12 +436,103 @@ fn execute_case(
     })
 }
 
-/// Steps between VTU frames for an interval of `t_us` µs: at least one time step.
-fn frame_interval(t_us: f64, dt_s: f64) -> Result<u64, CliError> {
+/// The checkpoint file of a run with `--checkpoint-every-us`, and its contents when there is one to
+/// resume. A checkpoint of another binary or case, or a damaged one, is refused (exit status 2) before
+/// anything runs; so is `--checkpoint-every-us` with `--export-every-us` (the VTU series of the stopped
+/// run is not part of a checkpoint).
+fn open_checkpoint(
+    out: &Outputs,
+    scenario: &Scenario,
+) -> Result<(Option<PathBuf>, Option<Payload>), CliError> {
+    let Some(dir) = out.dir else {
+        return Ok((None, None));
+    };
+    if out.checkpoint_every_us.is_none() {
+        let path = checkpoint::path_for(dir);
+        if path.exists() {
+            eprintln!(
+                "note: {} holds an unfinished run of this folder; this run starts afresh (add --checkpoint-every-us T to resume it instead)",
+                path.display()
+            );
+        }
+        return Ok((None, None));
+    }
+    if out.export_every_us.is_some() {
+        return Err(CliError::Input(
+            "--checkpoint-every-us cannot be combined with --export-every-us (a checkpoint does not hold the VTU series written so far): use one of them".into(),
+        ));
+    }
+    let path = checkpoint::path_for(dir);
+    let found = checkpoint::read(&path, &scenario.spec).map_err(|e| match e {
+        CheckpointError::Refused { .. } => CliError::Input(format!("--checkpoint-every-us: {e}")),
+        CheckpointError::Io { .. } => CliError::Runtime(anyhow::Error::new(e)),
+    })?;
+    let Some((header, payload)) = found else {
+        return Ok((Some(path), None));
+    };
+    if out.frames && payload.frames.is_none() {
+        return Err(CliError::Input(format!(
+            "--checkpoint-every-us: {} was written by a run without frames.bin (--no-frames): resume it with --no-frames, or delete it to start afresh",
+            path.display()
+        )));
+    }
+    eprintln!(
+        "note: resuming from {} at step {} (t = {} µs)",
+        path.display(),
+        header.step,
+        crate::config::num(header.time_s * 1e6)
+    );
+    Ok((Some(path), Some(payload)))
+}
+
+/// Writes the checkpoints of one run.
+struct Saver<'a> {
+    path: &'a Path,
+    /// Steps between checkpoints.
+    every: u64,
+    spec: &'a crate::config::PresetFile,
+    /// Wall time of the earlier parts of the run (s).
+    prior_wall_s: f64,
+    /// When this part's time loop started.
+    start: Instant,
+    /// The step of the last checkpoint written (or resumed).
+    last_step: u64,
+}
+
+impl Saver<'_> {
+    /// Write a checkpoint of `sim` with these samples and frames, unless one of this step exists. A
+    /// failed write is reported and the run goes on (the previous checkpoint stays whole).
+    fn save(
+        &mut self,
+        sim: &Simulation,
+        history: &[crate::snapshot::Sample],
+        frames: Option<&FramesWriter>,
+    ) {
+        if sim.step_count() == self.last_step && self.path.exists() {
+            return;
+        }
+        let payload = PayloadRef {
+            sim: sim.capture(),
+            history,
+            frames,
+            wall_time_s: self.prior_wall_s + self.start.elapsed().as_secs_f64(),
+        };
+        match checkpoint::write(self.path, self.spec, &payload) {
+            Ok(()) => self.last_step = sim.step_count(),
+            Err(e) => eprintln!(
+                "warning: cannot write the checkpoint: {e}; the run goes on (a rerun resumes from the previous checkpoint, if any)"
+            ),
+        }
+    }
+}
+
+/// Steps between two events every `t_us` µs (VTU frames, checkpoints; `flag` names the option for the
+/// message): at least one time step.
+fn interval_steps(flag: &str, t_us: f64, dt_s: f64) -> Result<u64, CliError> {
     let dt_us = dt_s * 1e6;
     if !(t_us.is_finite() && t_us > 0.0) || t_us < dt_us * (1.0 - 1e-9) {
         return Err(CliError::Input(format!(
-            "--export-every-us {t_us}: allowed a finite interval ≥ the time step dt_s = {dt_s:e} s ({} µs)",
+            "{flag} {t_us}: allowed a finite interval ≥ the time step dt_s = {dt_s:e} s ({} µs)",
             (dt_us * 1e6).round() / 1e6
         )));
     }
@@ -498,12 +666,13 @@ mod tests {
 
     #[test]
     fn frame_interval_rounds_to_steps_and_rejects_bad_values() {
-        assert_eq!(frame_interval(10.0, 2e-7).ok(), Some(50));
-        assert_eq!(frame_interval(0.2, 2e-7).ok(), Some(1));
-        assert_eq!(frame_interval(0.6, 2e-7).ok(), Some(3));
+        let every = |t| interval_steps("--export-every-us", t, 2e-7).ok();
+        assert_eq!(every(10.0), Some(50));
+        assert_eq!(every(0.2), Some(1));
+        assert_eq!(every(0.6), Some(3));
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 0.1] {
-            let e = frame_interval(bad, 2e-7).expect_err("rejected");
-            assert!(e.to_string().contains("--export-every-us"), "{e}");
+            let e = interval_steps("--checkpoint-every-us", bad, 2e-7).expect_err("rejected");
+            assert!(e.to_string().contains("--checkpoint-every-us"), "{e}");
         }
     }
 }

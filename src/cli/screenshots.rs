@@ -323,6 +323,7 @@ fn view_shots(
                 threads: args.threads.map(|t| t as u64),
                 no_frames: false,
                 quiet: true,
+                checkpoint_every_us: None,
             },
         })?;
         let Opened::Browse(listing) = view::open(&dir, None)? else {

@@ -194,6 +194,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             jobs: args.pool.jobs as usize,
             vtu: !args.no_vtu,
             frames: !args.pool.no_frames,
+            checkpoint_every_us: args.pool.checkpoint_every_us,
         };
         return scale_out::emit(dir, &info, &points, opts);
     }
@@ -261,6 +262,7 @@ pub(super) fn emit_jobs(
         jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
         vtu,
         frames,
+        checkpoint_every_us: None,
     };
     scale_out::emit(dir, &info, points, opts)
 }

@@ -1,6 +1,7 @@
 //! Presets: reading TOML, applying `--set` overrides, validating, and resolving defaults into a
 //! [`Scenario`] — the only input the model builder accepts.
 
+mod diagnose;
 pub mod layup;
 pub mod presets;
 pub mod schema;
@@ -202,6 +203,10 @@ pub fn parse(
         overrides: overrides.to_vec(),
     };
     let mut spec: PresetFile = toml::from_str(text).map_err(|e| {
+        // The tagged `[material]` section hides where its errors are: read it again on its own.
+        if let Some(precise) = diagnose::material_error(label, text) {
+            return precise;
+        }
         let position = e.span().map(|s| line_col(text, s.start));
         ConfigError {
             origin: label.to_string(),

@@ -53,7 +53,6 @@ impl NodeFields {
         let st = &sim.state;
         let n = body.nodes();
         let rows3 = |v: &[Vec<f64>; 3]| (0..n).map(|i| [v[0][i], v[1][i], v[2][i]]).collect();
-        let angles = report::ply_angles(sim);
         let layer: Vec<i32> = (0..n).map(|i| body.lattice.layer(i) as i32).collect();
         let (below, above) = observe::delamination_fractions(&observe::interlayer_counts(sim));
         NodeFields {
@@ -61,10 +60,7 @@ impl NodeFields {
             displacement_m: (0..n).map(|i| st.displacement(body, i)).collect(),
             velocity_m_s: rows3(&st.vel),
             damage: observe::damage(sim),
-            ply_angle_deg: layer
-                .iter()
-                .map(|&k| angles.get(k as usize).copied().unwrap_or(f64::NAN))
-                .collect(),
+            ply_angle_deg: report::node_ply_angles_deg(sim),
             layer,
             clamped: body.lattice.clamped.iter().map(|&c| u8::from(c)).collect(),
             delamination_below: below,

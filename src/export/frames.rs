@@ -171,7 +171,7 @@ struct Header {
 }
 
 /// The per-frame facts kept beside the compressed grids.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct FrameMeta {
     step: u64,
     time_s: f64,
@@ -179,8 +179,9 @@ struct FrameMeta {
     delamination_mm2: Vec<f64>,
 }
 
-/// Collects the frames of one run, compressing each as it comes (the grids are not kept).
-#[derive(Debug, Default)]
+/// Collects the frames of one run, compressing each as it comes (the grids are not kept). Serialisable
+/// whole, for checkpoints (`export::checkpoint`).
+#[derive(Debug, Default, Serialize, Deserialize)]
 pub struct FramesWriter {
     layouts: Vec<GridLayout>,
     meta: Vec<FrameMeta>,

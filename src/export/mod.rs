@@ -19,10 +19,12 @@
 //! - [`maps`]: the pictures of a run (`damage.png`, `delamination.png`) and A | B | B − A comparisons.
 //! - [`vtu`]: ASCII VTK UnstructuredGrid (`.vtu`) point clouds and `.pvd` time collections;
 //!   [`fields`] builds them from a simulation ([`write_vtu_for`]) and [`series`] writes a run's frames.
+//! - [`checkpoint`]: a run's whole state beside its folder, to resume it after a time limit.
 //! - [`manifest`]: `manifest.json`, which records a case so that `run --from` repeats it bit for bit.
 //! - [`tables`]: `sweep.csv`, `compare.csv`, `compare.md` from the runs' `summary.json`.
 //! - [`plot`]: the sweep plot (`sweep.svg`, `sweep.png`).
 
+pub mod checkpoint;
 pub mod colormap;
 pub mod fields;
 pub mod figure;

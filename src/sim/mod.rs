@@ -6,6 +6,7 @@ mod disjoint;
 pub mod force;
 pub mod observe;
 pub mod projectile;
+pub mod resume;
 mod schedule;
 pub mod stability;
 pub mod state;
@@ -69,6 +70,9 @@ pub enum SimError {
     /// The setup hook of [`Simulation::new_with`] asked to stop.
     #[error("setup cancelled")]
     Cancelled,
+    /// A saved state ([`resume::SimState`]) does not fit the scenario it was to continue.
+    #[error("the checkpoint does not fit this case: {0}")]
+    Checkpoint(String),
 }
 
 /// The stages of a run's setup reported to [`Simulation::new_with`]'s hook.
@@ -203,7 +207,7 @@ impl Simulation {
                     e.into()
                 }
             })?;
-        Self::with_body_setup(Arc::new(body), None, scenario, threads, setup)
+        Self::with_body_setup(Arc::new(body), None, scenario, threads, setup, None)
     }
 
     /// Start a run on an already built body (the TUI reuses bodies across restarts of the same case).
@@ -212,9 +216,14 @@ impl Simulation {
         scenario: &Scenario,
         threads: Option<usize>,
     ) -> Result<Simulation, SimError> {
-        Self::with_body_setup(body, None, scenario, threads, &mut |_, _| {
-            ControlFlow::Continue(())
-        })
+        Self::with_body_setup(
+            body,
+            None,
+            scenario,
+            threads,
+            &mut |_, _| ControlFlow::Continue(()),
+            None,
+        )
     }
 
     /// Start a run on a body built before together with its ω_max (`self.stability.omega_max_rad_s`
@@ -233,15 +242,19 @@ impl Simulation {
             scenario,
             threads,
             &mut |_, _| ControlFlow::Continue(()),
+            None,
         )
     }
 
+    /// The run on `body`, from rest or from a `restored` state (`sim::resume`, whose sizes the caller
+    /// has checked against the body); the first contact list is made from that state.
     fn with_body_setup(
         body: Arc<Body>,
         omega_max_rad_s: Option<f64>,
         scenario: &Scenario,
         threads: Option<usize>,
         setup: &mut SetupHook,
+        restored: Option<State>,
     ) -> Result<Simulation, SimError> {
         let spec = &scenario.spec;
         let chi = match spec.model.constitutive {
@@ -276,7 +289,7 @@ impl Simulation {
                 limit: 0.8 * stability.dt_crit_s,
             });
         }
-        let state = State::new(&body);
+        let state = restored.unwrap_or_else(|| State::new(&body));
         let sphere = spec.projectile.enabled.then(|| {
             let axis = match spec.geometry.kind {
                 GeometryKind::Plate => [0.0, 0.0],

@@ -1,9 +1,12 @@
 //! The mutable state of a run, as a structure of arrays (one `Vec` per field and component).
 
+use serde::{Deserialize, Serialize};
+
 use crate::model::Body;
 
-/// Per-node and per-bond arrays that change during a run.
-#[derive(Debug, Clone)]
+/// Per-node and per-bond arrays that change during a run (serialisable whole for checkpoints,
+/// `sim::resume`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct State {
     /// Current positions x = X + u (m), per component.
     pub pos: [Vec<f64>; 3],

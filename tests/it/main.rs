@@ -7,6 +7,7 @@ mod common;
 mod vtu_reader;
 
 mod ballistic_cli;
+mod checkpoint;
 mod cli;
 mod engine;
 mod export_files;

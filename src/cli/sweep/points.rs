@@ -155,6 +155,10 @@ pub struct PoolArgs {
     /// No progress bars.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// Write each run's whole state every T µs of simulated time beside its folder; a rerun resumes
+    /// an unfinished run from it (docs/REPRODUCING.md).
+    #[arg(long, value_name = "T")]
+    pub checkpoint_every_us: Option<f64>,
 }
 
 impl PoolArgs {
@@ -171,6 +175,7 @@ impl PoolArgs {
             vtu,
             frames: !self.no_frames,
             quiet: self.quiet,
+            checkpoint_every_us: self.checkpoint_every_us,
         }
     }
 }
@@ -188,6 +193,8 @@ pub struct PoolOptions {
     pub frames: bool,
     /// No progress bars.
     pub quiet: bool,
+    /// Checkpoint each run every this many µs of simulated time, and resume from its checkpoint.
+    pub checkpoint_every_us: Option<f64>,
 }
 
 /// What happened to the points.
@@ -397,6 +404,7 @@ fn run_one(
         frames: opts.frames,
         vtu_format: crate::export::VtuFormat::Binary,
         export_every_us: None,
+        checkpoint_every_us: opts.checkpoint_every_us,
     };
     let result = execute(
         &point.scenario,

@@ -43,6 +43,8 @@ pub struct EmitOptions {
     pub vtu: bool,
     /// Write each point's `frames.bin` (`--no-frames` clears it).
     pub frames: bool,
+    /// `--checkpoint-every-us`: each point's checkpoint interval.
+    pub checkpoint_every_us: Option<f64>,
 }
 
 /// Serde default of a flag that was always on before it became optional.
@@ -60,6 +62,10 @@ pub struct JobsFile {
     /// Write each point's `frames.bin` (absent in job files written before it existed: yes).
     #[serde(default = "yes")]
     pub frames: bool,
+    /// Checkpoint each point every this many µs of simulated time, so that a task killed by its time
+    /// limit resumes when run again (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_every_us: Option<f64>,
     /// The points, in array-index order.
     pub points: Vec<JobPoint>,
 }
@@ -139,6 +145,7 @@ pub fn emit(
         program: program.clone(),
         vtu: opts.vtu,
         frames: opts.frames,
+        checkpoint_every_us: opts.checkpoint_every_us,
         points: job_points,
     };
     let json = serde_json::to_vec_pretty(&jobs_file).map_err(anyhow::Error::from)?;
@@ -278,7 +285,7 @@ fn plural(n: usize, what: &str) -> String {
 
 /// The point `path` (`DIR/LABEL`, or `LABEL` inside DIR) of an emitted sweep, as a direct sweep would
 /// plan it: the stored preset, named by the base preset and its overrides.
-fn job_point(path: &Path) -> Result<(Point, [bool; 2]), CliError> {
+fn job_point(path: &Path) -> Result<(Point, ([bool; 2], Option<f64>)), CliError> {
     let bad = |why: String| CliError::Input(format!("--run-point {}: {why}", path.display()));
     let label = path
         .file_name()
@@ -316,19 +323,20 @@ fn job_point(path: &Path) -> Result<(Point, [bool; 2]), CliError> {
             label,
             scenario,
         },
-        [jobs.vtu, jobs.frames],
+        ([jobs.vtu, jobs.frames], jobs.checkpoint_every_us),
     ))
 }
 
 /// `sweep --run-point DIR/LABEL`: one emitted point, skipped when its results are complete.
 pub fn run_point(path: &Path, threads: Option<usize>, quiet: bool) -> Result<(), CliError> {
-    let (point, [vtu, frames]) = job_point(path)?;
+    let (point, ([vtu, frames], checkpoint_every_us)) = job_point(path)?;
     let opts = PoolOptions {
         jobs: 1,
         threads,
         vtu,
         frames,
         quiet,
+        checkpoint_every_us,
     };
     let report = run_points(std::slice::from_ref(&point), &opts, &mut |_| Ok(()))?;
     if report.interrupted {
