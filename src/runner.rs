@@ -47,6 +47,10 @@ pub const MAX_PUBLISH_HZ: f64 = 20.0;
 /// publishes grows when a snapshot is expensive, so that the simulation keeps ≥ 97 % of its speed.
 pub const PUBLISH_BUDGET: f64 = 0.03;
 
+/// Memory cap of a run's time series in the runner (bytes) for [`Runner::spawn`]: about 175,000
+/// samples; [`Runner::spawn_capped`] sets another.
+pub const DEFAULT_SERIES_CAP_BYTES: usize = 32 << 20;
+
 /// How long [`Runner`]'s `Drop` waits for the thread to end before leaving it to finish on its own.
 const JOIN_TIMEOUT: Duration = Duration::from_millis(250);
 
@@ -236,6 +240,16 @@ impl Runner {
     /// Start an idle simulation thread; `threads` is passed to [`Simulation::new`] (`None`: rayon's
     /// global pool). Send [`Command::Restart`] to start a run.
     pub fn spawn(threads: Option<usize>) -> std::io::Result<Runner> {
+        Self::spawn_capped(threads, DEFAULT_SERIES_CAP_BYTES)
+    }
+
+    /// [`Runner::spawn`] with the run's time series held within `series_cap_bytes` ([`Series`]: past
+    /// the cap every other sample is dropped, so memory stays bounded however long the run and
+    /// however often it samples; the published snapshots carry that series).
+    pub fn spawn_capped(
+        threads: Option<usize>,
+        series_cap_bytes: usize,
+    ) -> std::io::Result<Runner> {
         let (commands, command_rx) = unbounded();
         let (update_tx, updates) = bounded(1);
         let (report_tx, reports) = unbounded();
@@ -253,6 +267,7 @@ impl Runner {
                     reports: report_tx,
                     frames: frames_tx,
                     threads,
+                    series_cap: Series::samples_in(series_cap_bytes),
                     run_id: 0,
                     state: RunState::Idle,
                     run: None,
@@ -405,7 +420,7 @@ impl Publisher {
 /// One run owned by the thread.
 struct Run {
     sim: Simulation,
-    history: Vec<Sample>,
+    history: Series,
     info: Arc<RunInfo>,
     stats: RunStats,
     last_snapshot: Option<Arc<Snapshot>>,
@@ -434,7 +449,7 @@ impl Run {
 
     fn batch_result(&self) -> BatchResult {
         BatchResult {
-            history: self.history.clone(),
+            history: self.history.samples().to_vec(),
             wall_time_s: self.stats.stepping_s + self.stats.sampling_s,
             sampling_time_s: self.stats.sampling_s,
             interrupted: !self.sim.is_finished(),
@@ -451,6 +466,8 @@ struct Worker {
     reports: Sender<Result<Report, NoReport>>,
     frames: Sender<Arc<Snapshot>>,
     threads: Option<usize>,
+    /// Samples a run's [`Series`] holds at most.
+    series_cap: usize,
     run_id: u64,
     state: RunState,
     run: Option<Run>,
@@ -595,7 +612,8 @@ impl Worker {
         let info = Arc::new(RunInfo::of(&sim, start.elapsed().as_secs_f64()));
         let mut stats = RunStats::default();
         let t = Instant::now();
-        let history = vec![observe::sample(&sim)];
+        let mut history = Series::new(self.series_cap);
+        history.push(observe::sample(&sim));
         stats.sampling_s += t.elapsed().as_secs_f64();
         self.run = Some(Run {
             sim,
@@ -669,9 +687,10 @@ impl Worker {
         let (snapshot, info, stats) = match self.run.as_mut() {
             Some(run) => {
                 if fresh || run.last_snapshot.is_none() {
-                    let at_sample = run.history.last().map(|s| s.t_s) == Some(run.sim.time_s());
+                    let at_sample =
+                        run.history.samples().last().map(|s| s.t_s) == Some(run.sim.time_s());
                     let t = Instant::now();
-                    let snapshot = observe::snapshot(&run.sim, run_id, &run.history);
+                    let snapshot = observe::snapshot(&run.sim, run_id, run.history.samples());
                     let cost = t.elapsed();
                     if at_sample {
                         run.cost_at_sample = cost;
@@ -701,7 +720,7 @@ impl Worker {
         let answer = match self.run.as_mut() {
             Some(run) => {
                 let summary = Summary::new(&run.sim, &run.batch_result());
-                let snapshot = Arc::new(observe::snapshot(&run.sim, run_id, &run.history));
+                let snapshot = Arc::new(observe::snapshot(&run.sim, run_id, run.history.samples()));
                 let state = encoder.map(|e| {
                     let encode =
                         catch_unwind(AssertUnwindSafe(|| (e.0)(&run.sim))).unwrap_or_else(|p| {
@@ -734,8 +753,12 @@ impl Worker {
 /// Send the maps of the sample `run` just took on the frames channel.
 fn send_frame(run: &mut Run, run_id: u64, frames: &Sender<Arc<Snapshot>>) {
     let t = Instant::now();
-    let last = run.history.len().saturating_sub(1);
-    let frame = observe::snapshot(&run.sim, run_id, &run.history[last..]);
+    let samples = run.history.samples();
+    let frame = observe::snapshot(
+        &run.sim,
+        run_id,
+        &samples[samples.len().saturating_sub(1)..],
+    );
     run.stats.publishing_s += t.elapsed().as_secs_f64();
     let _ = frames.send(Arc::new(frame));
 }
@@ -770,4 +793,131 @@ fn panic_message(panic: &Box<dyn std::any::Any + Send>) -> String {
         .map(|s| (*s).to_string())
         .or_else(|| panic.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "unknown panic".to_string())
+}
+
+/// A run's time series within a cap of samples. It holds every `stride`-th sample of the run (the
+/// stride starts at 1) and the newest one; when the cap is reached, every other held sample goes and
+/// the stride doubles. So the series always spans the whole run at an even step, with its first and
+/// newest samples, and its memory never exceeds the cap. A headless run never thins its series:
+/// `timeseries.csv` holds every sample.
+#[derive(Debug, Clone)]
+pub struct Series {
+    samples: Vec<Sample>,
+    cap: usize,
+    /// Samples pushed so far.
+    pushed: u64,
+    /// The held samples are those whose push index is a multiple of this.
+    stride: u64,
+    /// The last held sample is the newest but off the stride (it goes at the next push).
+    tail: bool,
+}
+
+impl Series {
+    /// An empty series of at most `cap` samples (at least 3).
+    pub fn new(cap: usize) -> Series {
+        Series {
+            samples: Vec::new(),
+            cap: cap.max(3),
+            pushed: 0,
+            stride: 1,
+            tail: false,
+        }
+    }
+
+    /// The number of samples that `bytes` hold.
+    pub fn samples_in(bytes: usize) -> usize {
+        bytes / std::mem::size_of::<Sample>()
+    }
+
+    /// Add the newest sample, thinning the series when it is full.
+    pub fn push(&mut self, sample: Sample) {
+        let n = self.pushed;
+        self.pushed += 1;
+        if self.tail {
+            self.samples.pop();
+            self.tail = false;
+        }
+        if n.is_multiple_of(self.stride) && self.samples.len() + 1 >= self.cap {
+            let mut k = 0;
+            self.samples.retain(|_| {
+                k += 1;
+                k % 2 == 1
+            });
+            self.stride *= 2;
+        }
+        self.tail = !n.is_multiple_of(self.stride);
+        self.samples.push(sample);
+    }
+
+    /// The samples held, oldest first.
+    pub fn samples(&self) -> &[Sample] {
+        &self.samples
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(t_s: f64) -> Sample {
+        Sample {
+            t_s,
+            ..Sample::default()
+        }
+    }
+
+    #[test]
+    fn a_series_stays_within_its_cap_and_keeps_the_whole_span() {
+        let mut s = Series::new(100);
+        for k in 0..100_000 {
+            s.push(at(k as f64));
+            assert!(s.samples().len() <= 100);
+        }
+        let held = s.samples();
+        assert_eq!(held[0].t_s, 0.0);
+        assert_eq!(held[held.len() - 1].t_s, 99_999.0);
+        assert!(held.windows(2).all(|w| w[0].t_s < w[1].t_s), "in order");
+        // Halvings leave the samples evenly spread: 100,000 pushes into 100 give a stride of
+        // 2^10 = 1024 (99 · 1024 > 100,000 > 99 · 512), between all but the newest sample.
+        assert!(held.len() >= 50, "{}", held.len());
+        let steps: Vec<f64> = held.windows(2).map(|w| w[1].t_s - w[0].t_s).collect();
+        assert!(
+            steps[..steps.len() - 1].iter().all(|&d| d == 1024.0),
+            "{steps:?}"
+        );
+    }
+
+    #[test]
+    fn the_runner_bounds_the_series_it_publishes() {
+        // Item 6 of issue 19: sampling every step, a series cap of 40 samples must hold however many
+        // steps run (small-plate: 100 steps).
+        let scenario = crate::config::load(
+            "small-plate",
+            &[
+                "run.sample_every_steps=1".into(),
+                "run.end_time_s=2e-5".into(),
+            ],
+        )
+        .unwrap();
+        let cap_bytes = 40 * std::mem::size_of::<Sample>();
+        let runner = Runner::spawn_capped(Some(1), cap_bytes).unwrap();
+        runner.send(Command::Restart(Box::new(scenario), 1));
+        let mut longest = 0;
+        let deadline = Instant::now() + Duration::from_secs(60);
+        loop {
+            assert!(Instant::now() < deadline, "the run never finished");
+            if let Ok(u) = runner.updates().recv_timeout(Duration::from_millis(100)) {
+                if let Some(s) = &u.snapshot {
+                    longest = longest.max(s.history.len());
+                    if u.state == RunState::Finished {
+                        assert_eq!(s.history.last().map(|x| x.t_s), Some(s.time_s));
+                        assert_eq!(s.history[0].t_s, 0.0);
+                        break;
+                    }
+                }
+            }
+        }
+        assert!(longest <= 40, "{longest}");
+        assert!(longest > 20, "{longest}");
+    }
 }

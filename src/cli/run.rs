@@ -477,10 +477,10 @@ fn open_checkpoint(
         )));
     }
     eprintln!(
-        "note: resuming from {} at step {} (t = {} µs)",
+        "note: resuming from {} at step {} (t = {:.3} µs)",
         path.display(),
         header.step,
-        crate::config::num(header.time_s * 1e6)
+        header.time_s * 1e6
     );
     Ok((Some(path), Some(payload)))
 }

@@ -151,7 +151,7 @@ fn killed_and_resumed_runs_end_with_the_same_bytes() {
     let o = finish(child);
     assert_eq!(o.status.code(), Some(143), "{}", text(&o.stderr));
     let err = text(&o.stderr);
-    assert!(err.contains(&format!("resuming from")), "{err}");
+    assert!(err.contains("resuming from"), "{err}");
     assert!(err.contains("the same command resumes it"), "{err}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

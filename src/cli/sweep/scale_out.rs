@@ -285,7 +285,7 @@ fn plural(n: usize, what: &str) -> String {
 
 /// The point `path` (`DIR/LABEL`, or `LABEL` inside DIR) of an emitted sweep, as a direct sweep would
 /// plan it: the stored preset, named by the base preset and its overrides.
-fn job_point(path: &Path) -> Result<(Point, ([bool; 2], Option<f64>)), CliError> {
+fn job_point(path: &Path) -> Result<(Point, [bool; 2], Option<f64>), CliError> {
     let bad = |why: String| CliError::Input(format!("--run-point {}: {why}", path.display()));
     let label = path
         .file_name()
@@ -323,13 +323,14 @@ fn job_point(path: &Path) -> Result<(Point, ([bool; 2], Option<f64>)), CliError>
             label,
             scenario,
         },
-        ([jobs.vtu, jobs.frames], jobs.checkpoint_every_us),
+        [jobs.vtu, jobs.frames],
+        jobs.checkpoint_every_us,
     ))
 }
 
 /// `sweep --run-point DIR/LABEL`: one emitted point, skipped when its results are complete.
 pub fn run_point(path: &Path, threads: Option<usize>, quiet: bool) -> Result<(), CliError> {
-    let (point, ([vtu, frames], checkpoint_every_us)) = job_point(path)?;
+    let (point, [vtu, frames], checkpoint_every_us) = job_point(path)?;
     let opts = PoolOptions {
         jobs: 1,
         threads,
