@@ -9,6 +9,7 @@ mod vtu_reader;
 mod ballistic_cli;
 mod checkpoint;
 mod cli;
+mod damage_table;
 mod engine;
 mod export_files;
 mod frames;
