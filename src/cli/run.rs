@@ -447,6 +447,14 @@ fn open_checkpoint(
     let Some(dir) = out.dir else {
         return Ok((None, None));
     };
+    if let Some(t) = out
+        .checkpoint_every_us
+        .filter(|t| !(t.is_finite() && *t > 0.0))
+    {
+        return Err(CliError::Input(format!(
+            "--checkpoint-every-us {t}: allowed a finite interval > 0 (µs of simulated time, at least one time step)"
+        )));
+    }
     if out.checkpoint_every_us.is_none() {
         let path = checkpoint::path_for(dir);
         if path.exists() {
