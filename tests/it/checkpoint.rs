@@ -249,3 +249,56 @@ fn checkpoints_of_another_case_binary_or_damaged_are_refused() {
     let o = bin().args(&args).output().unwrap();
     assert!(o.status.success(), "{}", text(&o.stderr));
 }
+
+#[test]
+fn emitted_jobs_checkpoint_their_points_and_resume_them() {
+    // `sweep --emit-jobs … --checkpoint-every-us T` records T in jobs.json; a `--run-point` stopped by
+    // SIGTERM (Slurm at --time) keeps a checkpoint beside its folder and the next one resumes it.
+    let dir = tmp();
+    let jobs = dir.path().join("ej");
+    let o = bin()
+        .args([
+            "sweep",
+            "--preset",
+            "small-plate",
+            "--velocities",
+            "150",
+            "--set",
+            "run.end_time_s=2e-4",
+            "--emit-jobs",
+            path_str(&jobs),
+            "--checkpoint-every-us",
+            "10",
+            "-q",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let recorded: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(jobs.join("jobs.json")).unwrap()).unwrap();
+    assert_eq!(recorded["checkpoint_every_us"], 10.0);
+    let point = jobs.join("v150");
+    let ckpt = jobs.join(".v150.checkpoint");
+    let args = [
+        "sweep",
+        "--run-point",
+        path_str(&point),
+        "--threads",
+        "1",
+        "-q",
+    ];
+    let mut child = spawn(&args);
+    wait_for_step(&ckpt, 100, &mut child);
+    kill(&child, "TERM");
+    let o = finish(child);
+    assert_eq!(o.status.code(), Some(143), "{}", text(&o.stderr));
+    assert!(ckpt.exists());
+    let o = bin().args(args).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("resuming from"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!ckpt.exists());
+}
