@@ -47,9 +47,9 @@ pub const MAX_PUBLISH_HZ: f64 = 20.0;
 /// publishes grows when a snapshot is expensive, so that the simulation keeps ≥ 97 % of its speed.
 pub const PUBLISH_BUDGET: f64 = 0.03;
 
-/// Memory cap of a run's time series in the runner (bytes) for [`Runner::spawn`]: about 175,000
-/// samples; [`Runner::spawn_capped`] sets another.
-pub const DEFAULT_SERIES_CAP_BYTES: usize = 32 << 20;
+/// Memory cap of a run's time series in the runner (bytes) for [`Runner::spawn`]: about 44,000
+/// samples of 192 bytes, far more than a chart shows; [`Runner::spawn_capped`] sets another.
+pub const DEFAULT_SERIES_CAP_BYTES: usize = 8 << 20;
 
 /// How long [`Runner`]'s `Drop` waits for the thread to end before leaving it to finish on its own.
 const JOIN_TIMEOUT: Duration = Duration::from_millis(250);
