@@ -8,7 +8,9 @@ mod tmux;
 mod vtu_reader;
 
 mod ballistic_cli;
+mod checkpoint;
 mod cli;
+mod damage_table;
 mod engine;
 mod export_files;
 mod frames;
