@@ -31,6 +31,7 @@ pub struct TuiArgs {
     #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..=120))]
     pub fps: u32,
     /// Memory for the live run's past frames (MB), scrubbed with ← → Home End; the oldest go first.
+    /// Each run's time series may take an eighth of it more (thinned evenly when full).
     #[arg(long, value_name = "MB", default_value_t = crate::tui::history::DEFAULT_CAP_MB,
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_048_576))]
     pub history_mb: usize,

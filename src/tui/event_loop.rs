@@ -45,6 +45,12 @@ const LOG_EVERY: Duration = Duration::from_secs(5);
 /// signal cannot press `q` a second time, and a second signal ends the process at once).
 const SIGNAL_EXPORT_WAIT: Duration = Duration::from_secs(10);
 
+/// The memory cap of a run's time series for a `--history-mb` of `mb`: an eighth of the frame ring's,
+/// so that `--history-mb` bounds the whole explorer (a sample is ~180 bytes, a frame tens of kB).
+fn series_cap_bytes(mb: usize) -> usize {
+    (mb << 20) / 8
+}
+
 /// The export writers: where their results go, and the flag that abandons the one being written.
 struct Exports {
     done: Sender<Result<std::path::PathBuf, String>>,
@@ -57,18 +63,20 @@ struct Runners {
     pmb: Option<Runner>,
     rate: Option<Runner>,
     threads: Option<usize>,
+    /// Memory cap of each run's time series (bytes).
+    series_cap: usize,
 }
 
 impl Runners {
     fn get(&mut self, target: Target) -> std::io::Result<&Runner> {
-        let threads = self.threads;
+        let (threads, cap) = (self.threads, self.series_cap);
         let slot = match target {
             Target::Main => return Ok(&self.main),
             Target::Pmb => &mut self.pmb,
             Target::Rate => &mut self.rate,
         };
         if slot.is_none() {
-            *slot = Some(Runner::spawn(threads)?);
+            *slot = Some(Runner::spawn_capped(threads, cap)?);
         }
         slot.as_ref()
             .ok_or_else(|| std::io::Error::other("runner vanished"))
@@ -217,11 +225,13 @@ pub fn run(options: Options, scenario: Scenario) -> anyhow::Result<()> {
 /// Drive `app` (a live one, or a recorded run's from [`super::replay::open_run`], which sends no
 /// command) until the user quits: start its run, poll input and runners, draw.
 pub fn drive(options: &Options, mut app: App) -> anyhow::Result<()> {
+    let series_cap = series_cap_bytes(options.history_mb);
     let mut runners = Runners {
-        main: Runner::spawn(options.threads)?,
+        main: Runner::spawn_capped(options.threads, series_cap)?,
         pmb: None,
         rate: None,
         threads: options.threads,
+        series_cap,
     };
     let (done, export_rx): (_, Receiver<Result<std::path::PathBuf, String>>) = unbounded();
     let exports = Exports {
