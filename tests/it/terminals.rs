@@ -100,6 +100,9 @@ fn sigtstp_and_ctrl_z_give_the_terminal_back_and_fg_takes_it_again() {
         tmux.send_keys(&["fg", "Enter"]);
         tmux.wait_for("#{alternate_on} #{mouse_any_flag}", "1 1", long, "fg");
         assert_ne!(process_state(pid), "T", "{how}: continued");
+        // A key sent within milliseconds of the screen coming back was once not seen on a loaded
+        // machine (1 run in 3); a person types far later than that. Give it the time a person would.
+        std::thread::sleep(Duration::from_millis(500));
     }
     tmux.send_keys(&["q"]);
     tmux.wait_for("#{alternate_on} #{mouse_any_flag}", "0 0", long, "quit");

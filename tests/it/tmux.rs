@@ -57,6 +57,15 @@ impl Tmux {
         assert!(status.success());
     }
 
+    /// The pane's text.
+    pub fn capture(&self) -> String {
+        let o = Command::new("tmux")
+            .args(["-L", &self.0, "capture-pane", "-p"])
+            .output()
+            .expect("tmux capture-pane");
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    }
+
     /// Wait until `format` evaluates to `want`, at most `limit`; panics with `what` otherwise.
     pub fn wait_for(&self, format: &str, want: &str, limit: Duration, what: &str) {
         let t0 = Instant::now();
