@@ -53,6 +53,7 @@ pub mod batch;
 pub mod cli;
 pub mod config;
 pub mod export;
+pub mod input_file;
 pub mod model;
 pub mod report;
 pub mod runner;

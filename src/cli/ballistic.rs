@@ -396,6 +396,7 @@ pub fn ballistic_limit(args: &BallisticArgs) -> Result<(), CliError> {
         root: args.out.clone(),
         hashed: false,
     };
+    let _lock = super::lock_folder("--out", &args.out)?;
     let opts = args.pool.options(!args.no_vtu);
     let limit = search_all(std::slice::from_ref(&search), &[], &store, &opts)?
         .0

@@ -119,6 +119,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), CliError> {
             b: points.len() - 1,
         });
     }
+    let _lock = super::lock_folder("--out", &args.out)?;
     let opts = args.pool.options(!args.no_vtu);
     let report = run_points(&points, &opts, &mut |_| Ok(()))?;
     let mut pairs = Vec::new();

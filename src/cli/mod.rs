@@ -1,6 +1,8 @@
 //! Command-line interface: argument parsing and the subcommands. The binary's `main` only calls
-//! [`main`]. Exit status: 0 success, 1 runtime failure, 2 bad input (preset, override or arguments),
-//! 128 + the signal number when SIGINT (130), SIGHUP (129) or SIGTERM (143) stopped a run.
+//! [`main`]. Exit status: 0 success (complete results, even when a signal came after the last step),
+//! 1 runtime failure, 2 bad input (preset, override or arguments), 128 + the signal number when SIGINT
+//! (130), SIGHUP (129) or SIGTERM (143) stopped a run before its end (its results are marked
+//! interrupted) or ended the explorer.
 
 mod ballistic;
 mod bench;
@@ -128,6 +130,16 @@ impl From<ConfigError> for CliError {
     }
 }
 
+/// Takes the lock of a folder a command writes in place (a sweep, compare, ballistic-limit or paper
+/// folder): a second command writing it at the same time is refused with exit status 2, naming the
+/// first. `flag` names the option in the message.
+pub fn lock_folder(
+    flag: &str,
+    dir: &std::path::Path,
+) -> Result<crate::export::FolderLock, CliError> {
+    crate::export::FolderLock::take(dir).map_err(|e| CliError::Input(format!("{flag} {e}")))
+}
+
 /// Load a case and map its errors to input errors.
 pub fn load_case(args: &CaseArgs) -> Result<Scenario, CliError> {
     Ok(config::load(&args.preset, &args.overrides)?)
@@ -150,6 +162,14 @@ pub fn sim_error(scenario: &Scenario, e: SimError) -> CliError {
 /// Parse the arguments, run the command, print errors, return the exit status.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    // The explorer and the viewer end cleanly on a signal (terminal restored) and report it as a
+    // shell does. A command that writes results does not: once its results are complete it exits 0
+    // even if a signal came while it wrote them, and when a signal cut its work short it returns
+    // `Interrupted` itself. Never complete results and a failing status at once.
+    let interactive = matches!(
+        cli.command,
+        None | Some(Command::Tui(_)) | Some(Command::View(_))
+    );
     let result = match cli.command {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Sweep(args)) => sweep::sweep(&args),
@@ -166,7 +186,9 @@ pub fn main() -> ExitCode {
     match result {
         // A command that ended cleanly on a signal (the explorer restores the terminal and returns)
         // still reports the signal, as a shell does.
-        Ok(()) if crate::stop::signal().is_some() => ExitCode::from(crate::stop::exit_status()),
+        Ok(()) if interactive && crate::stop::signal().is_some() => {
+            ExitCode::from(crate::stop::exit_status())
+        }
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError::Input(msg)) => {
             eprintln!("error: {msg}");

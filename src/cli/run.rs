@@ -15,7 +15,7 @@ use crate::batch::{self, BatchResult};
 use crate::config::Scenario;
 use crate::export::frames::{self, FramesWriter};
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
-use crate::export::{self, OutDir, VtuFormat, VtuSeries};
+use crate::export::{self, outdir, Foreign, OutDir, Prepare, VtuFormat, VtuSeries};
 use crate::report::{self, Summary};
 use crate::sim::{observe, SetupHook, SetupStage, SimError, Simulation};
 
@@ -48,6 +48,8 @@ pub struct RunArgs {
     #[arg(long, requires = "out")]
     pub force: bool,
     /// Also write vtu/step-NNNNNN.vtu every T µs of simulated time, listed in run.pvd (needs --out).
+    /// While the run goes on the folder is built as OUT.live beside OUT, so ParaView can open
+    /// OUT.live/run.pvd (and reload it); at the end that folder becomes OUT.
     #[arg(long, value_name = "T", requires = "out")]
     pub export_every_us: Option<f64>,
     /// Do not write final.vtu.
@@ -83,14 +85,27 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         vtu_format: args.vtu_format,
         export_every_us: args.export_every_us,
     };
+    if let (Some(dir), Some(_)) = (&args.out, args.export_every_us) {
+        println!(
+            "  VTU frames while the run goes on: {}/{} (the folder becomes {} when the run ends)",
+            outdir::live_path(dir).display(),
+            export::series::COLLECTION,
+            dir.display()
+        );
+    }
     let stop = interrupt_flag();
     let mut bar: Option<ProgressBar> = None;
     let setup_bar = setup_bar(args.quiet);
+    let foreign = if args.force {
+        Foreign::Replace
+    } else {
+        Foreign::RefuseOfferForce
+    };
     let outcome = execute_case(
         &scenario,
         args.threads,
         &outputs,
-        args.force,
+        foreign,
         Hooks {
             setup: &mut |stage, done| {
                 setup_bar.set_message(match stage {
@@ -163,7 +178,16 @@ fn scenario_from(dir: &Path, overrides: &[String]) -> Result<Scenario, CliError>
         );
     }
     let label = dir.join(manifest::MANIFEST).display().to_string();
-    Ok(stored.scenario(&label, overrides)?)
+    // The stored preset has the stored overrides folded in: applying them again changes nothing, and
+    // records in the new manifest every override that made the case, not only the new ones.
+    let all: Vec<String> = stored
+        .case
+        .overrides
+        .iter()
+        .chain(overrides)
+        .cloned()
+        .collect();
+    Ok(stored.scenario(&label, &all)?)
 }
 
 /// The process-wide stop flag, set by SIGINT, SIGTERM and SIGHUP ([`crate::stop`]); runs poll it every
@@ -237,7 +261,7 @@ pub(super) fn execute(
         stop,
         progress,
     };
-    let mut outcome = execute_case(scenario, threads, out, false, hooks, started)?;
+    let mut outcome = execute_case(scenario, threads, out, Foreign::Refuse, hooks, started)?;
     match outcome.write_error.take() {
         Some(e) => Err(CliError::Runtime(e)),
         None => Ok(outcome),
@@ -245,12 +269,13 @@ pub(super) fn execute(
 }
 
 /// [`execute`], but a failed write comes back in [`CaseOutcome::write_error`] with the summary, so that
-/// the result can still be shown; `force` replaces a folder that holds files pdimpact did not write.
+/// the result can still be shown; `foreign` says what to do with a folder that holds files pdimpact
+/// did not write.
 fn execute_case(
     scenario: &Scenario,
     threads: Option<usize>,
     out: &Outputs,
-    force: bool,
+    foreign: Foreign,
     hooks: Hooks,
     started: Instant,
 ) -> Result<CaseOutcome, CliError> {
@@ -265,17 +290,26 @@ fn execute_case(
     if let Some(t) = threads {
         super::check_threads(t).map_err(|e| CliError::Input(format!("--threads {e}")))?;
     }
+    // A folder that cannot be used is refused before the setup (which can take minutes).
+    let out_error = |e| CliError::Input(format!("--out {e}"));
+    if let Some(d) = out.dir {
+        outdir::check(d, foreign).map_err(out_error)?;
+    }
     let mut sim =
         Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?;
     let every_steps = out
         .export_every_us
         .map(|t| frame_interval(t, sim.dt_s()))
         .transpose()?;
+    let how = Prepare {
+        foreign,
+        live: every_steps.is_some(),
+    };
     let folder = out
         .dir
-        .map(|d| OutDir::prepare(d, force))
+        .map(|d| OutDir::prepare(d, how))
         .transpose()
-        .map_err(|e| CliError::Input(format!("--out {e}")))?;
+        .map_err(out_error)?;
     let mut series = None;
     if let (Some(folder), Some(every)) = (&folder, every_steps) {
         series = Some(
@@ -318,7 +352,8 @@ fn execute_case(
     let mut write_error = export_error
         .map(|e| anyhow::Error::new(e).context("cannot write a VTU frame"))
         .or_else(|| {
-            frames_error.map(|e| anyhow::Error::new(e).context("cannot record the frames"))
+            // A FramesError's message already holds its cause: keep the chain from saying it twice.
+            frames_error.map(|e| anyhow::anyhow!("cannot record the frames: {e}"))
         });
     if write_error.is_none() {
         if let Some(v) = series.as_mut() {
@@ -418,7 +453,8 @@ fn write_results(
         let bytes = w
             .finish(&result.history, sim.end_time_s(), sim.dt_s())
             .context("cannot assemble frames.bin")?;
-        frames::write_frames(dir, &bytes).context("cannot write frames.bin")?;
+        frames::write_frames(dir, &bytes)
+            .map_err(|e| anyhow::anyhow!("cannot write frames.bin: {e}"))?;
         done(frames::FRAMES_FILE);
     }
     done(manifest::MANIFEST);

@@ -50,23 +50,42 @@ pub struct ScreenshotsArgs {
     /// laminate, lam45-100 otherwise]; skipped when it cannot be run.
     #[arg(long)]
     pub other: Option<String>,
-    /// Simulated time of the short runs (µs).
-    #[arg(long, default_value_t = 60.0)]
+    /// Simulated time of the short runs (µs), above 0 and at most 10 000.
+    #[arg(long, default_value_t = 60.0, value_parser = parse_end_us)]
     pub end_us: f64,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 4 × the cores (default: all cores).
+    #[arg(long, value_parser = super::parse_threads)]
     pub threads: Option<usize>,
-    /// Size of the large shots in terminal cells, WIDTHxHEIGHT.
+    /// Size of the large shots in terminal cells, WIDTHxHEIGHT, from 80x24 to 400x150.
     #[arg(long, default_value = "160x48", value_parser = parse_size)]
     pub size: (u16, u16),
 }
 
+/// The smallest and largest `--size`: the explorer's compact layout, and a picture of 4000×3000 px.
+const SIZE_RANGE: [(u16, u16); 2] = [(80, 24), (400, 150)];
+
 fn parse_size(s: &str) -> Result<(u16, u16), String> {
+    let [(w0, h0), (w1, h1)] = SIZE_RANGE;
+    let allowed = format!("allowed WIDTHxHEIGHT from {w0}x{h0} to {w1}x{h1} terminal cells");
     let (w, h) = s
         .split_once(['x', '×'])
-        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got {s:?}"))?;
-    let parse = |v: &str| v.trim().parse::<u16>().map_err(|e| format!("{v:?}: {e}"));
-    Ok((parse(w)?, parse(h)?))
+        .ok_or_else(|| format!("{s:?}: {allowed}"))?;
+    let parse = |v: &str| v.trim().parse::<u16>().map_err(|_| format!("{s:?}: {allowed}"));
+    let (w, h) = (parse(w)?, parse(h)?);
+    if !(w0..=w1).contains(&w) || !(h0..=h1).contains(&h) {
+        return Err(format!("{s:?}: {allowed}"));
+    }
+    Ok((w, h))
+}
+
+fn parse_end_us(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(t) if t > 0.0 && t <= 1e4 => Ok(t),
+        _ => Err(format!(
+            "{}: allowed a time above 0 and at most 10000 µs",
+            config::clip(s)
+        )),
+    }
 }
 
 /// Pixels per terminal cell in the PNGs.
@@ -217,14 +236,16 @@ fn app_for(preset: &str, overrides: &[String], scenario: &Scenario) -> App {
 
 /// Render every screenshot into `args.out`.
 pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    // Every argument is checked (by clap, above) and the folder taken before anything runs.
+    let _lock = super::lock_folder("--out", &args.out)?;
     let preset = args
         .preset
         .clone()
         .unwrap_or_else(|| DEFAULT_PRESET.to_string());
     let overrides = vec![format!("run.end_time_s={:e}", args.end_us * 1e-6)];
     let scenario = config::load(&preset, &overrides)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
     let large = args.size;
     let small = (80, 24);
     let mid_us = (args.end_us * 0.4).round();

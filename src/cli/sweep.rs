@@ -140,7 +140,7 @@ impl SweepInfo {
     /// Reads `dir/sweep.json`.
     fn read(dir: &Path) -> Result<SweepInfo, String> {
         let path = dir.join(SWEEP_INFO);
-        let text = std::fs::read_to_string(&path)
+        let text = crate::input_file::read_text(&path, crate::input_file::DOCUMENT_CAP)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         serde_json::from_str(&text).map_err(|e| {
             format!(
@@ -197,6 +197,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         };
         return scale_out::emit(dir, &info, &points, opts);
     }
+    let _lock = super::lock_folder("--out", &root)?;
     let opts = args.pool.options(!args.no_vtu);
     let report = run_points(&points, &opts, &mut |results| {
         write_outputs(&root, &info, results)
@@ -204,6 +205,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     let done = report.results.iter().flatten().count();
     if done > 0 {
         write_outputs(&root, &info, &report.results)?;
+    } else {
+        remove_tables(&root);
     }
     println!(
         "sweep {}: {done} of {} points complete ({} run now, {} skipped){}",
@@ -366,6 +369,14 @@ pub(super) fn load_at(
         }
         e.into()
     })
+}
+
+/// Removes `sweep.csv` and the plot (when no point is complete: a table left from an earlier sweep of
+/// another case must not pass for this one's).
+fn remove_tables(dir: &Path) {
+    for name in ["sweep.csv", "sweep.svg", "sweep.png"] {
+        let _ = std::fs::remove_file(dir.join(name));
+    }
 }
 
 /// Rewrites `sweep.json`, `sweep.csv` and the plot from the complete points (atomically, so an

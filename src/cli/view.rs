@@ -61,7 +61,7 @@ fn read_json<T: serde::de::DeserializeOwned>(
     what: &str,
 ) -> Result<T, CliError> {
     let path = dir.join(name);
-    let text = std::fs::read_to_string(&path)
+    let text = crate::input_file::read_text(&path, crate::input_file::DOCUMENT_CAP)
         .map_err(|e| CliError::Input(format!("{}: cannot read: {e}", path.display())))?;
     serde_json::from_str(&text)
         .map_err(|e| CliError::Input(format!("{} is not {what}: {e}", path.display())))

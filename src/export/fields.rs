@@ -85,6 +85,7 @@ impl NodeFields {
     /// The point cloud with every array of [`VTU_ARRAYS`], borrowing from `self`.
     pub fn point_cloud(&self) -> PointCloud<'_> {
         PointCloud {
+            time_s: None,
             points: &self.position_m,
             scalars: vec![
                 (VTU_ARRAYS[0], PointData::F64(&self.damage)),
@@ -103,5 +104,10 @@ impl NodeFields {
 /// Writes the simulation's current state as a `.vtu` point cloud (one vertex cell per node, the
 /// arrays of [`VTU_ARRAYS`]), atomically.
 pub fn write_vtu_for(path: &Path, sim: &Simulation, format: VtuFormat) -> io::Result<()> {
-    write_vtu(path, &NodeFields::of(sim).point_cloud(), format)
+    let fields = NodeFields::of(sim);
+    let cloud = PointCloud {
+        time_s: Some(sim.time_s()),
+        ..fields.point_cloud()
+    };
+    write_vtu(path, &cloud, format)
 }

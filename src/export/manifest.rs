@@ -13,6 +13,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::atomic::write_atomic;
+use crate::input_file::{read_text, DOCUMENT_CAP};
 use crate::config::{self, ConfigError, PresetFile, Scenario};
 pub use crate::model::lattice::NODE_ORDER;
 use crate::model::Constants;
@@ -189,7 +190,7 @@ pub enum ManifestError {
 pub fn read_manifest(dir: &Path) -> Result<StoredCase, ManifestError> {
     let path = dir.join(MANIFEST);
     let label = path.display().to_string();
-    let text = std::fs::read_to_string(&path).map_err(|source| ManifestError::Read {
+    let text = read_text(&path, DOCUMENT_CAP).map_err(|source| ManifestError::Read {
         path: label.clone(),
         source,
     })?;

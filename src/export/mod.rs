@@ -46,7 +46,7 @@ pub use self::figure::{Figure, FigureSvg};
 pub use self::frames::{Frames, FramesError, FramesWriter, FRAMES_FILE};
 pub use self::manifest::{read_manifest, write_manifest, Manifest, Program};
 pub use self::maps::{comparison_figure, damage_figure, write_snapshot_pngs};
-pub use self::outdir::{OutDir, OutDirError};
+pub use self::outdir::{FolderLock, Foreign, OutDir, OutDirError, Prepare};
 pub use self::panel::{Axes, MapPanel, MapPlacement};
 pub use self::png::{encode_png, encode_png_to, write_png, RgbImage};
 pub use self::series::VtuSeries;

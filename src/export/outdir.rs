@@ -13,6 +13,16 @@
 //! [`OutDir::commit`] at the end renames the old folder away, the build folder in, and deletes the old one.
 //! Dropping an uncommitted [`OutDir`] (a failed write, a panic) deletes the build folder and leaves the
 //! old folder as it was.
+//!
+//! A run with a series of VTU frames (`--export-every-us`) is watched while it goes on, so its build
+//! folder has a stable, visible name instead: `NAME.live` beside `--out`, which the final swap moves
+//! into place like any build folder.
+//!
+//! `--out` may be a symlink to a folder: it is followed ([`resolve`]), the results go into the folder
+//! it names and the link stays; a dangling or looping link is refused before anything runs. Folders a
+//! command writes in place (a sweep, compare, ballistic-limit or paper folder) take the same lock as a
+//! run folder through [`FolderLock`]. Names too long to take the lock and build suffixes within the
+//! 255-byte limit of a file name are shortened with a hash in those suffixed names ([`stem`]).
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Read, Seek, Write};
@@ -41,14 +51,43 @@ pub const RUN_FILES: [&str; 10] = [
 /// Marks build and retired folders beside the target: `.NAME.pdimpact-PID-N` / `.NAME.pdimpact-old-PID-N`.
 const BUILD_TAG: &str = ".pdimpact-";
 
+/// Suffix of the stable build folder of a watched run: `NAME.live`.
+pub const LIVE_TAG: &str = ".live";
+
+/// Longest file name on the usual file systems (`NAME_MAX`).
+const NAME_MAX: usize = 255;
+/// The most bytes the lock, build and retired names add to a folder's name:
+/// `.` + `.pdimpact-old-` + a 10-digit process id + `-` + a 20-digit counter.
+const SUFFIX_MAX: usize = 1 + BUILD_TAG.len() + 4 + 10 + 1 + 20;
+
 /// Distinguishes build folders of one process.
 static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// What to do with a folder that holds files pdimpact did not write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Foreign {
+    /// Refuse it, and say that `--force` replaces it (the command has that flag: `run`).
+    RefuseOfferForce,
+    /// Refuse it (the command has no `--force`: a sweep point, a compare run, a probe).
+    Refuse,
+    /// Replace it (`--force`): those files are deleted.
+    Replace,
+}
+
+/// How [`OutDir::prepare`] treats the folder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Prepare {
+    /// A folder with files pdimpact did not write.
+    pub foreign: Foreign,
+    /// Build in `NAME.live` (a run watched while it goes on) rather than a hidden build folder.
+    pub live: bool,
+}
 
 /// Why an output folder cannot be used. All are found before the run starts.
 #[derive(Debug, thiserror::Error)]
 pub enum OutDirError {
     /// Another run is writing the folder now.
-    #[error("{dir} is being written by another pdimpact run (process {pid}); wait for it to end or choose another --out")]
+    #[error("{dir} is being written by another pdimpact command (process {pid}); wait for it to end or choose another folder")]
     Locked {
         /// The folder.
         dir: String,
@@ -56,12 +95,14 @@ pub enum OutDirError {
         pid: String,
     },
     /// The folder holds files pdimpact did not write.
-    #[error("{dir} holds files pdimpact did not write ({names}); a run replaces its folder whole: choose another --out, or add --force to replace it anyway (those files are deleted)")]
+    #[error("{dir} holds files pdimpact did not write ({names}); a run replaces its folder whole: choose another --out, or {remedy}")]
     Foreign {
         /// The folder.
         dir: String,
         /// The foreign names, listed for the message.
         names: String,
+        /// What else the user can do: add `--force`, or move the files away.
+        remedy: &'static str,
     },
     /// The path cannot be a run folder, or cannot be written.
     #[error("{dir}: {reason}")]
@@ -83,40 +124,43 @@ pub struct OutDir {
 }
 
 impl OutDir {
-    /// Lock `target`, check that a run may replace it, clean orphans, create the build folder.
-    pub fn prepare(target: &Path, force: bool) -> Result<OutDir, OutDirError> {
+    /// Check, before any work, that a run may write `target` (see [`check`]), then lock it, clean
+    /// orphans and create the build folder.
+    pub fn prepare(target: &Path, how: Prepare) -> Result<OutDir, OutDirError> {
         let shown = target.display().to_string();
         let unusable = |reason: String| OutDirError::Unusable {
             dir: shown.clone(),
             reason,
         };
-        let name = match target.file_name() {
-            Some(n) => n.to_string_lossy().into_owned(),
-            _ => {
-                return Err(unusable(
-                    "--out must name a folder (not `.`, `..` or `/`)".into(),
-                ))
-            }
-        };
-        let parent = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
+        let target = check(target, how.foreign)?;
+        let (parent, stem) = parent_and_stem(&target);
         fs::create_dir_all(&parent)
             .map_err(|e| unusable(format!("cannot create {}: {e}", parent.display())))?;
-        let lock = Lock::take(&parent.join(format!(".{name}.lock")), &shown)?;
+        let lock = Lock::take(&parent.join(format!(".{stem}.lock")), &shown)?;
         if target.exists() {
-            check_owned(target, force)?;
-            remove_orphan_temporaries(target);
+            check_owned(&target, how.foreign)?;
+            remove_orphan_temporaries(&target);
             remove_orphan_temporaries(&target.join(FRAMES_DIR));
         }
-        remove_orphan_builds(&parent, &name);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let build = parent.join(format!(".{name}{BUILD_TAG}{}-{n}", process::id()));
+        remove_orphan_builds(&parent, &stem);
+        let live = parent.join(format!("{stem}{LIVE_TAG}"));
+        // Under the lock, a live folder is what a run that died left.
+        if live.exists() {
+            remove_stale_live(&live).map_err(|reason| OutDirError::Unusable {
+                dir: live.display().to_string(),
+                reason,
+            })?;
+        }
+        let build = if how.live {
+            live
+        } else {
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            parent.join(format!(".{stem}{BUILD_TAG}{}-{n}", process::id()))
+        };
         fs::create_dir(&build)
             .map_err(|e| unusable(format!("cannot write into {}: {e}", parent.display())))?;
         Ok(OutDir {
-            target: target.to_path_buf(),
+            target,
             build,
             lock: Some(lock),
             committed: false,
@@ -175,18 +219,156 @@ impl Drop for OutDir {
     }
 }
 
-/// `.NAME.pdimpact-TAIL` beside `target`.
+/// The lock of a folder a command writes in place: a sweep, compare, ballistic-limit or paper folder,
+/// or a folder of cluster jobs. It is the lock a run folder takes (`.NAME.lock` beside the folder), so
+/// two commands never write one folder at once: the second is refused, naming the first. Released
+/// (and its file removed) on drop.
+#[derive(Debug)]
+pub struct FolderLock {
+    dir: PathBuf,
+    _lock: Lock,
+}
+
+impl FolderLock {
+    /// Resolve `dir` ([`resolve`]: a symlink is followed), create the folder it is in, take the lock.
+    pub fn take(dir: &Path) -> Result<FolderLock, OutDirError> {
+        let shown = dir.display().to_string();
+        if dir.file_name().is_none() {
+            return Err(OutDirError::Unusable {
+                dir: shown,
+                reason: "must name a folder (not `.`, `..` or `/`)".into(),
+            });
+        }
+        let real = resolve(dir)?;
+        if real.exists() && !real.is_dir() {
+            return Err(OutDirError::Unusable {
+                dir: shown,
+                reason: "exists and is not a folder".into(),
+            });
+        }
+        let (parent, stem) = parent_and_stem(&real);
+        fs::create_dir_all(&parent).map_err(|e| OutDirError::Unusable {
+            dir: shown.clone(),
+            reason: format!("cannot create {}: {e}", parent.display()),
+        })?;
+        let lock = Lock::take(&parent.join(format!(".{stem}.lock")), &shown)?;
+        Ok(FolderLock {
+            dir: real,
+            _lock: lock,
+        })
+    }
+
+    /// The folder, symlinks resolved.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+}
+
+/// `.STEM.pdimpact-TAIL` beside `target`.
 fn sibling(target: &Path, tail: &str) -> PathBuf {
+    let (_, stem) = parent_and_stem(target);
+    target.with_file_name(format!(".{stem}{BUILD_TAG}{tail}"))
+}
+
+/// The folder `target` is in (`.` for a bare name) and the [`stem`] of its name.
+fn parent_and_stem(target: &Path) -> (PathBuf, String) {
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
     let name = target
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    target.with_file_name(format!(".{name}{BUILD_TAG}{tail}"))
+    (parent, stem(&name))
+}
+
+/// The part of a folder's name that its lock, build and retired folders carry: the name itself, or,
+/// when the suffixes would make those names longer than a file name can be, its first bytes and a
+/// hash of the whole name (`NAME~0123456789abcdef`), so that long names work and stay distinct.
+pub fn stem(name: &str) -> String {
+    if name.len() + SUFFIX_MAX <= NAME_MAX {
+        return name.to_string();
+    }
+    // FNV-1a, 64 bits: stable across builds and platforms (the name of a lock must not change
+    // between two versions of pdimpact writing one folder).
+    let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    let mut keep = NAME_MAX - SUFFIX_MAX - 17;
+    while !name.is_char_boundary(keep) {
+        keep -= 1;
+    }
+    format!("{}~{hash:016x}", &name[..keep])
+}
+
+/// The start of the names of `target`'s build folders, `.STEM.pdimpact-` (for `view`, which tells a
+/// folder being written from one that is not there).
+pub fn build_prefix(target: &Path) -> (PathBuf, String) {
+    let (parent, stem) = parent_and_stem(target);
+    (parent, format!(".{stem}{BUILD_TAG}"))
+}
+
+/// The live folder of a watched run into `target` (`NAME.live` beside the folder a symlink names).
+pub fn live_path(target: &Path) -> PathBuf {
+    let real = resolve(target).unwrap_or_else(|_| target.to_path_buf());
+    let (parent, stem) = parent_and_stem(&real);
+    parent.join(format!("{stem}{LIVE_TAG}"))
+}
+
+/// `--out` as the folder to write into. A symlink is followed to the folder it names, so the results
+/// go there and the link stays (the build folder is made beside the real folder, on its file system);
+/// a link that dangles, loops or names something other than a folder is refused. Anything else is
+/// returned as given.
+pub fn resolve(target: &Path) -> Result<PathBuf, OutDirError> {
+    let is_link = fs::symlink_metadata(target).is_ok_and(|m| m.file_type().is_symlink());
+    if !is_link {
+        return Ok(target.to_path_buf());
+    }
+    let unusable = |reason: String| OutDirError::Unusable {
+        dir: target.display().to_string(),
+        reason,
+    };
+    let to = fs::read_link(target).map_or_else(|_| "?".into(), |p| p.display().to_string());
+    match fs::canonicalize(target) {
+        Ok(real) if real.is_dir() => Ok(real),
+        Ok(real) => Err(unusable(format!(
+            "is a symlink to {}, which is not a folder: give a folder, or a link to one",
+            real.display()
+        ))),
+        Err(e) if e.raw_os_error() == Some(libc::ELOOP) => Err(unusable(format!(
+            "is a symlink that loops (it points to {to}, which leads back to it): give a folder, or a link to one"
+        ))),
+        Err(_) => Err(unusable(format!(
+            "is a symlink to {to}, which does not exist: create that folder, or remove the link"
+        ))),
+    }
+}
+
+/// What [`OutDir::prepare`] checks before it takes anything: `--out` names a folder (a symlink
+/// followed by [`resolve`]), and if it exists, it is one a run may replace. Returns the resolved
+/// folder. Commands call it before their setup, so that a bad `--out` costs no simulation.
+pub fn check(target: &Path, foreign: Foreign) -> Result<PathBuf, OutDirError> {
+    if target.file_name().is_none() {
+        return Err(OutDirError::Unusable {
+            dir: target.display().to_string(),
+            reason: "--out must name a folder (not `.`, `..` or `/`)".into(),
+        });
+    }
+    let target = resolve(target)?;
+    // While another command holds the folder its contents are in flux: the lock, taken next, names
+    // the holder; the folder is checked again under the lock.
+    let (parent, stem) = parent_and_stem(&target);
+    let busy = parent.join(format!(".{stem}.lock")).exists();
+    if target.exists() && !busy {
+        check_owned(&target, foreign)?;
+    }
+    Ok(target)
 }
 
 /// A run may replace `target` if it is an empty folder, or a run folder that pdimpact wrote (it has a
 /// `manifest.json` and nothing but the names a run writes and hidden temporaries), or when forced.
-fn check_owned(target: &Path, force: bool) -> Result<(), OutDirError> {
+fn check_owned(target: &Path, policy: Foreign) -> Result<(), OutDirError> {
     let dir = target.display().to_string();
     let meta = fs::metadata(target).map_err(|e| OutDirError::Unusable {
         dir: dir.clone(),
@@ -204,7 +386,7 @@ fn check_owned(target: &Path, force: bool) -> Result<(), OutDirError> {
             reason: "the folder is not writable".into(),
         });
     }
-    if force {
+    if policy == Foreign::Replace {
         return Ok(());
     }
     let entries = fs::read_dir(target).map_err(|e| OutDirError::Unusable {
@@ -237,7 +419,32 @@ fn check_owned(target: &Path, force: bool) -> Result<(), OutDirError> {
     Err(OutDirError::Foreign {
         dir,
         names: listed.join(", "),
+        remedy: match policy {
+            Foreign::RefuseOfferForce => {
+                "add --force to replace it anyway (those files are deleted)"
+            }
+            _ => "move those files away first",
+        },
     })
+}
+
+/// Removes the live folder of a run that died, if it holds only what a run writes (a folder of the
+/// same name made by someone else is kept, and the run refused).
+fn remove_stale_live(live: &Path) -> Result<(), String> {
+    let names: Vec<String> = fs::read_dir(live)
+        .map_err(|e| format!("cannot list: {e}"))?
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    if let Some(other) = names
+        .iter()
+        .find(|n| !RUN_FILES.contains(&n.as_str()) && temporary_owner(n).is_none())
+    {
+        return Err(format!(
+            "is the live folder of this --out, but holds {other}, which pdimpact did not write: move it away"
+        ));
+    }
+    fs::remove_dir_all(live).map_err(|e| format!("cannot remove what a stopped run left: {e}"))
 }
 
 /// Whether this process may create files in `dir`.
@@ -258,9 +465,9 @@ fn writable(dir: &Path) -> bool {
     }
 }
 
-/// Remove `.NAME.pdimpact-PID-…` folders beside the target left by processes that no longer exist.
-fn remove_orphan_builds(parent: &Path, name: &str) {
-    let prefix = format!(".{name}{BUILD_TAG}");
+/// Remove `.STEM.pdimpact-PID-…` folders beside the target left by processes that no longer exist.
+fn remove_orphan_builds(parent: &Path, stem: &str) {
+    let prefix = format!(".{stem}{BUILD_TAG}");
     let Ok(entries) = fs::read_dir(parent) else {
         return;
     };
@@ -386,6 +593,15 @@ fn same_file(file: &File, path: &Path) -> bool {
 mod tests {
     use super::*;
 
+    const ASK: Prepare = Prepare {
+        foreign: Foreign::RefuseOfferForce,
+        live: false,
+    };
+    const FORCE: Prepare = Prepare {
+        foreign: Foreign::Replace,
+        live: false,
+    };
+
     fn names(dir: &Path) -> Vec<String> {
         let mut v: Vec<String> = fs::read_dir(dir)
             .expect("list")
@@ -400,8 +616,8 @@ mod tests {
     fn a_second_prepare_is_locked_out_and_the_lock_goes_with_the_first() {
         let root = tempfile::tempdir().expect("temp dir");
         let target = root.path().join("out");
-        let first = OutDir::prepare(&target, false).expect("first");
-        let err = OutDir::prepare(&target, false).expect_err("locked");
+        let first = OutDir::prepare(&target, ASK).expect("first");
+        let err = OutDir::prepare(&target, ASK).expect_err("locked");
         assert!(
             err.to_string()
                 .contains(&format!("process {}", process::id())),
@@ -409,7 +625,7 @@ mod tests {
         );
         drop(first);
         assert!(names(root.path()).is_empty(), "{:?}", names(root.path()));
-        OutDir::prepare(&target, false).expect("free again");
+        OutDir::prepare(&target, ASK).expect("free again");
     }
 
     #[test]
@@ -420,13 +636,13 @@ mod tests {
         fs::write(target.join(MANIFEST), "{}").expect("write");
         fs::write(target.join("delamination.png"), "old").expect("write");
         // A failed run: dropped without commit.
-        let failed = OutDir::prepare(&target, true).expect("prepare");
+        let failed = OutDir::prepare(&target, FORCE).expect("prepare");
         fs::write(failed.path().join("summary.json"), "new").expect("write");
         drop(failed);
         assert_eq!(names(&target), ["delamination.png", MANIFEST]);
         assert_eq!(names(root.path()), ["out"]);
         // A run that commits: nothing of the old one stays.
-        let ok = OutDir::prepare(&target, true).expect("prepare");
+        let ok = OutDir::prepare(&target, FORCE).expect("prepare");
         fs::write(ok.path().join("summary.json"), "new").expect("write");
         ok.commit().expect("commit");
         assert_eq!(names(&target), ["summary.json"]);
@@ -439,12 +655,12 @@ mod tests {
         let target = root.path().join("thesis");
         fs::create_dir(&target).expect("mkdir");
         fs::write(target.join("chapter1.tex"), "precious").expect("write");
-        let err = OutDir::prepare(&target, false).expect_err("foreign");
+        let err = OutDir::prepare(&target, ASK).expect_err("foreign");
         assert!(matches!(err, OutDirError::Foreign { .. }), "{err}");
         assert!(err.to_string().contains("chapter1.tex"), "{err}");
         assert!(err.to_string().contains("--force"), "{err}");
         assert!(target.join("chapter1.tex").exists());
-        OutDir::prepare(&target, true).expect("forced");
+        OutDir::prepare(&target, FORCE).expect("forced");
     }
 
     #[test]
@@ -456,7 +672,7 @@ mod tests {
         let orphan = root.path().join(format!(".out.pdimpact-{dead}-0"));
         fs::create_dir(&orphan).expect("mkdir");
         fs::write(orphan.join(".final.vtu.tmp-1-0"), "x").expect("write");
-        let dir = OutDir::prepare(&root.path().join("out"), false).expect("prepare");
+        let dir = OutDir::prepare(&root.path().join("out"), ASK).expect("prepare");
         assert!(!orphan.exists());
         drop(dir);
     }

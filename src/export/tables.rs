@@ -48,7 +48,8 @@ pub struct SummaryRecord {
 impl SummaryRecord {
     /// Reads `dir/summary.json`.
     pub fn read(dir: &Path) -> io::Result<SummaryRecord> {
-        let text = std::fs::read_to_string(dir.join(SUMMARY))?;
+        let text = crate::input_file::read_text(&dir.join(SUMMARY), crate::input_file::DOCUMENT_CAP)
+            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.join(SUMMARY).display())))?;
         serde_json::from_str(&text).map_err(|e| {
             io::Error::new(
                 io::ErrorKind::InvalidData,
@@ -389,7 +390,8 @@ pub fn open_csv<const N: usize>(
     names: [&str; N],
 ) -> Result<(csv::Reader<std::fs::File>, [usize; N]), CsvError> {
     let read = |e: csv::Error| CsvError::Read(e.to_string());
-    let mut reader = csv::Reader::from_path(path).map_err(read)?;
+    let file = crate::input_file::open_regular(path).map_err(|e| CsvError::Read(e.to_string()))?;
+    let mut reader = csv::Reader::from_reader(file);
     let headers = reader.headers().map_err(read)?.clone();
     let mut cols = [0; N];
     for (col, name) in cols.iter_mut().zip(names) {

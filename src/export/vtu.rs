@@ -48,6 +48,9 @@ pub struct PointCloud<'a> {
     pub points: &'a [[f64; 3]],
     /// Named per-node arrays (names unique), each with one entry per point, e.g. `("damage", F64(..))`.
     pub scalars: Vec<(&'a str, PointData<'a>)>,
+    /// Simulated time of the state (s), written as the `TimeValue` field VTK readers take as the
+    /// file's time, so that a plain series of files (without the `.pvd`) keeps its times.
+    pub time_s: Option<f64>,
 }
 
 /// One per-node array, in the VTK type that matches it.
@@ -237,6 +240,15 @@ pub fn write_vtu_to(w: &mut dyn Write, cloud: &PointCloud, format: VtuFormat) ->
         )?,
     }
     writeln!(w, "  <UnstructuredGrid>")?;
+    if let Some(t) = cloud.time_s {
+        // VTK's convention for the time of a dataset: a one-tuple field array named TimeValue.
+        writeln!(w, "    <FieldData>")?;
+        writeln!(
+            w,
+            r#"      <DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{t:?}</DataArray>"#
+        )?;
+        writeln!(w, "    </FieldData>")?;
+    }
     writeln!(w, r#"    <Piece NumberOfPoints="{n}" NumberOfCells="{n}">"#)?;
     let points_at = cloud.scalars.len();
     let write_array = |w: &mut dyn Write, i: usize| -> io::Result<()> {
@@ -355,6 +367,9 @@ fn invalid(message: String) -> io::Error {
 }
 
 fn validate(cloud: &PointCloud) -> io::Result<()> {
+    if let Some(t) = cloud.time_s.filter(|t| !t.is_finite()) {
+        return Err(invalid(format!("time {t} is not finite")));
+    }
     let n = cloud.points.len();
     let mut names = HashSet::new();
     for (name, data) in &cloud.scalars {
@@ -456,6 +471,7 @@ mod tests {
                 .map(|i| [0, 1, 2, 3, 127, 128, 254, 255][i % 8])
                 .collect();
             let cloud = PointCloud {
+                time_s: None,
                 points: &points,
                 scalars: vec![
                     ("damage", PointData::F64(&damage)),
@@ -503,6 +519,7 @@ mod tests {
         let points = [[0.0; 3]; 3];
         let v = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
         let cloud = PointCloud {
+            time_s: None,
             points: &points,
             scalars: vec![("v", PointData::F64(&v))],
         };
@@ -527,6 +544,7 @@ mod tests {
         let points = [[1.0, 2.0, 3.0]];
         let name = r#"a<b & "c"'"#;
         let cloud = PointCloud {
+            time_s: None,
             points: &points,
             scalars: vec![(name, PointData::U8(&[7]))],
         };
@@ -541,10 +559,12 @@ mod tests {
         let path = dir.path().join("bad.vtu");
         let points = [[0.0; 3]; 2];
         let short = PointCloud {
+            time_s: None,
             points: &points,
             scalars: vec![("d", PointData::F64(&[1.0]))],
         };
         let twice = PointCloud {
+            time_s: None,
             points: &points,
             scalars: vec![
                 ("d", PointData::I32(&[1, 2])),
@@ -567,6 +587,7 @@ mod tests {
         let path = dir.path().join("frame_0000.vtu");
         let points = sample_points(8);
         let cloud = PointCloud {
+            time_s: None,
             points: &points,
             scalars: vec![("damage", PointData::F64(&TRICKY))],
         };
@@ -632,6 +653,7 @@ mod tests {
         let velocity: Vec<[f64; 3]> = points.iter().map(|p| [p[2], 0.0, -1.5]).collect();
         let layer: Vec<i32> = (0..8).collect();
         let cloud = PointCloud {
+            time_s: None,
             points: &points,
             scalars: vec![
                 ("damage", PointData::F64(&TRICKY)),

@@ -757,3 +757,485 @@ fn the_description_can_be_overridden() {
     let manifest = json(&out.join("manifest.json"));
     assert_eq!(manifest["preset"]["description"], "a variation");
 }
+
+// ---- Issue 19, "nothing lost, second pass" (each test fails without its fix). ----
+
+/// A short case of the issue's hostile runs: 150 steps of small-plate, no VTU, no frames.
+const SHORT: &[&str] = &[
+    "-p",
+    "small-plate",
+    "-q",
+    "--no-vtu",
+    "--no-frames",
+    "--set",
+    "run.end_time_s=3e-5",
+];
+
+/// `pdimpact COMMAND SHORT… EXTRA…`, killed (and the test failed) if it has not ended in 60 s: the
+/// cases below once hung.
+fn pdimpact_within(args: &[&str]) -> Output {
+    let mut child = bin()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let t0 = std::time::Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if t0.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            let o = child.wait_with_output().expect("output");
+            panic!("{args:?} still running after 60 s: {}", stderr(&o));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
+}
+
+fn with_short<'a>(command: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = command.to_vec();
+    v.extend_from_slice(SHORT);
+    v.extend_from_slice(extra);
+    v
+}
+
+/// Waits until `lock` holds a process id (the holder has taken the folder).
+fn wait_locked(lock: &Path) {
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(lock).map_or(true, |s| s.trim().is_empty()) {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no lock file");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Item 2: a sweep folder takes the same lock as a run folder. While one sweep writes `D`, a second
+/// sweep, a compare, a ballistic limit, a paper study, `--emit-jobs`, `--collect`, screenshots and a
+/// run into `D` are each refused with exit 2 naming the first sweep's process, and touch nothing.
+#[test]
+fn every_command_that_writes_a_folder_takes_its_lock() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("D");
+    let ds = d.to_str().unwrap();
+    let first = bin()
+        .args([
+            "sweep",
+            "-p",
+            "small-plate",
+            "-q",
+            "--threads",
+            "1",
+            "--set",
+            "run.end_time_s=1e-3",
+            "--velocities",
+            "50,75,100",
+            "--out",
+            ds,
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = first.id();
+    wait_locked(&dir.path().join(".D.lock"));
+    let attempts: Vec<Vec<&str>> = vec![
+        with_short(&["sweep"], &["--velocities", "60", "--out", ds]),
+        with_short(&["run"], &["--out", ds]),
+        vec!["compare", "small-plate", "small-plate", "-q", "--out", ds],
+        with_short(&["ballistic-limit"], &["--range", "10:200", "--out", ds]),
+        vec!["paper", "--screen", "-q", "--out", ds],
+        with_short(&["sweep"], &["--velocities", "60", "--emit-jobs", ds]),
+        vec!["sweep", "--collect", ds],
+        vec!["screenshots", "--out", ds],
+    ];
+    let mut failures = Vec::new();
+    for args in &attempts {
+        let o = pdimpact_within(args);
+        if o.status.code() != Some(2) || !stderr(&o).contains(&format!("process {pid}")) {
+            failures.push(format!("{args:?}: {:?} {}", o.status.code(), stderr(&o)));
+        }
+    }
+    kill(pid, "INT");
+    let first = first.wait_with_output().unwrap();
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert_eq!(first.status.code(), Some(130), "{}", stderr(&first));
+    // Only the first sweep's points are in the folder.
+    for n in names(&d) {
+        assert!(
+            ["v050", "sweep.json", "sweep.csv", "sweep.svg", "sweep.png"].contains(&n.as_str()),
+            "{n} in {:?}",
+            names(&d)
+        );
+    }
+    assert_eq!(names(dir.path()), ["D"], "the lock goes with the sweep");
+}
+
+/// Item 4: `--out` that is a symlink to a folder is followed (the results land in the folder, the link
+/// stays a link); a dangling or looping link is refused with exit 2 before the run, for `run` and
+/// `sweep` alike.
+#[test]
+fn a_symlinked_out_is_followed_and_a_broken_one_refused_before_the_run() {
+    use std::os::unix::fs::symlink;
+    let dir = tempfile::tempdir().unwrap();
+    let real = dir.path().join("real");
+    std::fs::create_dir(&real).unwrap();
+    let link = dir.path().join("link");
+    symlink(&real, &link).unwrap();
+    let o = pdimpact_within(&with_short(&["run"], &["--out", link.to_str().unwrap()]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(real.join("summary.json").is_file(), "{:?}", names(&real));
+    // Again, over its own results: still a link, the folder replaced whole.
+    let o = pdimpact_within(&with_short(&["run"], &["--out", link.to_str().unwrap()]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert_eq!(names(dir.path()), ["link", "real"]);
+    let sweep_link = dir.path().join("sweep-link");
+    let sweep_real = dir.path().join("sweep-real");
+    std::fs::create_dir(&sweep_real).unwrap();
+    symlink(&sweep_real, &sweep_link).unwrap();
+    let o = pdimpact_within(&with_short(
+        &["sweep"],
+        &["--velocities", "60", "--out", sweep_link.to_str().unwrap()],
+    ));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(sweep_real.join("sweep.csv").is_file() && sweep_real.join("v060/summary.json").is_file());
+
+    let dangling = dir.path().join("dangling");
+    symlink(dir.path().join("nowhere"), &dangling).unwrap();
+    let looping = dir.path().join("loop");
+    symlink(&looping, &looping).unwrap();
+    for (link, why) in [(&dangling, "does not exist"), (&looping, "loops")] {
+        for command in [&["run"][..], &["sweep", "--velocities", "60"][..]] {
+            let args = with_short(command, &["--out", link.to_str().unwrap()]);
+            let o = pdimpact_within(&args);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+            assert!(stderr(&o).contains(why), "{args:?}: {}", stderr(&o));
+            assert!(!stdout(&o).contains("energy (J)"), "refused before the run");
+        }
+    }
+    assert!(!dir.path().join("nowhere").exists());
+}
+
+/// Makes a FIFO at `path`.
+fn mkfifo(path: &Path) {
+    let status = Command::new("mkfifo").arg(path).status().expect("mkfifo");
+    assert!(status.success());
+}
+
+/// Item 5: every file pdimpact reads must be a regular file, read with a cap: a hypothesis, a preset,
+/// `manifest.json` of `run --from`, `sweep.json` of `--collect`, `jobs.json` of `--run-point` and
+/// `limit.json` of `view` that are `/dev/zero`, a symlink to it or a FIFO are refused at once (exit 2,
+/// naming the file), instead of reading forever or blocking.
+#[test]
+fn files_that_are_not_regular_are_refused_at_once() {
+    use std::os::unix::fs::symlink;
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo.toml");
+    mkfifo(&fifo);
+    let zero = dir.path().join("zero.toml");
+    symlink("/dev/zero", &zero).unwrap();
+    // Folders whose one file is a symlink to /dev/zero or a FIFO.
+    let folder = |name: &str, file: &str, fifo: bool| {
+        let d = dir.path().join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        if fifo {
+            mkfifo(&d.join(file));
+        } else {
+            symlink("/dev/zero", d.join(file)).unwrap();
+        }
+        d
+    };
+    let from = folder("from", "manifest.json", false);
+    let collect = folder("collect", "sweep.json", true);
+    let jobs = folder("jobs", "jobs.json", false);
+    let limit = folder("limit", "limit.json", true);
+    let paper = dir.path().join("paper").display().to_string();
+    let cases: Vec<(Vec<String>, String)> = vec![
+        (
+            vec![
+                "paper".into(),
+                "--hypothesis".into(),
+                "/dev/zero".into(),
+                "--out".into(),
+                paper.clone(),
+            ],
+            "/dev/zero".into(),
+        ),
+        (
+            vec![
+                "paper".into(),
+                "--hypothesis".into(),
+                fifo.display().to_string(),
+                "--out".into(),
+                paper.clone(),
+            ],
+            fifo.display().to_string(),
+        ),
+        (
+            vec!["run".into(), "-p".into(), fifo.display().to_string()],
+            fifo.display().to_string(),
+        ),
+        (
+            vec!["run".into(), "-p".into(), zero.display().to_string()],
+            zero.display().to_string(),
+        ),
+        (
+            vec!["run".into(), "--from".into(), from.display().to_string()],
+            "manifest.json".into(),
+        ),
+        (
+            vec!["sweep".into(), "--collect".into(), collect.display().to_string()],
+            "sweep.json".into(),
+        ),
+        (
+            vec![
+                "sweep".into(),
+                "--run-point".into(),
+                jobs.join("v060").display().to_string(),
+            ],
+            "jobs.json".into(),
+        ),
+        (vec!["view".into(), limit.display().to_string()], "limit.json".into()),
+    ];
+    for (args, file) in &cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let t0 = std::time::Instant::now();
+        let o = pdimpact_within(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(file.as_str()), "{args:?} names {file}: {err}");
+        assert!(
+            err.contains("not a regular file"),
+            "{args:?} says what is wrong: {err}"
+        );
+        assert!(t0.elapsed() < Duration::from_secs(10), "{args:?} took {:?}", t0.elapsed());
+    }
+}
+
+/// The build folder `.out.pdimpact-…` of the run into `parent/out`, once it exists.
+fn build_folder(parent: &Path) -> Option<PathBuf> {
+    std::fs::read_dir(parent).ok()?.flatten().find_map(|e| {
+        let n = e.file_name().to_string_lossy().into_owned();
+        n.starts_with(".out.pdimpact-").then(|| e.path())
+    })
+}
+
+/// Item 9: a signal that comes after the last step, while the results are being written, leaves
+/// complete results marked `"interrupted": false`, and the run exits 0 (it used to exit 128 + N with
+/// complete results). The signal is sent when the first result file appears in the build folder,
+/// which the run writes only after its last step.
+#[test]
+fn a_signal_after_the_last_step_leaves_complete_results_and_exit_0() {
+    for signal in ["TERM", "HUP"] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let child = bin()
+            .args([
+                "run",
+                "-p",
+                "small-plate",
+                "-q",
+                "--vtu-format",
+                "ascii",
+                "--set",
+                "run.end_time_s=2e-5",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        loop {
+            if build_folder(dir.path()).is_some_and(|b| b.join("timeseries.csv").exists()) {
+                break;
+            }
+            assert!(t0.elapsed() < Duration::from_secs(60), "never wrote");
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        kill(child.id(), signal);
+        let o = child.wait_with_output().unwrap();
+        let summary = json(&out.join("summary.json"));
+        assert_eq!(summary["interrupted"], false, "SIG{signal}");
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "SIG{signal} after the last step: {}",
+            stderr(&o)
+        );
+    }
+}
+
+/// Item 9 for a sweep: HUP after its last point is complete (while it writes the table) exits 0.
+#[test]
+fn a_signal_after_the_last_point_of_a_sweep_exits_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("D");
+    let child = bin()
+        .args(with_short(
+            &["sweep"],
+            &["--velocities", "60", "--out", out.to_str().unwrap()],
+        ))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !out.join("v060/summary.json").exists() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "never wrote");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    kill(child.id(), "HUP");
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    assert!(out.join("sweep.csv").is_file());
+}
+
+/// Item 11: a sweep point's folder with foreign files is refused without advising `--force`, which
+/// `sweep` and `compare` do not have.
+#[test]
+fn sweep_and_compare_do_not_advise_a_flag_they_lack() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("D");
+    std::fs::create_dir_all(d.join("v060")).unwrap();
+    std::fs::write(d.join("v060/notes.txt"), "mine").unwrap();
+    let o = pdimpact_within(&with_short(
+        &["sweep"],
+        &["--velocities", "60", "--out", d.to_str().unwrap()],
+    ));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("notes.txt"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("--force"), "{}", stderr(&o));
+    let c = dir.path().join("C");
+    std::fs::create_dir_all(c.join("a-small-plate")).unwrap();
+    std::fs::write(c.join("a-small-plate/notes.txt"), "mine").unwrap();
+    let o = pdimpact_within(&[
+        "compare",
+        "small-plate",
+        "small-plate",
+        "-q",
+        "--set",
+        "run.end_time_s=3e-5",
+        "--out",
+        c.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(c.join("a-small-plate/notes.txt")).unwrap(), "mine");
+}
+
+/// Item 12: `screenshots` checks its arguments before any work: `--threads 0` and `--size 0x0` are
+/// refused (exit 2) with nothing written.
+#[test]
+fn screenshots_check_their_arguments_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("shots");
+    for bad in [
+        &["--threads", "0"][..],
+        &["--size", "0x0"][..],
+        &["--size", "10x5"][..],
+        &["--end-us", "0"][..],
+        &["--end-us", "nan"][..],
+    ] {
+        let mut args = vec!["screenshots", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(bad);
+        let o = pdimpact_within(&args);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("allowed"), "{bad:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{bad:?} wrote {:?}", names(&out));
+    }
+}
+
+/// Item 15: an `--out` name of 255 bytes (the longest a file name can be) works, for a run and a
+/// sweep: the lock and build names carry a hash instead of the whole name.
+#[test]
+fn the_longest_folder_names_work() {
+    let dir = tempfile::tempdir().unwrap();
+    for n in [247, 255] {
+        let name = "n".repeat(n);
+        let out = dir.path().join(&name);
+        let o = pdimpact_within(&with_short(&["run"], &["--out", out.to_str().unwrap()]));
+        assert!(o.status.success(), "{n}: {}", stderr(&o));
+        assert!(out.join("summary.json").is_file());
+        // And again, replacing it (the retired folder's name is the longest).
+        let o = pdimpact_within(&with_short(&["run"], &["--out", out.to_str().unwrap()]));
+        assert!(o.status.success(), "{n}: {}", stderr(&o));
+        let o = pdimpact_within(&with_short(
+            &["sweep"],
+            &["--velocities", "60", "--out", out.join("s").to_str().unwrap()],
+        ));
+        assert!(o.status.success(), "{n}: {}", stderr(&o));
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+    assert!(names(dir.path()).is_empty(), "{:?}", names(dir.path()));
+}
+
+/// Item 17: with `--export-every-us`, the series is readable while the run goes on at a stable path,
+/// `OUT.live/run.pvd`, which the final swap moves to `OUT`; every frame carries its time as the
+/// `TimeValue` field.
+#[test]
+fn a_watched_run_has_a_stable_live_folder_and_times_in_each_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let live = dir.path().join("out.live");
+    let child = bin()
+        .args([
+            "run",
+            "-p",
+            "small-plate",
+            "-q",
+            "--threads",
+            "1",
+            "--no-frames",
+            "--set",
+            "run.end_time_s=4e-4",
+            "--export-every-us",
+            "20",
+            "--vtu-format",
+            "ascii",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    // Two frames listed while the run goes on.
+    loop {
+        let pvd = std::fs::read_to_string(live.join("run.pvd")).unwrap_or_default();
+        if pvd.matches("<DataSet").count() >= 2 {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(120), "no live run.pvd");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("out.live/run.pvd"), "{}", stdout(&o));
+    assert!(!live.exists(), "the live folder became out");
+    assert_eq!(names(dir.path()), ["out"]);
+    let pvd = std::fs::read_to_string(out.join("run.pvd")).unwrap();
+    let frames: Vec<String> = names(&out.join("vtu"));
+    assert_eq!(frames.len(), 21, "{frames:?}");
+    for f in ["step-000100.vtu", "step-002000.vtu"] {
+        let text = std::fs::read_to_string(out.join("vtu").join(f)).unwrap();
+        let step: f64 = f[5..11].parse().unwrap();
+        // t = step × dt, dt = 2e-7 s (small-plate's run.dt_s).
+        let want = step * 2e-7;
+        let at = text.find(r#"Name="TimeValue""#).expect("TimeValue field");
+        let value: f64 = text[at..]
+            .split('>')
+            .nth(1)
+            .unwrap()
+            .split('<')
+            .next()
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap();
+        assert!((value - want).abs() <= 1e-9 * want, "{f}: {value} vs {want}");
+        assert!(pvd.contains(&format!("vtu/{f}")));
+    }
+}

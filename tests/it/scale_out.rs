@@ -221,3 +221,169 @@ fn run_point_names_what_is_wrong() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).contains("jobs.json"), "{}", text(&out));
 }
+
+// ---- Issue 19: job folders, quoting, one source of truth per point, what --collect reports. ----
+
+/// Item 15: an `--emit-jobs` folder whose path the scripts cannot name is refused before anything is
+/// written: no folder is left behind.
+#[test]
+fn an_emit_folder_the_scripts_cannot_name_is_refused_and_left_uncreated() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for name in ["j $(touch X) x", "it's", "a\"b", "cost$5", "50%"] {
+        let jobs = dir.path().join(name);
+        let mut args = vec![
+            "sweep",
+            "--velocities",
+            "60",
+            "--emit-jobs",
+            jobs.to_str().expect("utf-8"),
+        ];
+        args.extend(TINY);
+        let out = pdimpact(&args);
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", text(&out));
+        assert!(text(&out).contains("#SBATCH"), "{name}: {}", text(&out));
+        assert!(!jobs.exists(), "{name}: the folder was left behind");
+    }
+    assert!(!dir.path().join("X").exists(), "nothing was run");
+    assert_eq!(std::fs::read_dir(dir.path()).expect("ls").count(), 0);
+}
+
+/// Item 16: a binary whose path needs quoting (a space, a quote) runs the jobs: the scripts quote it
+/// for the shell in an assignment of its own, so `command -v` finds it and the job does not fall
+/// back to PATH (exit 127). The printed commands are shell-quoted.
+#[test]
+fn a_binary_path_that_needs_quoting_runs_the_jobs() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = fake_bin(dir.path());
+    let odd = dir.path().join("p bin 'x'");
+    std::fs::create_dir_all(&odd).expect("mkdir");
+    let binary = odd.join("pdimpact");
+    std::fs::copy(env!("CARGO_BIN_EXE_pdimpact"), &binary).expect("copy the binary");
+    let jobs = dir.path().join("jobs");
+    let mut args = vec![
+        "sweep",
+        "--velocities",
+        "60",
+        "--no-vtu",
+        "--no-frames",
+        "--emit-jobs",
+        jobs.to_str().expect("utf-8"),
+    ];
+    args.extend(TINY);
+    let out = run(Command::new(&binary).args(&args));
+    assert!(out.status.success(), "emit: {}", text(&out));
+    assert!(text(&out).contains(r"'\''x'\''"), "quoted: {}", text(&out));
+    let out = run(Command::new("sbatch")
+        .arg(jobs.join("sweep.slurm"))
+        .current_dir(dir.path())
+        .env("PATH", &path));
+    assert!(!text(&out).contains("failed"), "{}", text(&out));
+    assert!(jobs.join("v060/summary.json").is_file(), "the job ran");
+    let out = run(Command::new(jobs.join("run-parallel.sh"))
+        .current_dir(dir.path())
+        .env("PATH", &path));
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(read(&jobs.join("logs/v060.log")).contains("v060: complete in"));
+}
+
+/// Item 20: `points/LABEL.toml` is the one source of truth of its point: an edited velocity runs as
+/// edited (it used to be undone by the overrides in `jobs.json`), the job says so, and the manifest
+/// names the file as the case's source. `run --from` a point records the overrides that made it.
+#[test]
+fn an_edited_point_runs_as_edited_and_reruns_record_what_ran() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let jobs = dir.path().join("jobs");
+    emit(&jobs, &["--no-vtu", "--no-frames"]);
+    let toml = jobs.join("points/v060.toml");
+    let text_before = read(&toml);
+    assert!(text_before.contains("velocity_m_s = 60.0"), "{text_before}");
+    std::fs::write(
+        &toml,
+        text_before.replace("velocity_m_s = 60.0", "velocity_m_s = 40.0"),
+    )
+    .expect("edit");
+    let point = jobs.join("v060");
+    let out = pdimpact(&["sweep", "--run-point", point.to_str().expect("utf-8"), "-q"]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("was edited after --emit-jobs"), "{}", text(&out));
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&point.join("summary.json"))).expect("json");
+    assert_eq!(summary["projectile"]["v0_m_s"], 40.0, "the edit ran");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&read(&point.join("manifest.json"))).expect("json");
+    assert_eq!(manifest["case"]["source"], "points/v060.toml");
+    // The unedited point records the base preset and its overrides; a rerun of it records them too.
+    let other = jobs.join("v150");
+    let out = pdimpact(&["sweep", "--run-point", other.to_str().expect("utf-8"), "-q"]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(!text(&out).contains("edited"), "{}", text(&out));
+    let again = dir.path().join("again");
+    let out = pdimpact(&[
+        "run",
+        "-q",
+        "--no-vtu",
+        "--no-frames",
+        "--from",
+        other.to_str().expect("utf-8"),
+        "--out",
+        again.to_str().expect("utf-8"),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let m: serde_json::Value =
+        serde_json::from_str(&read(&again.join("manifest.json"))).expect("json");
+    let overrides = m["case"]["overrides"].as_array().expect("overrides");
+    assert!(
+        overrides.contains(&serde_json::Value::from("projectile.velocity_m_s=150")),
+        "{overrides:?}"
+    );
+}
+
+/// Item 21: `--collect` with no finished point removes a `sweep.csv` of an earlier sweep; a point
+/// whose job refused it names the reason (not "not run"); rerun hints give index ranges; the array is
+/// named after its folder; GNU parallel appends to its job log.
+#[test]
+fn collect_reports_reasons_and_ranges_and_leaves_no_stale_table() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let jobs = dir.path().join("fig9");
+    let mut args = vec![
+        "sweep",
+        "--velocities",
+        "40:110:10",
+        "--no-vtu",
+        "--no-frames",
+        "--emit-jobs",
+        jobs.to_str().expect("utf-8"),
+    ];
+    args.extend(TINY);
+    let out = pdimpact(&args);
+    assert!(out.status.success(), "{}", text(&out));
+    let slurm = read(&jobs.join("sweep.slurm"));
+    assert!(slurm.contains("#SBATCH --job-name=pdimpact-fig9\n"), "{slurm}");
+    let parallel = read(&jobs.join("run-parallel.sh"));
+    assert!(parallel.contains("--joblog +logs/parallel.log"), "{parallel}");
+    // A stale table of another case, and no point finished.
+    std::fs::write(jobs.join("sweep.csv"), "velocity_m_s\n999\n").expect("write");
+    let collect = || pdimpact(&["sweep", "--collect", jobs.to_str().expect("utf-8")]);
+    let none = collect();
+    assert_eq!(none.status.code(), Some(2), "{}", text(&none));
+    assert!(!jobs.join("sweep.csv").exists(), "the stale table is gone");
+    // v040 refused on bad input; v060 finished; the rest not run.
+    let toml = jobs.join("points/v040.toml");
+    std::fs::write(
+        &toml,
+        read(&toml).replace("velocity_m_s = 40.0", "velocity_m_s = -5.0"),
+    )
+    .expect("edit");
+    let bad = pdimpact(&["sweep", "--run-point", jobs.join("v040").to_str().expect("utf-8")]);
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad));
+    let good = pdimpact(&["sweep", "--run-point", jobs.join("v060").to_str().expect("utf-8"), "-q"]);
+    assert!(good.status.success(), "{}", text(&good));
+    let partial = collect();
+    assert_eq!(partial.status.code(), Some(1), "{}", text(&partial));
+    let msg = text(&partial);
+    assert!(msg.contains("v040 (failed: "), "{msg}");
+    assert!(msg.contains("velocity_m_s"), "{msg}");
+    assert!(msg.contains("v050 (not run)"), "{msg}");
+    assert!(msg.contains("sbatch --array=0-1,3-7 "), "{msg}");
+    assert!(jobs.join("sweep.csv").is_file());
+}

@@ -172,7 +172,7 @@ pub fn load(name_or_path: &str) -> Result<Hypothesis, CliError> {
         Some((n, t)) => (n.to_string(), format!("hypothesis {n}"), t.to_string()),
         None => {
             let path = std::path::Path::new(name_or_path);
-            let text = std::fs::read_to_string(path).map_err(|e| {
+            let text = crate::input_file::read_text(path, crate::input_file::DOCUMENT_CAP).map_err(|e| {
                 CliError::Input(format!(
                     "--hypothesis {name_or_path}: not an embedded hypothesis ({}) and not a readable file ({e})",
                     names().join(", ")

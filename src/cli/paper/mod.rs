@@ -213,6 +213,10 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.emit_jobs {
         return emit(args, &h, dir, &points);
     }
+    let _lock = match &args.out {
+        Some(dir) => Some(super::lock_folder("--out", dir)?),
+        None => None,
+    };
     let opts = args.pool.options(args.vtu);
     let report = run_points(&points, &opts, &mut |_| Ok(()))?;
     if report.interrupted {

@@ -229,8 +229,8 @@ impl PoolReport {
 enum Outcome {
     /// The point ran to its end: its summary and the wall time (s).
     Ran(Box<SummaryRecord>, f64),
-    /// Ctrl-C (or an abort of the pool) stopped it.
-    Interrupted,
+    /// Ctrl-C (or an abort of the pool) stopped it after this many steps.
+    Interrupted(u64),
     /// The run failed (e.g. an unstable state): the reason.
     Failed(String),
     /// The point's case is invalid: the message; the whole sweep stops with exit status 2.
@@ -249,6 +249,9 @@ pub fn run_points(
     opts: &PoolOptions,
     on_change: &mut OnChange,
 ) -> Result<PoolReport, CliError> {
+    if let Some(t) = opts.threads {
+        super::super::check_threads(t).map_err(|e| CliError::Input(format!("--threads {e}")))?;
+    }
     let multi = if opts.quiet {
         MultiProgress::with_draw_target(ProgressDrawTarget::hidden())
     } else {
@@ -315,7 +318,19 @@ pub fn run_points(
                         first_error.get_or_insert(e);
                     }
                 }
-                Outcome::Interrupted => report.interrupted = true,
+                Outcome::Interrupted(steps) => {
+                    log(format!(
+                        "{}: stopped after {steps} of {} steps{}; it runs again when the command is repeated",
+                        p.label,
+                        p.total_steps(),
+                        if abort.load(Ordering::SeqCst) {
+                            " because of the error below"
+                        } else {
+                            ""
+                        }
+                    ));
+                    report.interrupted = true;
+                }
                 Outcome::Failed(why) => {
                     log(format!("{}: FAILED: {why}", p.label));
                     report.failed.push((p.label.clone(), why));
@@ -331,7 +346,9 @@ pub fn run_points(
     if let Some(e) = first_error {
         return Err(e);
     }
-    report.interrupted |= interrupt.load(Ordering::SeqCst);
+    // A signal that came after the last point completed cut nothing short: the results are whole.
+    let unfinished = report.results.iter().any(Option::is_none);
+    report.interrupted = unfinished && (report.interrupted || interrupt.load(Ordering::SeqCst));
     Ok(report)
 }
 
@@ -417,8 +434,8 @@ fn run_one(
     match result {
         Err(CliError::Input(msg)) => Outcome::BadInput(msg),
         Err(CliError::Runtime(e)) => Outcome::Failed(format!("{e:#}")),
-        Err(CliError::Interrupted) => Outcome::Interrupted,
-        Ok(o) if o.summary.interrupted => Outcome::Interrupted,
+        Err(CliError::Interrupted) => Outcome::Interrupted(0),
+        Ok(o) if o.summary.interrupted => Outcome::Interrupted(o.summary.steps),
         Ok(o) => match o.failure {
             Some(f) => Outcome::Failed(f.to_string()),
             None => match SummaryRecord::read(&point.dir) {

@@ -80,7 +80,7 @@ pub struct JobPoint {
 impl JobsFile {
     fn read(dir: &Path) -> Result<JobsFile, String> {
         let path = dir.join(JOBS_FILE);
-        let text = std::fs::read_to_string(&path)
+        let text = crate::input_file::read_text(&path, crate::input_file::DOCUMENT_CAP)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         serde_json::from_str(&text)
             .map_err(|e| format!("{} is not a pdimpact job description: {e}", path.display()))
@@ -94,19 +94,25 @@ pub fn emit(
     points: &[Point],
     opts: EmitOptions,
 ) -> Result<(), CliError> {
+    // Everything is checked before the folder is made, so a refusal leaves nothing behind.
+    let planned = std::path::absolute(dir)
+        .with_context(|| format!("cannot resolve {}", dir.display()))?;
+    check_job_path(dir, &planned)?;
+    let threads = opts.threads.unwrap_or(DEFAULT_THREADS).max(1);
+    let job_points = plan_jobs(points)?;
+    let existed = dir.exists();
+    let _lock = crate::cli::lock_folder("--emit-jobs", dir)?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let abs =
         std::fs::canonicalize(dir).with_context(|| format!("cannot resolve {}", dir.display()))?;
-    let abs_text = abs.display().to_string();
-    if abs_text.contains(|c: char| c.is_whitespace() || c == '%') {
-        return Err(CliError::Input(format!(
-            "--emit-jobs {}: the folder's absolute path {abs_text:?} holds a space or '%', which \
-             Slurm's #SBATCH --chdir/--output cannot take; choose a folder without them",
-            dir.display()
-        )));
+    // A symlink on the way may lead somewhere the scripts cannot name.
+    if let Err(e) = check_job_path(dir, &abs) {
+        if !existed {
+            let _ = std::fs::remove_dir(dir);
+        }
+        return Err(e);
     }
-    let threads = opts.threads.unwrap_or(DEFAULT_THREADS).max(1);
-    let job_points = plan_jobs(points)?;
+    let abs_text = abs.display().to_string();
     let points_dir = dir.join(POINTS_DIR);
     std::fs::create_dir_all(&points_dir)
         .with_context(|| format!("cannot create {}", points_dir.display()))?;
@@ -150,7 +156,9 @@ pub fn emit(
         .map_or_else(|_| "pdimpact".to_string(), |p| p.display().to_string());
     let labels: Vec<&str> = points.iter().map(|p| p.label.as_str()).collect();
     let (time, mem, note) = requests(&jobs_file.points, threads);
+    let name = job_name(&abs);
     let jobs = scripts::Jobs {
+        name: &name,
         dir: &abs_text,
         binary: &binary,
         labels: &labels,
@@ -168,15 +176,51 @@ pub fn emit(
     )?;
     info.write(dir)?;
     println!(
-        "wrote {} into {}/ ({}, time {} and memory {} per task)\n  Slurm:        sbatch {d}/sweep.slurm\n  GNU parallel: {d}/run-parallel.sh [JOBS]\n  binary:       {binary} ($PDIMPACT overrides it)\n  then:         pdimpact sweep --collect {d}",
+        "wrote {} into {}/ ({}, time {} and memory {} per task)\n  Slurm:        sbatch {d}/sweep.slurm\n  GNU parallel: {d}/run-parallel.sh [JOBS]\n  binary:       {} ($PDIMPACT overrides it)\n  then:         pdimpact sweep --collect {d}",
         plural(points.len(), "point preset"),
         points_dir.display(),
         plural(threads, "thread"),
         jobs.time,
         jobs.mem,
-        d = abs_text,
+        scripts::sh_quote(&binary),
+        d = scripts::sh_quote(&abs_text),
     );
     Ok(())
+}
+
+/// Refuses a job folder whose absolute path `abs` the scripts cannot name: Slurm reads `#SBATCH
+/// --chdir=` and `--output=` without a shell, so whitespace, `%` (its file-name patterns), quotes and
+/// the other characters a shell treats specially would break them or change their meaning.
+fn check_job_path(dir: &Path, abs: &Path) -> Result<(), CliError> {
+    let text = abs.display().to_string();
+    let bad = |c: char| c.is_whitespace() || c.is_control() || "%'\"$`\\!;&|<>()*?[]{}#^".contains(c);
+    match text.chars().find(|&c| bad(c)) {
+        None => Ok(()),
+        Some(c) => Err(CliError::Input(format!(
+            "--emit-jobs {}: the folder's absolute path {text:?} holds {c:?}, which Slurm's #SBATCH \
+             --chdir/--output lines cannot take (they are read without a shell): choose a folder whose \
+             path has only letters, digits and . _ - + = : @ , / ~",
+            dir.display()
+        ))),
+    }
+}
+
+/// The Slurm job name of the array: `pdimpact-` and the job folder's name (its safe characters, at
+/// most 48), so that `squeue` tells two sweeps apart.
+fn job_name(abs: &Path) -> String {
+    let name: String = abs
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || "-_.+".contains(*c))
+        .take(48)
+        .collect();
+    if name.is_empty() {
+        "pdimpact-sweep".into()
+    } else {
+        format!("pdimpact-{name}")
+    }
 }
 
 /// The base preset, overrides and cost of every point; points that share a lattice (all but the
@@ -304,12 +348,27 @@ fn job_point(path: &Path) -> Result<(Point, [bool; 2]), CliError> {
         )));
     };
     let file = point_file(&dir, &label);
-    let text = std::fs::read_to_string(&file)
+    let text = crate::input_file::read_text(&file, crate::input_file::DOCUMENT_CAP)
         .map_err(|e| bad(format!("cannot read {}: {e}", file.display())))?;
     let label_text = format!("{POINTS_DIR}/{label}.toml");
-    // The stored preset already holds the overrides: applying them again changes nothing, and
-    // records them in the point's manifest as a direct sweep does.
-    let scenario = config::parse(&label_text, &j.preset, &text, &j.overrides)?;
+    // The point's preset file is the one source of truth: what it says is what runs. When it is as
+    // emitted, applying the point's overrides again changes nothing, and records them in its
+    // manifest as a direct sweep does; when it was edited since, they would undo the edit, so the
+    // file runs as it is and its manifest names the file as the case's source.
+    let as_is = config::parse(&label_text, &j.preset, &text, &[])?;
+    let scenario = match config::parse(&label_text, &j.preset, &text, &j.overrides) {
+        Ok(s) if s.spec == as_is.spec => s,
+        Ok(s) => {
+            eprintln!(
+                "note: {} was edited after --emit-jobs ({} differ from its --set in {}): running it as it is",
+                file.display(),
+                super::points::differing_fields(&as_is.spec, &s.spec).join(", "),
+                JOBS_FILE
+            );
+            as_is
+        }
+        Err(_) => as_is,
+    };
     Ok((
         Point {
             dir: dir.join(&label),
@@ -320,8 +379,45 @@ fn job_point(path: &Path) -> Result<(Point, [bool; 2]), CliError> {
     ))
 }
 
-/// `sweep --run-point DIR/LABEL`: one emitted point, skipped when its results are complete.
+/// `sweep --run-point DIR/LABEL`: one emitted point, skipped when its results are complete. Why a
+/// point failed is kept in `DIR/logs/LABEL.failed` (removed when it runs again), for `--collect`.
 pub fn run_point(path: &Path, threads: Option<usize>, quiet: bool) -> Result<(), CliError> {
+    let record = failure_record(path);
+    if let Some(r) = &record {
+        let _ = std::fs::remove_file(r);
+    }
+    let result = run_one_point(path, threads, quiet);
+    if let (Some(r), Err(e @ (CliError::Input(_) | CliError::Runtime(_)))) = (&record, &result) {
+        let text = match e {
+            CliError::Runtime(e) => format!("{e:#}"),
+            other => other.to_string(),
+        };
+        if r.parent().is_some_and(Path::is_dir) {
+            let _ = write_atomic(r, format!("{text}\n").as_bytes());
+        }
+    }
+    result
+}
+
+/// `DIR/logs/LABEL.failed` of the point `DIR/LABEL`.
+fn failure_record(path: &Path) -> Option<PathBuf> {
+    let label = path.file_name()?.to_str()?;
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    Some(dir.join("logs").join(format!("{label}.failed")))
+}
+
+/// Why the point `label` of `dir` failed last, from its `logs/LABEL.failed` (first line).
+fn recorded_failure(dir: &Path, label: &str) -> Option<String> {
+    let path = failure_record(&dir.join(label))?;
+    let text = crate::input_file::read_text(&path, 1 << 20).ok()?;
+    let line = text.lines().find(|l| !l.trim().is_empty())?;
+    Some(format!("failed: {}", config::clip_to(line.trim(), 300)))
+}
+
+fn run_one_point(path: &Path, threads: Option<usize>, quiet: bool) -> Result<(), CliError> {
     let (point, [vtu, frames]) = job_point(path)?;
     let opts = PoolOptions {
         jobs: 1,
@@ -343,6 +439,7 @@ pub fn run_point(path: &Path, threads: Option<usize>, quiet: bool) -> Result<(),
 /// `sweep --collect DIR`: the complete points of DIR into `sweep.csv` and the plot; an error (after
 /// writing them) when points are missing, with the command that reruns just those.
 pub fn collect(dir: &Path) -> Result<(), CliError> {
+    let _lock = crate::cli::lock_folder("--collect", dir)?;
     let info = SweepInfo::read(dir).map_err(|e| {
         CliError::Input(format!(
             "--collect {}: {e} (write it with `pdimpact sweep --emit-jobs {}` or `sweep --out {}`)",
@@ -372,7 +469,10 @@ pub fn collect(dir: &Path) -> Result<(), CliError> {
         match verdict {
             Status::Done(s) => results.push(Some(*s)),
             Status::Todo(why) => {
-                missing.push((p.label.clone(), why.unwrap_or_else(|| "not run".into())));
+                let why = why
+                    .or_else(|| recorded_failure(dir, &p.label))
+                    .unwrap_or_else(|| "not run".into());
+                missing.push((p.label.clone(), why));
                 results.push(None);
             }
         }
@@ -386,6 +486,8 @@ pub fn collect(dir: &Path) -> Result<(), CliError> {
             plural(total, "point"),
             dir.display()
         );
+    } else {
+        super::remove_tables(dir);
     }
     if missing.is_empty() {
         return Ok(());
@@ -408,21 +510,46 @@ pub fn collect(dir: &Path) -> Result<(), CliError> {
     }
 }
 
+/// Array indices as Slurm takes them, runs of consecutive ones as ranges: `0-5,7,9-10`.
+fn index_ranges(indices: &[usize]) -> String {
+    let mut sorted = indices.to_vec();
+    sorted.sort_unstable();
+    sorted.dedup();
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < sorted.len() {
+        let mut j = i;
+        while j + 1 < sorted.len() && sorted[j + 1] == sorted[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j == i {
+            sorted[i].to_string()
+        } else {
+            format!("{}-{}", sorted[i], sorted[j])
+        });
+        i = j + 1;
+    }
+    parts.join(",")
+}
+
 /// The commands that run only the `missing` points of `dir` again.
 fn rerun_hint(dir: &Path, missing: &[&str]) -> String {
-    let d = dir.display();
+    let d = scripts::sh_quote(&dir.display().to_string());
+    let slash = |name: &str| scripts::sh_quote(&dir.join(name).display().to_string());
     match JobsFile::read(dir) {
         Ok(jobs) => {
-            let indices: Vec<String> = missing
+            let indices: Vec<usize> = missing
                 .iter()
                 .filter_map(|l| jobs.points.iter().position(|p| p.label == *l))
-                .map(|i| i.to_string())
                 .collect();
             let names: Vec<String> = missing.iter().map(|l| scripts::sh_quote(l)).collect();
             format!(
-                "rerun them with:  sbatch --array={} {d}/sweep.slurm\n              or:  {d}/run-parallel.sh 1 {}\n(logs in {d}/logs/), then collect again",
-                indices.join(","),
-                names.join(" ")
+                "rerun them with:  sbatch --array={} {}\n              or:  {} 1 {}\n(logs in {}), then collect again",
+                index_ranges(&indices),
+                slash("sweep.slurm"),
+                slash("run-parallel.sh"),
+                names.join(" "),
+                slash("logs")
             )
         }
         Err(_) => format!(

@@ -31,9 +31,6 @@ pub const MARKERS: [(&str, Kind, &str); 5] = [
     (MANIFEST, Kind::Run, "run --out, or a point of a sweep"),
 ];
 
-/// Tag of the build folders a run writes beside its `--out` (`export::outdir`).
-const BUILD_TAG: &str = ".pdimpact-";
-
 /// The kind of `dir`, or the message that says why it cannot be viewed (exit status 2).
 pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
     let shown = dir.display();
@@ -64,8 +61,13 @@ pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
     if let Err(e) = fs::read_dir(dir) {
         return Err(CliError::Input(format!("{shown}: cannot list: {e}")));
     }
-    if let Some((_, kind, _)) = MARKERS.iter().find(|(m, _, _)| dir.join(m).is_file()) {
-        return Ok(*kind);
+    if let Some((m, kind, _)) = MARKERS.iter().find(|(m, _, _)| dir.join(m).exists()) {
+        // A marker that is a FIFO or a device would hang or flood the reader: say so now.
+        let path = dir.join(m);
+        return match crate::input_file::open_regular(&path) {
+            Ok(_) => Ok(*kind),
+            Err(e) => Err(CliError::Input(format!("{}: {e}", path.display()))),
+        };
     }
     let looked: Vec<String> = MARKERS
         .iter()
@@ -79,12 +81,8 @@ pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
 
 /// The process id of a live build folder `.NAME.pdimpact-PID-N` beside `dir`, if there is one.
 fn being_written(dir: &Path) -> Option<u32> {
-    let name = dir.file_name()?.to_string_lossy().into_owned();
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let prefix = format!(".{name}{BUILD_TAG}");
+    dir.file_name()?;
+    let (parent, prefix) = crate::export::outdir::build_prefix(dir);
     fs::read_dir(parent).ok()?.flatten().find_map(|e| {
         let file = e.file_name().to_string_lossy().into_owned();
         let tail = file.strip_prefix(&prefix)?;

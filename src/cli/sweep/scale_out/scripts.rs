@@ -6,6 +6,8 @@
 /// What both scripts need to know.
 #[derive(Debug, Clone)]
 pub struct Jobs<'a> {
+    /// Slurm job name of the array (`pdimpact-FOLDER`).
+    pub name: &'a str,
     /// Absolute path of the emit folder (no whitespace, no `%`: Slurm's `#SBATCH` lines are not shell).
     pub dir: &'a str,
     /// Absolute path of the pdimpact binary that emitted the jobs.
@@ -36,10 +38,12 @@ pub fn sh_quote(s: &str) -> String {
     format!("'{}'", s.replace('\'', r"'\''"))
 }
 
-/// Chooses the binary: `$PDIMPACT` if set, else the emitting binary, else `pdimpact` on PATH.
+/// Chooses the binary: `$PDIMPACT` if set, else the emitting binary, else `pdimpact` on PATH. The
+/// emitting binary's path is quoted in an assignment of its own: inside `"${PDIMPACT:-…}"` quotes
+/// would be kept as part of the path.
 fn binary_lines(binary: &str) -> String {
     format!(
-        "PDIMPACT=\"${{PDIMPACT:-{}}}\"\ncommand -v \"$PDIMPACT\" >/dev/null 2>&1 || PDIMPACT=pdimpact\n",
+        "EMITTED_BY={}\nPDIMPACT=\"${{PDIMPACT:-$EMITTED_BY}}\"\ncommand -v \"$PDIMPACT\" >/dev/null 2>&1 || PDIMPACT=pdimpact\n",
         sh_quote(binary)
     )
 }
@@ -61,7 +65,7 @@ pub fn slurm_script(j: &Jobs) -> String {
 {note}# Binary: $PDIMPACT if set, else the one that wrote this file, else pdimpact on PATH.
 # Output of each point: logs/LABEL.log (appended per attempt); logs/slurm-*.out only holds what
 # happens before the task knows its point.
-#SBATCH --job-name=pdimpact-sweep
+#SBATCH --job-name={name}
 #SBATCH --array=0-{last}
 #SBATCH --cpus-per-task={threads}
 #SBATCH --time={time}
@@ -77,6 +81,7 @@ exec >>"logs/$P.log" 2>&1
 echo "== $P: Slurm job ${{SLURM_ARRAY_JOB_ID:-?}}_${{SLURM_ARRAY_TASK_ID}} on $(hostname) at $(date -u +%FT%TZ)"
 "$PDIMPACT" sweep --run-point "$P" --quiet --threads "${{SLURM_CPUS_PER_TASK:-{threads}}}"
 "#,
+        name = j.name,
         dir = j.dir,
         qdir = sh_quote(j.dir),
         threads = j.threads,
@@ -101,7 +106,7 @@ pub fn parallel_script(j: &Jobs) -> String {
 # pdimpact sweep with GNU parallel: ./run-parallel.sh [JOBS [POINT...]]
 # JOBS points at a time (default {jobs}, from `sweep --jobs`), all points or the ones named. Points
 # whose results are complete are skipped, so run it again after a failure. Each point's output goes to
-# logs/POINT.log, parallel's job log to logs/parallel.log. Then merge the results with
+# logs/POINT.log, parallel's job log is appended to logs/parallel.log. Then merge the results with
 # pdimpact sweep --collect {dir}
 # Binary: $PDIMPACT if set, else the one that wrote this file, else pdimpact on PATH.
 # Threads per point: $THREADS if set, else {threads_doc}.
@@ -116,7 +121,7 @@ esac
 {binary}THREADS=${{THREADS:-{threads}}}
 [ "$THREADS" -ge 1 ] 2>/dev/null || THREADS=1
 export PDIMPACT THREADS
-parallel --jobs "$JOBS" --joblog logs/parallel.log \
+parallel --jobs "$JOBS" --joblog +logs/parallel.log \
   '"$PDIMPACT" sweep --run-point {{}} --quiet --threads "$THREADS" >>logs/{{}}.log 2>&1' \
   ::: "$@"
 "#,
@@ -139,6 +144,7 @@ mod tests {
 
     fn jobs<'a>(labels: &'a [&'a str]) -> Jobs<'a> {
         Jobs {
+            name: "pdimpact-sw",
             dir: "/data/sw",
             binary: "/opt/pd/bin/pdimpact",
             labels,
@@ -162,7 +168,8 @@ mod tests {
             "#SBATCH --time=0-00:10:00\n",
             "#SBATCH --mem=256M\n",
             "POINTS=(v030 v040 v050)\n",
-            "PDIMPACT=\"${PDIMPACT:-/opt/pd/bin/pdimpact}\"\n",
+            "EMITTED_BY=/opt/pd/bin/pdimpact\nPDIMPACT=\"${PDIMPACT:-$EMITTED_BY}\"\n",
+            "#SBATCH --job-name=pdimpact-sw\n",
             r#""$PDIMPACT" sweep --run-point "$P""#,
             "# estimated\n",
         ] {
