@@ -135,7 +135,7 @@ mod tests {
         let zero_link = dir.path().join("zero");
         std::os::unix::fs::symlink("/dev/zero", &zero_link).expect("symlink");
         for (path, what) in [
-            (fifo.as_path(), "a FIFO"),
+            (fifo.as_path(), "a FIFO (named pipe)"),
             (Path::new("/dev/zero"), "a character device"),
             (zero_link.as_path(), "a character device"),
             (dir.path(), "a folder"),

@@ -295,12 +295,13 @@ fn execute_case(
     if let Some(d) = out.dir {
         outdir::check(d, foreign).map_err(out_error)?;
     }
-    let mut sim =
-        Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?;
+    // The time step is the preset's `run.dt_s` (the setup only checks it): no need to wait for it.
     let every_steps = out
         .export_every_us
-        .map(|t| frame_interval(t, sim.dt_s()))
+        .map(|t| frame_interval(t, scenario.spec.run.dt_s))
         .transpose()?;
+    let mut sim =
+        Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?;
     let how = Prepare {
         foreign,
         live: every_steps.is_some(),

@@ -70,7 +70,11 @@ fn parse_size(s: &str) -> Result<(u16, u16), String> {
     let (w, h) = s
         .split_once(['x', '×'])
         .ok_or_else(|| format!("{s:?}: {allowed}"))?;
-    let parse = |v: &str| v.trim().parse::<u16>().map_err(|_| format!("{s:?}: {allowed}"));
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u16>()
+            .map_err(|_| format!("{s:?}: {allowed}"))
+    };
     let (w, h) = (parse(w)?, parse(h)?);
     if !(w0..=w1).contains(&w) || !(h0..=h1).contains(&h) {
         return Err(format!("{s:?}: {allowed}"));

@@ -168,13 +168,14 @@ pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scenario, Config
             message: format!("{what}: give an embedded preset name or a TOML preset file"),
         });
     } else if Path::new(name_or_path).is_file() {
-        let text = crate::input_file::read_text(Path::new(name_or_path), crate::input_file::DOCUMENT_CAP)
-            .map_err(|e| ConfigError {
-            origin: name_or_path.to_string(),
-            position: None,
-            field: String::new(),
-            message: format!("cannot read: {e}"),
-        })?;
+        let text =
+            crate::input_file::read_text(Path::new(name_or_path), crate::input_file::DOCUMENT_CAP)
+                .map_err(|e| ConfigError {
+                    origin: name_or_path.to_string(),
+                    position: None,
+                    field: String::new(),
+                    message: format!("cannot read: {e}"),
+                })?;
         (name_or_path.to_string(), name_or_path.to_string(), text)
     } else {
         return Err(ConfigError {

@@ -13,8 +13,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::atomic::write_atomic;
-use crate::input_file::{read_text, DOCUMENT_CAP};
 use crate::config::{self, ConfigError, PresetFile, Scenario};
+use crate::input_file::{read_text, DOCUMENT_CAP};
 pub use crate::model::lattice::NODE_ORDER;
 use crate::model::Constants;
 

@@ -664,6 +664,75 @@ mod tests {
     }
 
     #[test]
+    fn long_names_get_a_hashed_stem_that_fits_and_stays_distinct() {
+        assert_eq!(stem("out"), "out");
+        let (a, b) = ("é".repeat(120) + "a", "é".repeat(120) + "b");
+        let (sa, sb) = (stem(&a), stem(&b));
+        assert_ne!(sa, sb);
+        for s in [&sa, &sb] {
+            assert!(s.len() + SUFFIX_MAX <= NAME_MAX, "{} bytes", s.len());
+        }
+        assert_eq!(stem(&a), sa, "stable");
+        let fits = "n".repeat(NAME_MAX - SUFFIX_MAX);
+        assert_eq!(stem(&fits), fits);
+    }
+
+    #[test]
+    fn a_symlink_is_followed_and_a_broken_one_refused() {
+        let root = tempfile::tempdir().expect("temp dir");
+        let real = root.path().join("real");
+        fs::create_dir(&real).expect("mkdir");
+        let link = root.path().join("link");
+        std::os::unix::fs::symlink(&real, &link).expect("symlink");
+        let dir = OutDir::prepare(&link, ASK).expect("prepare");
+        fs::write(dir.path().join("summary.json"), "{}").expect("write");
+        dir.commit().expect("commit");
+        assert!(fs::symlink_metadata(&link)
+            .expect("link")
+            .file_type()
+            .is_symlink());
+        assert_eq!(names(&real), ["summary.json"]);
+        let dangling = root.path().join("dangling");
+        std::os::unix::fs::symlink(root.path().join("nowhere"), &dangling).expect("symlink");
+        let e = OutDir::prepare(&dangling, ASK).expect_err("dangling");
+        assert!(e.to_string().contains("does not exist"), "{e}");
+        assert!(FolderLock::take(&dangling).is_err());
+    }
+
+    #[test]
+    fn a_folder_lock_and_a_run_exclude_each_other() {
+        let root = tempfile::tempdir().expect("temp dir");
+        let target = root.path().join("sweep");
+        let lock = FolderLock::take(&target).expect("lock");
+        let e = OutDir::prepare(&target, ASK).expect_err("locked");
+        assert!(matches!(e, OutDirError::Locked { .. }), "{e}");
+        assert!(FolderLock::take(&target).is_err());
+        drop(lock);
+        assert!(FolderLock::take(&target).is_ok());
+    }
+
+    #[test]
+    fn a_live_build_is_named_for_its_target_and_a_stale_one_removed() {
+        let root = tempfile::tempdir().expect("temp dir");
+        let target = root.path().join("out");
+        let live = Prepare { live: true, ..ASK };
+        let stale = root.path().join("out.live");
+        fs::create_dir_all(stale.join(FRAMES_DIR)).expect("mkdir");
+        let dir = OutDir::prepare(&target, live).expect("prepare");
+        assert_eq!(dir.path(), stale);
+        assert!(
+            !stale.join(FRAMES_DIR).exists(),
+            "the stale one was removed"
+        );
+        dir.commit().expect("commit");
+        assert_eq!(names(root.path()), ["out"]);
+        fs::create_dir(&stale).expect("mkdir");
+        fs::write(stale.join("mine.txt"), "x").expect("write");
+        let e = OutDir::prepare(&target, live).expect_err("foreign live folder");
+        assert!(e.to_string().contains("mine.txt"), "{e}");
+    }
+
+    #[test]
     fn build_folders_of_dead_processes_are_removed() {
         let root = tempfile::tempdir().expect("temp dir");
         let mut child = std::process::Command::new("true").spawn().expect("spawn");

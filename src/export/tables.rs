@@ -48,8 +48,11 @@ pub struct SummaryRecord {
 impl SummaryRecord {
     /// Reads `dir/summary.json`.
     pub fn read(dir: &Path) -> io::Result<SummaryRecord> {
-        let text = crate::input_file::read_text(&dir.join(SUMMARY), crate::input_file::DOCUMENT_CAP)
-            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.join(SUMMARY).display())))?;
+        let text =
+            crate::input_file::read_text(&dir.join(SUMMARY), crate::input_file::DOCUMENT_CAP)
+                .map_err(|e| {
+                    io::Error::new(e.kind(), format!("{}: {e}", dir.join(SUMMARY).display()))
+                })?;
         serde_json::from_str(&text).map_err(|e| {
             io::Error::new(
                 io::ErrorKind::InvalidData,

@@ -83,10 +83,11 @@ pub fn open_run(dir: &Path, theme: Theme) -> Result<App, ReplayError> {
         .scenario(&label, &[])
         .map_err(|e| ReplayError::Unreadable(e.to_string()))?;
     let summary_path = dir.join(SUMMARY);
-    let summary: serde_json::Value = crate::input_file::read_text(&summary_path, crate::input_file::DOCUMENT_CAP)
-        .map_err(|e| e.to_string())
-        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
-        .map_err(|e| ReplayError::Unreadable(format!("{}: {e}", summary_path.display())))?;
+    let summary: serde_json::Value =
+        crate::input_file::read_text(&summary_path, crate::input_file::DOCUMENT_CAP)
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+            .map_err(|e| ReplayError::Unreadable(format!("{}: {e}", summary_path.display())))?;
     let frames = Frames::open(dir)?;
     if frames.is_empty() {
         return Err(ReplayError::Unreadable(format!(

@@ -882,12 +882,18 @@ fn a_symlinked_out_is_followed_and_a_broken_one_refused_before_the_run() {
     symlink(&real, &link).unwrap();
     let o = pdimpact_within(&with_short(&["run"], &["--out", link.to_str().unwrap()]));
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
     assert!(real.join("summary.json").is_file(), "{:?}", names(&real));
     // Again, over its own results: still a link, the folder replaced whole.
     let o = pdimpact_within(&with_short(&["run"], &["--out", link.to_str().unwrap()]));
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
     assert_eq!(names(dir.path()), ["link", "real"]);
     let sweep_link = dir.path().join("sweep-link");
     let sweep_real = dir.path().join("sweep-real");
@@ -898,7 +904,9 @@ fn a_symlinked_out_is_followed_and_a_broken_one_refused_before_the_run() {
         &["--velocities", "60", "--out", sweep_link.to_str().unwrap()],
     ));
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(sweep_real.join("sweep.csv").is_file() && sweep_real.join("v060/summary.json").is_file());
+    assert!(
+        sweep_real.join("sweep.csv").is_file() && sweep_real.join("v060/summary.json").is_file()
+    );
 
     let dangling = dir.path().join("dangling");
     symlink(dir.path().join("nowhere"), &dangling).unwrap();
@@ -984,7 +992,11 @@ fn files_that_are_not_regular_are_refused_at_once() {
             "manifest.json".into(),
         ),
         (
-            vec!["sweep".into(), "--collect".into(), collect.display().to_string()],
+            vec![
+                "sweep".into(),
+                "--collect".into(),
+                collect.display().to_string(),
+            ],
             "sweep.json".into(),
         ),
         (
@@ -995,7 +1007,10 @@ fn files_that_are_not_regular_are_refused_at_once() {
             ],
             "jobs.json".into(),
         ),
-        (vec!["view".into(), limit.display().to_string()], "limit.json".into()),
+        (
+            vec!["view".into(), limit.display().to_string()],
+            "limit.json".into(),
+        ),
     ];
     for (args, file) in &cases {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -1008,7 +1023,11 @@ fn files_that_are_not_regular_are_refused_at_once() {
             err.contains("not a regular file"),
             "{args:?} says what is wrong: {err}"
         );
-        assert!(t0.elapsed() < Duration::from_secs(10), "{args:?} took {:?}", t0.elapsed());
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{args:?} took {:?}",
+            t0.elapsed()
+        );
     }
 }
 
@@ -1122,7 +1141,10 @@ fn sweep_and_compare_do_not_advise_a_flag_they_lack() {
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!stderr(&o).contains("--force"), "{}", stderr(&o));
-    assert_eq!(std::fs::read_to_string(c.join("a-small-plate/notes.txt")).unwrap(), "mine");
+    assert_eq!(
+        std::fs::read_to_string(c.join("a-small-plate/notes.txt")).unwrap(),
+        "mine"
+    );
 }
 
 /// Item 12: `screenshots` checks its arguments before any work: `--threads 0` and `--size 0x0` are
@@ -1163,7 +1185,12 @@ fn the_longest_folder_names_work() {
         assert!(o.status.success(), "{n}: {}", stderr(&o));
         let o = pdimpact_within(&with_short(
             &["sweep"],
-            &["--velocities", "60", "--out", out.join("s").to_str().unwrap()],
+            &[
+                "--velocities",
+                "60",
+                "--out",
+                out.join("s").to_str().unwrap(),
+            ],
         ));
         assert!(o.status.success(), "{n}: {}", stderr(&o));
         std::fs::remove_dir_all(&out).unwrap();
@@ -1235,7 +1262,55 @@ fn a_watched_run_has_a_stable_live_folder_and_times_in_each_frame() {
             .trim()
             .parse()
             .unwrap();
-        assert!((value - want).abs() <= 1e-9 * want, "{f}: {value} vs {want}");
+        assert!(
+            (value - want).abs() <= 1e-9 * want,
+            "{f}: {value} vs {want}"
+        );
         assert!(pvd.contains(&format!("vtu/{f}")));
+    }
+}
+
+/// Item 8: a sweep on a disk that fills up part-way: every point gets a line (done, FAILED, stopped
+/// or not started), no point folder holds an interrupted result nobody was told of, and no error
+/// says its cause twice.
+#[test]
+fn a_sweep_on_a_full_disk_accounts_for_every_point() {
+    let Some(disk) = SmallDisk::mount("700k") else {
+        eprintln!("skipped: cannot mount a small tmpfs here (needs root)");
+        return;
+    };
+    let out = disk.0.join("D");
+    let o = pdimpact_within(&[
+        "sweep",
+        "-p",
+        "small-plate",
+        "-q",
+        "--set",
+        "run.end_time_s=3e-5",
+        "--velocities",
+        "50,60,70,80,90",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (text, err) = (stdout(&o), stderr(&o));
+    assert_eq!(o.status.code(), Some(1), "{text}{err}");
+    for label in ["v050", "v060", "v070", "v080", "v090"] {
+        assert!(
+            text.contains(label),
+            "{label} is not accounted for:\n{text}{err}"
+        );
+        let summary = out.join(label).join("summary.json");
+        if summary.exists() && json(&summary)["interrupted"] == true {
+            assert!(
+                text.contains(&format!("{label}: stopped after")),
+                "{label} was recorded as interrupted silently:\n{text}"
+            );
+        }
+    }
+    for line in text.lines().chain(err.lines()) {
+        assert!(
+            line.matches("No space left on device").count() <= 1,
+            "the cause twice: {line}"
+        );
     }
 }

@@ -305,7 +305,11 @@ fn an_edited_point_runs_as_edited_and_reruns_record_what_ran() {
     let point = jobs.join("v060");
     let out = pdimpact(&["sweep", "--run-point", point.to_str().expect("utf-8"), "-q"]);
     assert!(out.status.success(), "{}", text(&out));
-    assert!(text(&out).contains("was edited after --emit-jobs"), "{}", text(&out));
+    assert!(
+        text(&out).contains("was edited after --emit-jobs"),
+        "{}",
+        text(&out)
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&read(&point.join("summary.json"))).expect("json");
     assert_eq!(summary["projectile"]["v0_m_s"], 40.0, "the edit ran");
@@ -358,9 +362,15 @@ fn collect_reports_reasons_and_ranges_and_leaves_no_stale_table() {
     let out = pdimpact(&args);
     assert!(out.status.success(), "{}", text(&out));
     let slurm = read(&jobs.join("sweep.slurm"));
-    assert!(slurm.contains("#SBATCH --job-name=pdimpact-fig9\n"), "{slurm}");
+    assert!(
+        slurm.contains("#SBATCH --job-name=pdimpact-fig9\n"),
+        "{slurm}"
+    );
     let parallel = read(&jobs.join("run-parallel.sh"));
-    assert!(parallel.contains("--joblog +logs/parallel.log"), "{parallel}");
+    assert!(
+        parallel.contains("--joblog +logs/parallel.log"),
+        "{parallel}"
+    );
     // A stale table of another case, and no point finished.
     std::fs::write(jobs.join("sweep.csv"), "velocity_m_s\n999\n").expect("write");
     let collect = || pdimpact(&["sweep", "--collect", jobs.to_str().expect("utf-8")]);
@@ -374,9 +384,18 @@ fn collect_reports_reasons_and_ranges_and_leaves_no_stale_table() {
         read(&toml).replace("velocity_m_s = 40.0", "velocity_m_s = -5.0"),
     )
     .expect("edit");
-    let bad = pdimpact(&["sweep", "--run-point", jobs.join("v040").to_str().expect("utf-8")]);
+    let bad = pdimpact(&[
+        "sweep",
+        "--run-point",
+        jobs.join("v040").to_str().expect("utf-8"),
+    ]);
     assert_eq!(bad.status.code(), Some(2), "{}", text(&bad));
-    let good = pdimpact(&["sweep", "--run-point", jobs.join("v060").to_str().expect("utf-8"), "-q"]);
+    let good = pdimpact(&[
+        "sweep",
+        "--run-point",
+        jobs.join("v060").to_str().expect("utf-8"),
+        "-q",
+    ]);
     assert!(good.status.success(), "{}", text(&good));
     let partial = collect();
     assert_eq!(partial.status.code(), Some(1), "{}", text(&partial));

@@ -283,6 +283,8 @@ pub fn run_points(
     let stop = || interrupt.load(Ordering::SeqCst) || abort.load(Ordering::SeqCst);
     let (tx, rx) = mpsc::channel::<(usize, Outcome)>();
     let mut first_error = None;
+    // Points that sent an outcome; the others never started.
+    let mut reported = vec![false; points.len()];
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             let tx = tx.clone();
@@ -301,6 +303,7 @@ pub fn run_points(
         }
         drop(tx);
         for (i, outcome) in rx {
+            reported[i] = true;
             let p = &points[i];
             match outcome {
                 Outcome::Ran(s, wall) => {
@@ -343,6 +346,17 @@ pub fn run_points(
         }
     });
     overall.finish_and_clear();
+    let unstarted: Vec<&str> = todo
+        .iter()
+        .filter(|&&i| !reported[i])
+        .map(|&i| points[i].label.as_str())
+        .collect();
+    if !unstarted.is_empty() && (first_error.is_some() || interrupt.load(Ordering::SeqCst)) {
+        log(format!(
+            "not started: {} (they run when the command is repeated)",
+            unstarted.join(", ")
+        ));
+    }
     if let Some(e) = first_error {
         return Err(e);
     }

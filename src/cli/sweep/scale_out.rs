@@ -95,8 +95,8 @@ pub fn emit(
     opts: EmitOptions,
 ) -> Result<(), CliError> {
     // Everything is checked before the folder is made, so a refusal leaves nothing behind.
-    let planned = std::path::absolute(dir)
-        .with_context(|| format!("cannot resolve {}", dir.display()))?;
+    let planned =
+        std::path::absolute(dir).with_context(|| format!("cannot resolve {}", dir.display()))?;
     check_job_path(dir, &planned)?;
     let threads = opts.threads.unwrap_or(DEFAULT_THREADS).max(1);
     let job_points = plan_jobs(points)?;
@@ -193,7 +193,8 @@ pub fn emit(
 /// the other characters a shell treats specially would break them or change their meaning.
 fn check_job_path(dir: &Path, abs: &Path) -> Result<(), CliError> {
     let text = abs.display().to_string();
-    let bad = |c: char| c.is_whitespace() || c.is_control() || "%'\"$`\\!;&|<>()*?[]{}#^".contains(c);
+    let bad =
+        |c: char| c.is_whitespace() || c.is_control() || "%'\"$`\\!;&|<>()*?[]{}#^".contains(c);
     match text.chars().find(|&c| bad(c)) {
         None => Ok(()),
         Some(c) => Err(CliError::Input(format!(
@@ -555,5 +556,33 @@ fn rerun_hint(dir: &Path, missing: &[&str]) -> String {
         Err(_) => format!(
             "rerun them with the same `pdimpact sweep ... --out {d}` (it skips the finished points)"
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indices_collapse_into_ranges() {
+        assert_eq!(index_ranges(&[0, 1, 2, 3, 4, 5, 7]), "0-5,7");
+        assert_eq!(index_ranges(&[9, 3, 4, 3]), "3-4,9");
+        assert_eq!(index_ranges(&[2]), "2");
+        assert_eq!(index_ranges(&[]), "");
+    }
+
+    #[test]
+    fn job_paths_with_shell_characters_are_refused_and_names_kept_safe() {
+        for ok in ["/data/run-1/fig_9", "/scratch/u@x/a+b,c=d:e~f"] {
+            assert!(check_job_path(Path::new(ok), Path::new(ok)).is_ok(), "{ok}");
+        }
+        for bad in ["/a b", "/50%", "/it's", "/$HOME", "/a\"b", "/`x`", "/a;b"] {
+            assert!(
+                check_job_path(Path::new(bad), Path::new(bad)).is_err(),
+                "{bad}"
+            );
+        }
+        assert_eq!(job_name(Path::new("/data/fig9")), "pdimpact-fig9");
+        assert_eq!(job_name(Path::new("/")), "pdimpact-sweep");
     }
 }

@@ -192,6 +192,27 @@ mod tests {
     }
 
     #[test]
+    fn a_binary_path_that_needs_quoting_is_assigned_on_its_own() {
+        let lines = binary_lines("/p/bin x/it's");
+        assert!(
+            lines.starts_with(
+                "EMITTED_BY='/p/bin x/it'\\''s'\nPDIMPACT=\"${PDIMPACT:-$EMITTED_BY}\"\n"
+            ),
+            "{lines}"
+        );
+        let out = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(format!("{lines}printf %s \"$PDIMPACT\""))
+            .env("PATH", "/usr/bin:/bin")
+            .env_remove("PDIMPACT")
+            .output()
+            .expect("sh");
+        // Not on this machine, so the script falls back to PATH; the assignment itself parsed.
+        assert_eq!(String::from_utf8_lossy(&out.stdout), "pdimpact");
+        assert!(out.status.success());
+    }
+
+    #[test]
     fn shell_quoting() {
         assert_eq!(sh_quote("v062p5"), "v062p5");
         assert_eq!(sh_quote("/a b/c"), "'/a b/c'");
