@@ -20,8 +20,9 @@
 //!
 //! Two leaves sit beside the stack and use nothing of the crate: [`stop`], the process-wide stop
 //! request that SIGINT/SIGTERM/SIGHUP set and that `cli` and `tui` poll between steps, and [`study`],
-//! the pure rules and fits of the paper's reproduction study. `report` still writes through
-//! `export::atomic` (issue 11 item 1: the atomic writer becomes a leaf).
+//! the pure rules and fits of the paper's reproduction study. Two more leaves use only `std`:
+//! [`atomic`] (all-or-nothing writes) and [`input_file`] (every file pdimpact reads: regular files
+//! only, read with a size cap).
 //!
 //! A headless command flows `cli` → `config::load` (a `Scenario`) → `sim::Simulation::new` (builds the
 //! `model::Body`) → `batch::run_to_end` (steps, samples through `sim::observe`, honours the flag `stop` sets) →
