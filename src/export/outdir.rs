@@ -138,7 +138,7 @@ impl OutDir {
             .map_err(|e| unusable(format!("cannot create {}: {e}", parent.display())))?;
         let lock = Lock::take(&parent.join(format!(".{stem}.lock")), &shown)?;
         if target.exists() {
-            check_owned(&target, how.foreign)?;
+            check_owned(&target, &shown, how.foreign)?;
             remove_orphan_temporaries(&target);
             remove_orphan_temporaries(&target.join(FRAMES_DIR));
         }
@@ -309,6 +309,12 @@ pub fn build_prefix(target: &Path) -> (PathBuf, String) {
     (parent, format!(".{stem}{BUILD_TAG}"))
 }
 
+/// The lock file of `target`, `.STEM.lock` beside it (it holds the writer's process id while one runs).
+pub fn lock_path(target: &Path) -> PathBuf {
+    let (parent, stem) = parent_and_stem(target);
+    parent.join(format!(".{stem}.lock"))
+}
+
 /// The live folder of a watched run into `target` (`NAME.live` beside the folder a symlink names).
 pub fn live_path(target: &Path) -> PathBuf {
     let real = resolve(target).unwrap_or_else(|_| target.to_path_buf());
@@ -348,28 +354,28 @@ pub fn resolve(target: &Path) -> Result<PathBuf, OutDirError> {
 /// What [`OutDir::prepare`] checks before it takes anything: `--out` names a folder (a symlink
 /// followed by [`resolve`]), and if it exists, it is one a run may replace. Returns the resolved
 /// folder. Commands call it before their setup, so that a bad `--out` costs no simulation.
-pub fn check(target: &Path, foreign: Foreign) -> Result<PathBuf, OutDirError> {
-    if target.file_name().is_none() {
+pub fn check(given: &Path, foreign: Foreign) -> Result<PathBuf, OutDirError> {
+    if given.file_name().is_none() {
         return Err(OutDirError::Unusable {
-            dir: target.display().to_string(),
+            dir: given.display().to_string(),
             reason: "--out must name a folder (not `.`, `..` or `/`)".into(),
         });
     }
-    let target = resolve(target)?;
+    let target = resolve(given)?;
     // While another command holds the folder its contents are in flux: the lock, taken next, names
     // the holder; the folder is checked again under the lock.
-    let (parent, stem) = parent_and_stem(&target);
-    let busy = parent.join(format!(".{stem}.lock")).exists();
+    let busy = lock_path(&target).exists();
     if target.exists() && !busy {
-        check_owned(&target, foreign)?;
+        check_owned(&target, &given.display().to_string(), foreign)?;
     }
     Ok(target)
 }
 
 /// A run may replace `target` if it is an empty folder, or a run folder that pdimpact wrote (it has a
 /// `manifest.json` and nothing but the names a run writes and hidden temporaries), or when forced.
-fn check_owned(target: &Path, policy: Foreign) -> Result<(), OutDirError> {
-    let dir = target.display().to_string();
+/// `shown` is the path as the user gave it (before a symlink was followed), for the messages.
+fn check_owned(target: &Path, shown: &str, policy: Foreign) -> Result<(), OutDirError> {
+    let dir = shown.to_string();
     let meta = fs::metadata(target).map_err(|e| OutDirError::Unusable {
         dir: dir.clone(),
         reason: format!("cannot read: {e}"),

@@ -222,8 +222,13 @@ pub fn write_vtu_to(w: &mut dyn Write, cloud: &PointCloud, format: VtuFormat) ->
             .map(|a| compressed(&a.le_bytes()))
             .collect::<io::Result<_>>()?,
     };
+    // The TimeValue field first in the appended data (binary), then the arrays.
+    let time_blob = match (format, cloud.time_s) {
+        (VtuFormat::Binary, Some(t)) => Some(compressed(&t.to_le_bytes())?),
+        _ => None,
+    };
     let mut offsets = Vec::with_capacity(blobs.len());
-    let mut offset = 0;
+    let mut offset = time_blob.as_ref().map_or(0, Vec::len);
     for b in &blobs {
         offsets.push(offset);
         offset += b.len();
@@ -243,10 +248,11 @@ pub fn write_vtu_to(w: &mut dyn Write, cloud: &PointCloud, format: VtuFormat) ->
     if let Some(t) = cloud.time_s {
         // VTK's convention for the time of a dataset: a one-tuple field array named TimeValue.
         writeln!(w, "    <FieldData>")?;
-        writeln!(
-            w,
-            r#"      <DataArray type="Float64" Name="TimeValue" NumberOfTuples="1" format="ascii">{t:?}</DataArray>"#
-        )?;
+        let head = r#"      <DataArray type="Float64" Name="TimeValue" NumberOfTuples="1""#;
+        match format {
+            VtuFormat::Ascii => writeln!(w, r#"{head} format="ascii">{t:?}</DataArray>"#)?,
+            VtuFormat::Binary => writeln!(w, r#"{head} format="appended" offset="0"/>"#)?,
+        }
         writeln!(w, "    </FieldData>")?;
     }
     writeln!(w, r#"    <Piece NumberOfPoints="{n}" NumberOfCells="{n}">"#)?;
@@ -291,6 +297,9 @@ pub fn write_vtu_to(w: &mut dyn Write, cloud: &PointCloud, format: VtuFormat) ->
     writeln!(w, "  </UnstructuredGrid>")?;
     if format == VtuFormat::Binary {
         write!(w, "  <AppendedData encoding=\"raw\">\n   _")?;
+        if let Some(b) = &time_blob {
+            w.write_all(b)?;
+        }
         for b in &blobs {
             w.write_all(b)?;
         }

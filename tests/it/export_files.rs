@@ -14,7 +14,7 @@ use pdimpact::snapshot::{Grid, Sample, Snapshot};
 
 use crate::common::pdimpact;
 use crate::vtu_reader;
-use vtu_reader::Vtu;
+use vtu_reader::{Array, Vtu};
 
 /// A tiny case that already breaks bonds: 591 nodes, 30 steps.
 const TINY: [&str; 10] = [
@@ -121,7 +121,20 @@ fn final_vtu_is_well_formed_with_node_count_arrays_that_round_trip() {
     assert!(doc.arrays.iter().all(|a| a.format == "appended"));
     assert!(ascii.arrays.iter().all(|a| a.format == "ascii"));
     assert_eq!(doc.arrays.len(), ascii.arrays.len());
-    for (b, a) in doc.arrays.iter().zip(&ascii.arrays) {
+    // The run's time, as VTK's TimeValue field (issue 19 item 17): 30 steps × dt 2e-7 s (TINY's 6 µs).
+    for d in [&doc, &ascii] {
+        let t = d.array("TimeValue");
+        assert_eq!((t.section.as_str(), t.values.len()), ("FieldData", 1));
+        assert!((t.values[0] - 6e-6).abs() < 1e-15, "{}", t.values[0]);
+    }
+    let nodal = |d: &Vtu| -> Vec<Array> {
+        d.arrays
+            .iter()
+            .filter(|a| a.section != "FieldData")
+            .cloned()
+            .collect()
+    };
+    for (b, a) in nodal(&doc).iter().zip(&nodal(&ascii)) {
         assert_eq!(b.values.len(), n * b.components, "{}", b.name);
         assert_eq!((&b.name, &b.vtk_type), (&a.name, &a.vtk_type));
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -1238,6 +1238,16 @@ fn a_watched_run_has_a_stable_live_folder_and_times_in_each_frame() {
         assert!(t0.elapsed() < Duration::from_secs(120), "no live run.pvd");
         std::thread::sleep(Duration::from_millis(20));
     }
+    // `view` says where the frames are meanwhile.
+    let v = pdimpact(&["view", out.to_str().unwrap()]);
+    let pid = child.id();
+    assert_eq!(v.status.code(), Some(2), "{}", stderr(&v));
+    assert!(
+        stderr(&v).contains(&format!("process {pid} is writing it"))
+            && stderr(&v).contains("out.live/run.pvd"),
+        "{}",
+        stderr(&v)
+    );
     let o = child.wait_with_output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("out.live/run.pvd"), "{}", stdout(&o));

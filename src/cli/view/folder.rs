@@ -40,7 +40,15 @@ pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
             return Err(CliError::Input(match being_written(dir) {
                 Some(pid) => format!(
                     "{shown} does not exist yet: pdimpact process {pid} is writing it (a run's \
-                     folder appears whole when it ends); view it then"
+                     folder appears whole when it ends); view it then{}",
+                    if crate::export::outdir::live_path(dir).is_dir() {
+                        format!(
+                            " (its VTU frames are in {}/run.pvd meanwhile)",
+                            crate::export::outdir::live_path(dir).display()
+                        )
+                    } else {
+                        String::new()
+                    }
                 ),
                 None => format!("{shown}: no such folder"),
             }))
@@ -81,13 +89,19 @@ pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
 
 /// The process id of a live build folder `.NAME.pdimpact-PID-N` beside `dir`, if there is one.
 fn being_written(dir: &Path) -> Option<u32> {
+    use crate::export::outdir;
     dir.file_name()?;
-    let (parent, prefix) = crate::export::outdir::build_prefix(dir);
+    let alive = |pid: u32| (!crate::atomic::process_is_gone(pid)).then_some(pid);
+    // A watched run builds in NAME.live, and its lock names it.
+    if outdir::live_path(dir).is_dir() {
+        let pid = crate::input_file::read_text(&outdir::lock_path(dir), 64).ok()?;
+        return alive(pid.trim().parse().ok()?);
+    }
+    let (parent, prefix) = outdir::build_prefix(dir);
     fs::read_dir(parent).ok()?.flatten().find_map(|e| {
         let file = e.file_name().to_string_lossy().into_owned();
         let tail = file.strip_prefix(&prefix)?;
-        let pid: u32 = tail.split('-').next()?.parse().ok()?;
-        (!crate::atomic::process_is_gone(pid)).then_some(pid)
+        alive(tail.split('-').next()?.parse().ok()?)
     })
 }
 
