@@ -31,9 +31,6 @@ pub const MARKERS: [(&str, Kind, &str); 5] = [
     (MANIFEST, Kind::Run, "run --out, or a point of a sweep"),
 ];
 
-/// Tag of the build folders a run writes beside its `--out` (`export::outdir`).
-const BUILD_TAG: &str = ".pdimpact-";
-
 /// The kind of `dir`, or the message that says why it cannot be viewed (exit status 2).
 pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
     let shown = dir.display();
@@ -43,7 +40,15 @@ pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
             return Err(CliError::Input(match being_written(dir) {
                 Some(pid) => format!(
                     "{shown} does not exist yet: pdimpact process {pid} is writing it (a run's \
-                     folder appears whole when it ends); view it then"
+                     folder appears whole when it ends); view it then{}",
+                    if crate::export::outdir::live_path(dir).is_dir() {
+                        format!(
+                            " (its VTU frames are in {}/run.pvd meanwhile)",
+                            crate::export::outdir::live_path(dir).display()
+                        )
+                    } else {
+                        String::new()
+                    }
                 ),
                 None => format!("{shown}: no such folder"),
             }))
@@ -64,8 +69,13 @@ pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
     if let Err(e) = fs::read_dir(dir) {
         return Err(CliError::Input(format!("{shown}: cannot list: {e}")));
     }
-    if let Some((_, kind, _)) = MARKERS.iter().find(|(m, _, _)| dir.join(m).is_file()) {
-        return Ok(*kind);
+    if let Some((m, kind, _)) = MARKERS.iter().find(|(m, _, _)| dir.join(m).exists()) {
+        // A marker that is a FIFO or a device would hang or flood the reader: say so now.
+        let path = dir.join(m);
+        return match crate::input_file::open_regular(&path) {
+            Ok(_) => Ok(*kind),
+            Err(e) => Err(CliError::Input(format!("{}: {e}", path.display()))),
+        };
     }
     let looked: Vec<String> = MARKERS
         .iter()
@@ -79,17 +89,19 @@ pub fn recognise(dir: &Path) -> Result<Kind, CliError> {
 
 /// The process id of a live build folder `.NAME.pdimpact-PID-N` beside `dir`, if there is one.
 fn being_written(dir: &Path) -> Option<u32> {
-    let name = dir.file_name()?.to_string_lossy().into_owned();
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let prefix = format!(".{name}{BUILD_TAG}");
+    use crate::export::outdir;
+    dir.file_name()?;
+    let alive = |pid: u32| (!crate::atomic::process_is_gone(pid)).then_some(pid);
+    // A watched run builds in NAME.live, and its lock names it.
+    if outdir::live_path(dir).is_dir() {
+        let pid = crate::input_file::read_text(&outdir::lock_path(dir), 64).ok()?;
+        return alive(pid.trim().parse().ok()?);
+    }
+    let (parent, prefix) = outdir::build_prefix(dir);
     fs::read_dir(parent).ok()?.flatten().find_map(|e| {
         let file = e.file_name().to_string_lossy().into_owned();
         let tail = file.strip_prefix(&prefix)?;
-        let pid: u32 = tail.split('-').next()?.parse().ok()?;
-        (!crate::atomic::process_is_gone(pid)).then_some(pid)
+        alive(tail.split('-').next()?.parse().ok()?)
     })
 }
 
