@@ -12,6 +12,7 @@ use crate::atomic::write_atomic_with;
 use crate::batch::BatchResult;
 use crate::sim::{observe, Simulation};
 use crate::snapshot::{DamageAreas, EnergyBudget, Sample};
+use crate::study::outcome::End;
 
 /// The projectile part of the summary.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -27,9 +28,20 @@ pub struct ProjectileSummary {
     pub perforated: bool,
     /// The ball ended moving up, out of contact (docs/MODEL.md §7).
     pub rebounded: bool,
+    /// How the run left the ball: `perforated`, `stopped` (at rest or rebounding) or `moving` (still
+    /// moving into the plate: the run decided nothing about perforation). Summaries written before it
+    /// existed read as `None`; [`ProjectileSummary::end`] derives it then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outcome: Option<End>,
 }
 
 impl ProjectileSummary {
+    /// Perforated, stopped or still moving at the end of the run.
+    pub fn end(&self) -> End {
+        self.outcome
+            .unwrap_or_else(|| End::of(self.perforated, self.v_final_m_s))
+    }
+
     /// How the run left the ball: perforated, rebounded, in contact / embedded, or "no contact" when
     /// the contact force never rose above zero (a ball at rest, or a run too short to reach the plate).
     pub fn status(&self) -> &'static str {
@@ -143,6 +155,10 @@ impl Summary {
                 max_force_n: sim.max_force_n(),
                 perforated: last.projectile.perforated,
                 rebounded: last.projectile.rebounded,
+                outcome: Some(End::of(
+                    last.projectile.perforated,
+                    -last.projectile.vz_m_s + 0.0,
+                )),
             },
             damage: last.damage,
             energy_j: last.energy,

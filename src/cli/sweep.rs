@@ -19,9 +19,9 @@ use super::CliError;
 use crate::config::{self, Scenario};
 use crate::export::tables::{write_keyed_sweep_csv, write_sweep_csv, SummaryRecord, SweepRow};
 use crate::export::{plot, write_atomic, Program};
-pub(super) use points::{run_points, Point, PoolArgs, PoolOptions};
+pub(super) use points::{run_points, status, Point, PoolArgs, PoolOptions, Status};
 
-use vary::{check_keys, grid, parse_vary, point_label, VELOCITY_KEY};
+pub(super) use vary::{check_keys, grid, parse_vary, point_label, VELOCITY_KEY};
 pub(super) use vary::{number_text, Vary};
 pub(super) use velocities::{parse_velocities, velocity_label};
 

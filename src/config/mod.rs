@@ -209,7 +209,7 @@ pub fn parse(
             field: position
                 .and_then(|(line, _)| key_at(text, line))
                 .unwrap_or_default(),
-            message: clip_to(e.message().trim(), MESSAGE_CHARS),
+            message: text::clip_message(e.message().trim(), MESSAGE_CHARS),
         }
     })?;
     for set in overrides {
@@ -229,7 +229,7 @@ fn apply_override(spec: PresetFile, set: &str) -> Result<PresetFile, ConfigError
         origin: format!("--set {}", clip(set)),
         position: None,
         field: clip(field),
-        message: clip_to(&message, MESSAGE_CHARS),
+        message: text::clip_message(&message, MESSAGE_CHARS),
     };
     let Some((key, raw)) = set.split_once('=') else {
         return Err(err("", "expected SECTION.KEY=VALUE".to_string()));

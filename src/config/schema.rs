@@ -309,12 +309,75 @@ impl Default for ProjectileSpec {
     }
 }
 
+/// `run.dt_s`: a time step in seconds, or `"auto"`: 0.8 × Δt_crit of the case, found when the run
+/// starts (docs/MODEL.md §6), for a damping χ or a spacing that needs a smaller step than a preset's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeStep {
+    /// Δt (s).
+    Seconds(f64),
+    /// 0.8 × Δt_crit.
+    Auto,
+}
+
+impl TimeStep {
+    /// Δt (s) when given as a number.
+    pub fn seconds(self) -> Option<f64> {
+        match self {
+            TimeStep::Seconds(s) => Some(s),
+            TimeStep::Auto => None,
+        }
+    }
+}
+
+impl From<f64> for TimeStep {
+    fn from(s: f64) -> TimeStep {
+        TimeStep::Seconds(s)
+    }
+}
+
+impl Serialize for TimeStep {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            TimeStep::Seconds(v) => s.serialize_f64(*v),
+            TimeStep::Auto => s.serialize_str("auto"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for TimeStep {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<TimeStep, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = TimeStep;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a time step in s (e.g. 5e-8) or \"auto\" (0.8 × Δt_crit)")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<TimeStep, E> {
+                Ok(TimeStep::Seconds(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<TimeStep, E> {
+                Ok(TimeStep::Seconds(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<TimeStep, E> {
+                Ok(TimeStep::Seconds(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<TimeStep, E> {
+                match v {
+                    "auto" => Ok(TimeStep::Auto),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// `[run]`: time stepping.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RunSpec {
-    /// Time step Δt (s).
-    pub dt_s: f64,
+    /// Time step Δt (s), or `"auto"` (0.8 × Δt_crit).
+    pub dt_s: TimeStep,
     /// Simulated duration (s); `None` picks the docs/MODEL.md §8 default.
     pub end_time_s: Option<f64>,
     /// Stop once the projectile has been out of contact and no bond has broken for 20 µs.
@@ -328,7 +391,7 @@ pub struct RunSpec {
 impl Default for RunSpec {
     fn default() -> Self {
         RunSpec {
-            dt_s: 2e-7,
+            dt_s: TimeStep::Seconds(2e-7),
             end_time_s: None,
             early_stop: false,
             allow_unstable_dt: false,

@@ -37,6 +37,16 @@ pub fn clip_to(text: &str, max: usize) -> String {
     format!("{head}… ({n} characters)")
 }
 
+/// A message cut to `max` characters like [`clip_to`], except for a list of the valid keys
+/// (`…, expected one of `a`, `b`, …`), which is the program's own text and is kept whole: a user who
+/// mistyped a key needs all of them (issue 19, item 13).
+pub fn clip_message(message: &str, max: usize) -> String {
+    match message.find("expected one of ") {
+        Some(at) => format!("{}{}", clip_to(&message[..at], max), &message[at..]),
+        None => clip_to(message, max),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -61,5 +71,18 @@ mod tests {
         let c = clip(&long);
         assert!(c.len() < 100, "{c}");
         assert!(c.ends_with("… (300000 characters)"), "{c}");
+    }
+
+    #[test]
+    fn a_list_of_valid_keys_is_not_cut() {
+        let keys: Vec<String> = (0..40).map(|k| format!("`fiber_key_{k}`")).collect();
+        let m = format!("unknown field `x`, expected one of {}", keys.join(", "));
+        let c = clip_message(&m, 240);
+        assert_eq!(c, m);
+        assert!(c.ends_with("`fiber_key_39`"));
+        // The user's part before it is still cut.
+        let long = format!("unknown field `{}`, expected one of `a`", "y".repeat(500));
+        let c = clip_message(&long, 60);
+        assert!(c.contains(" characters)") && c.ends_with("expected one of `a`"), "{c}");
     }
 }

@@ -378,12 +378,16 @@ fn projectile(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
 /// [`default_end_time`]), the step-count guard and the sampling interval; fills in `end_time_s`.
 fn run(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
     let r = spec.run.clone();
-    c.range("run.dt_s", r.dt_s, 0.0, false, 1e-4, "s")?;
+    // "auto" is 0.8 Δt_crit, found when the run starts; the step guard then applies to the run.
+    let dt = r.dt_s.seconds();
+    if let Some(dt) = dt {
+        c.range("run.dt_s", dt, 0.0, false, 1e-4, "s")?;
+    }
     let end = r.end_time_s.unwrap_or_else(|| default_end_time(spec));
     c.range("run.end_time_s", end, 0.0, false, 1.0, "s")?;
-    if end / r.dt_s > 1e8 {
+    if let Some(dt) = dt.filter(|&dt| end / dt > 1e8) {
         let field = c.blame(&["run.dt_s", "run.end_time_s"]);
-        let steps = (end / r.dt_s).round();
+        let steps = (end / dt).round();
         return Err(c.fail(
             field,
             format!(
@@ -394,7 +398,7 @@ fn run(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
                 } else {
                     format!("about {steps:.0e}")
                 },
-                num(r.dt_s)
+                num(dt)
             ),
         ));
     }

@@ -102,18 +102,43 @@ fn heat_map(
     cols_axis: &Axis,
     cells: &[(Vec<usize>, SweepRow)],
 ) -> Result<(), Box<dyn std::error::Error>> {
+    let total = |r: &SweepRow| r.top_area_mm2 + r.bottom_area_mm2;
+    let cells: Vec<(Vec<usize>, f64, String)> = cells
+        .iter()
+        .map(|(i, r)| {
+            let text = format!("{}{}", tick(total(r)), if r.perforated { " P" } else { "" });
+            (i.clone(), total(r), text)
+        })
+        .collect();
+    heat_cells(
+        svg,
+        &format!("{title} (top + bottom, mm²)"),
+        rows_axis,
+        cols_axis,
+        &cells,
+    )
+}
+
+/// A heat map of one value per cell: the first key down the rows (y), the second across (x), each
+/// cell coloured by its value (viridis, 0 to the largest) and labelled with its text.
+fn heat_cells(
+    svg: &mut String,
+    caption: &str,
+    rows_axis: &Axis,
+    cols_axis: &Axis,
+    cells: &[(Vec<usize>, f64, String)],
+) -> Result<(), Box<dyn std::error::Error>> {
     let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
     root.fill(&WHITE)?;
     let (nx, ny) = (cols_axis.values.len().max(1), rows_axis.values.len().max(1));
-    let total = |r: &SweepRow| r.top_area_mm2 + r.bottom_area_mm2;
     let max = cells
         .iter()
-        .map(|(_, r)| total(r))
+        .map(|c| c.1)
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max)
         .max(1e-9);
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{title} (top + bottom, mm²)"), (FONT, 18))
+        .caption(caption, (FONT, 18))
         .margin(18)
         .x_label_area_size(56)
         .y_label_area_size(110)
@@ -138,18 +163,16 @@ fn heat_map(
         .x_label_formatter(&|v| name(cols_axis, *v))
         .y_label_formatter(&|v| name(rows_axis, *v))
         .draw()?;
-    for (index, row) in cells {
+    for (index, value, text) in cells {
         let (i, j) = (index[1] as f64, index[0] as f64);
-        let value = total(row);
         let c = colorous::VIRIDIS.eval_continuous((value / max).clamp(0.0, 1.0));
         chart.draw_series(std::iter::once(Rectangle::new(
             [(i, j), (i + 1.0, j + 1.0)],
             RGBColor(c.r, c.g, c.b).filled(),
         )))?;
         let ink = if value / max > 0.6 { BLACK } else { WHITE };
-        let text = format!("{}{}", tick(value), if row.perforated { " P" } else { "" });
         chart.draw_series(std::iter::once(Text::new(
-            text,
+            text.clone(),
             (i + 0.5, j + 0.5),
             (FONT, 15)
                 .into_font()
@@ -159,6 +182,36 @@ fn heat_map(
     }
     root.present()?;
     Ok(())
+}
+
+/// Writes `grid.svg` and `grid.png` of `paper --grid` into `dir`, atomically: a heat map of one value
+/// per combination (the score), the first key down the rows and the second across; one key gives a
+/// single row. `cells` holds the value index of each key, the value and the cell's text.
+pub fn write_grid_plot(
+    dir: &Path,
+    title: &str,
+    axes: &[Axis],
+    cells: &[(Vec<usize>, f64, String)],
+) -> io::Result<()> {
+    let mut svg = String::new();
+    let one = Axis {
+        label: String::new(),
+        values: vec![String::new()],
+        numbers: None,
+    };
+    let drawn = match axes {
+        [x] => {
+            let cells: Vec<(Vec<usize>, f64, String)> = cells
+                .iter()
+                .map(|(i, v, t)| (vec![0, i[0]], *v, t.clone()))
+                .collect();
+            heat_cells(&mut svg, title, &one, x, &cells)
+        }
+        [y, x] => heat_cells(&mut svg, title, y, x, cells),
+        _ => return Err(io::Error::other("a grid plot has one or two keys")),
+    };
+    drawn.map_err(|e| io::Error::other(format!("cannot draw the grid plot: {e}")))?;
+    write_svg_and_png(dir, "grid", &svg)
 }
 
 /// Writes `sweep.svg` and `sweep.png` into `dir`, atomically.

@@ -26,6 +26,12 @@ pub struct SummaryRecord {
     pub nodes: usize,
     /// Steps taken.
     pub steps: u64,
+    /// Time step Δt (s).
+    #[serde(default)]
+    pub dt_s: f64,
+    /// Planned end of the run (s).
+    #[serde(default)]
+    pub end_time_s: f64,
     /// Simulated time reached (s).
     pub time_s: f64,
     /// Wall time of the time loop (s).

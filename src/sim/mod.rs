@@ -265,7 +265,12 @@ impl Simulation {
             (None, None) => Stability::of_with(&body, chi, &mut hook),
         }
         .ok_or(SimError::Cancelled)?;
-        let dt = spec.run.dt_s;
+        // `run.dt_s = "auto"`: the largest step the check below allows (docs/MODEL.md §6).
+        let dt = spec
+            .run
+            .dt_s
+            .seconds()
+            .unwrap_or(0.8 * stability.dt_crit_s);
         if dt > 0.8 * stability.dt_crit_s && !spec.run.allow_unstable_dt {
             return Err(SimError::UnstableStep {
                 dt_s: dt,

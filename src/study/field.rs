@@ -25,7 +25,10 @@ pub struct Node {
     pub damage: f64,
 }
 
-/// The damage field of one plate.
+/// What the measures read of a plate's damage: its two faces node by node and its edge slice cell by
+/// cell. Built from every node (`damage.csv`, [`Field::from_nodes`]) or from the grids of one frame of
+/// `frames.bin` (the top and bottom layers one cell per node, the edge slice as the run drew it), which
+/// is what lets a run be read at any of its sample times.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Field {
     /// Lattice spacing a (m).
@@ -34,10 +37,13 @@ pub struct Field {
     pub radius_m: f64,
     /// Horizon δ (m).
     pub horizon_m: f64,
-    /// Node layers through the thickness.
-    pub n_layers: usize,
-    /// Every node.
-    pub nodes: Vec<Node>,
+    /// The top layer's nodes (layer = top).
+    pub top: Vec<Node>,
+    /// The bottom layer's nodes (layer 0).
+    pub bottom: Vec<Node>,
+    /// The edge slice's cells (angular bin × layer), each the largest φ of its nodes; NaN for a cell
+    /// without nodes.
+    pub edge_cells: Vec<f64>,
 }
 
 /// Damaged areas at one threshold (mm²), as in docs/MODEL.md §7.
@@ -67,22 +73,32 @@ impl Field {
         (self.radius_m - 2.0 * self.horizon_m) / self.spacing_m
     }
 
-    /// Damaged areas at threshold `phi_c`.
-    pub fn areas(&self, phi_c: f64) -> Areas {
-        let a2 = (self.spacing_m * 1e3).powi(2);
-        let top = self.n_layers.saturating_sub(1);
-        let limit = self.edge_limit();
-        let mut out = Areas {
-            threshold: phi_c,
-            ..Areas::default()
+    /// The field of a plate with `n_layers` node layers from every node: the faces are layers 0 and
+    /// `n_layers − 1`, the edge slice the nodes with r > R − 2δ in angular bins of arc length a at
+    /// R − δ, exactly as `sim::observe` bins them.
+    pub fn from_nodes(
+        spacing_m: f64,
+        radius_m: f64,
+        horizon_m: f64,
+        n_layers: usize,
+        nodes: &[Node],
+    ) -> Field {
+        let mut f = Field {
+            spacing_m,
+            radius_m,
+            horizon_m,
+            top: Vec::new(),
+            bottom: Vec::new(),
+            edge_cells: Vec::new(),
         };
-        let bins = (std::f64::consts::TAU * (self.radius_m - self.horizon_m) / self.spacing_m)
+        let top = n_layers.saturating_sub(1);
+        let limit = f.edge_limit();
+        let bins = (std::f64::consts::TAU * (radius_m - horizon_m) / spacing_m)
             .round()
             .max(1.0) as usize;
-        let mut cells = vec![f64::NAN; bins * self.n_layers];
-        for n in &self.nodes {
-            let r = Self::r_lattice(n);
-            if r > limit + RADIUS_TOL {
+        let mut cells = vec![f64::NAN; bins * n_layers];
+        for n in nodes {
+            if Self::r_lattice(n) > limit + RADIUS_TOL {
                 let theta = f64::from(n.j)
                     .atan2(f64::from(n.i))
                     .rem_euclid(std::f64::consts::TAU);
@@ -95,33 +111,49 @@ impl Field {
                     cell.max(n.damage)
                 };
             }
-            if n.damage < phi_c || (n.layer != 0 && n.layer != top) {
-                continue;
-            }
-            let centre = r < limit - RADIUS_TOL;
             if n.layer == top {
-                out.top_mm2 += a2;
-                if centre {
-                    out.top_centre_mm2 += a2;
-                }
+                f.top.push(*n);
             }
             if n.layer == 0 {
-                out.bottom_mm2 += a2;
-                if centre {
-                    out.bottom_centre_mm2 += a2;
-                }
+                f.bottom.push(*n);
             }
         }
-        out.edge_mm2 = a2 * cells.iter().filter(|&&v| v >= phi_c).count() as f64;
-        out
+        f.edge_cells = cells;
+        f
+    }
+
+    /// Damaged areas at threshold `phi_c`; at `f64::NEG_INFINITY` the geometric maxima (every cell of
+    /// every region counted).
+    pub fn areas(&self, phi_c: f64) -> Areas {
+        let a2 = (self.spacing_m * 1e3).powi(2);
+        let limit = self.edge_limit();
+        let face = |nodes: &[Node]| {
+            let (mut all, mut centre) = (0.0, 0.0);
+            for n in nodes.iter().filter(|n| n.damage >= phi_c) {
+                all += a2;
+                if Self::r_lattice(n) < limit - RADIUS_TOL {
+                    centre += a2;
+                }
+            }
+            (all, centre)
+        };
+        let (top_mm2, top_centre_mm2) = face(&self.top);
+        let (bottom_mm2, bottom_centre_mm2) = face(&self.bottom);
+        Areas {
+            threshold: phi_c,
+            top_mm2,
+            top_centre_mm2,
+            bottom_mm2,
+            bottom_centre_mm2,
+            edge_mm2: a2 * self.edge_cells.iter().filter(|&&v| v >= phi_c).count() as f64,
+        }
     }
 
     /// Mean φ of the top-face nodes with `r_lo ≤ r < r_hi` (m); NaN when there are none.
     pub fn top_mean(&self, r_lo: f64, r_hi: f64) -> f64 {
-        let top = self.n_layers.saturating_sub(1);
         let (lo, hi) = (r_lo / self.spacing_m, r_hi / self.spacing_m);
         let (mut sum, mut n) = (0.0, 0usize);
-        for node in self.nodes.iter().filter(|n| n.layer == top) {
+        for node in &self.top {
             let r = Self::r_lattice(node);
             if r >= lo - RADIUS_TOL && r < hi - RADIUS_TOL {
                 sum += node.damage;
@@ -148,11 +180,9 @@ impl Field {
     pub fn bottom_symmetry(&self, phi_c: f64) -> Symmetry {
         let limit = self.edge_limit();
         let set: std::collections::BTreeSet<(i32, i32)> = self
-            .nodes
+            .bottom
             .iter()
-            .filter(|n| {
-                n.layer == 0 && n.damage >= phi_c && Self::r_lattice(n) < limit - RADIUS_TOL
-            })
+            .filter(|n| n.damage >= phi_c && Self::r_lattice(n) < limit - RADIUS_TOL)
             .map(|n| (n.i, n.j))
             .collect();
         // The seven non-identity operations of the square's symmetry group D4.
@@ -246,13 +276,7 @@ mod tests {
                 }
             }
         }
-        Field {
-            spacing_m: 1e-3,
-            radius_m: f64::from(r) * 1e-3,
-            horizon_m: 2e-3,
-            n_layers: 2,
-            nodes,
-        }
+        Field::from_nodes(1e-3, f64::from(r) * 1e-3, 2e-3, 2, &nodes)
     }
 
     #[test]
@@ -269,6 +293,12 @@ mod tests {
         assert_eq!(a.edge_mm2, 1.0);
         // At φ_c = 0.6 the top node no longer counts.
         assert_eq!(f.areas(0.6).top_mm2, 0.0);
+        // The geometric maxima: every node of a face (π r² ≈ 317 nodes of a = 1 mm at r = 10a), every
+        // edge cell (bins round(2π(R − δ)/a) = 50 × 2 layers, each holding a node at this size).
+        let max = f.areas(f64::NEG_INFINITY);
+        assert_eq!(max.top_mm2, f.top.len() as f64);
+        assert_eq!(max.top_mm2, 317.0);
+        assert_eq!(max.edge_mm2, 100.0);
     }
 
     #[test]

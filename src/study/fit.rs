@@ -62,6 +62,26 @@ fn best_a(points: &[(f64, f64)], v_bl: f64, p: f64) -> (f64, f64) {
     (a, sse)
 }
 
+/// Which bounds of its search a fit sits on (issue 20, item 6): `p` at [`P_MIN`] or [`P_MAX`], `v_bl` at
+/// either end of the bracket `[lo, hi]` it was searched in. A fit at a bound is not a minimum of the
+/// least squares but the edge of the box, and says so in `limit.json` and the scorecard.
+pub fn at_bounds(f: &LambertJonas, lo: f64, hi: f64) -> Vec<String> {
+    let near = |x: f64, b: f64, span: f64| (x - b).abs() <= 1e-6 * span.max(1e-12);
+    let mut out = Vec::new();
+    if near(f.p, P_MIN, P_MAX - P_MIN) {
+        out.push(format!("p = {P_MIN} is the lowest exponent searched"));
+    }
+    if near(f.p, P_MAX, P_MAX - P_MIN) {
+        out.push(format!("p = {P_MAX} is the highest exponent searched"));
+    }
+    if near(f.v_bl_m_s, lo, hi - lo) {
+        out.push(format!("v_bl = {lo} m/s is the bracket's lower end"));
+    } else if near(f.v_bl_m_s, hi, hi - lo) {
+        out.push(format!("v_bl = {hi} m/s is the bracket's upper end"));
+    }
+    out
+}
+
 /// Fits `(v, v_r)` pairs of perforating probes with `v_bl` searched in `[lo, hi]` (the bracket of
 /// the bisection, `hi` at most the slowest perforating probe). `None` with fewer than three points
 /// (three parameters) or an empty interval.
@@ -157,5 +177,24 @@ mod tests {
             .residual(40.0),
             0.0
         );
+    }
+
+    #[test]
+    fn a_fit_at_a_bound_is_flagged() {
+        let f = LambertJonas {
+            v_bl_m_s: 50.0,
+            a: 1.0,
+            p: P_MAX,
+            rms_m_s: 0.0,
+        };
+        let b = at_bounds(&f, 50.0, 55.0);
+        assert_eq!(b.len(), 2, "{b:?}");
+        assert!(b[0].contains("highest exponent") && b[1].contains("lower end"));
+        let inside = LambertJonas {
+            v_bl_m_s: 52.0,
+            p: 2.5,
+            ..f
+        };
+        assert!(at_bounds(&inside, 50.0, 55.0).is_empty());
     }
 }

@@ -1,5 +1,6 @@
-//! The reproduction study of the paper (issue 8): the fifteen statements and their rules, the
-//! measures they are decided on, bisection for ballistic limits and the Lambert–Jonas fit.
+//! The reproduction study of the paper (issues 8 and 20): the fifteen statements and their rules, the
+//! evidence they are decided on (measured once, committed, rescored without runs), the three outcomes of a
+//! run, bisection for ballistic limits and the Lambert–Jonas fit.
 //!
 //! Pure functions on plain data, free of I/O, so each rule can be tested on synthetic results; the
 //! `paper` and `ballistic-limit` commands read runs from disk and call these.
@@ -7,4 +8,5 @@
 pub mod bisect;
 pub mod field;
 pub mod fit;
+pub mod outcome;
 pub mod rules;

@@ -1,12 +1,20 @@
-//! The fifteen statements of the paper (Sun & Huang 2016; docs/MODEL.md §9 and issue 8) and the rule that
-//! decides each one from measured numbers. The rules are the same for every hypothesis: a hypothesis
-//! changes the runs, never the rules. docs/PAPER-STUDY.md gives the same rules in prose.
+//! The fifteen statements of the paper (Sun & Huang 2016; docs/MODEL.md §9, issues 8 and 20) and the rule
+//! that decides each one from measured numbers. The rules are the same for every hypothesis: a hypothesis
+//! changes the runs, never the rules. docs/PAPER-STUDY.md gives the same rules in prose, and lists every
+//! change made to them with its effect on every card.
+//!
+//! The rules read only an [`Evidence`]: the numbers measured from the runs (`evidence.json`, committed
+//! beside every scorecard), so a scorecard is recomputed from its evidence without a run, and
+//! [`version`] (a digest of the rule table below, thresholds included) names the rules that decided it.
 //!
 //! Conventions of every rule:
 //! - "damaged" means an area of at least [`A_MIN`] = 1 mm² (four lattice cells at a = 0.5 mm), "not
 //!   damaged" less than that;
 //! - "centre" is r < R − 2δ, "edge" the edge slice (the unrolled ring r > R − 2δ), "top" and "bottom"
 //!   the whole top and bottom node layers (docs/MODEL.md §7), all at the scorecard's threshold φ_c;
+//! - a run ends perforated, stopped or still moving into the plate ([`End`]): "perforated" and "not
+//!   perforated" are read at the end of the run (or at the reading's time), as the paper's pictures show
+//!   the end of its runs; the cards say which unperforated balls were stopped and which not yet through;
 //! - a case that is missing (its run failed) makes every statement that needs it "not reproduced".
 
 use std::collections::BTreeMap;
@@ -14,13 +22,17 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::field::{Areas, Ring, Symmetry};
+use super::outcome::End;
 
 /// Smallest area that counts as damage (mm²).
 pub const A_MIN: f64 = 1.0;
-/// Smallest D4 Jaccard overlap of a "4-fold symmetric" bottom pattern.
+/// Smallest D4 Jaccard overlap of a "4-fold symmetric" bottom pattern (a sanity check of the lattice
+/// and the measure: an exactly D4-symmetric lattice and load give 1).
 pub const SYMMETRY_MIN: f64 = 0.8;
 /// Smallest reach ratio (largest / smallest radial reach over 16 sectors) of a "cross-star".
 pub const STAR_MIN: f64 = 1.5;
+/// Smallest margin between the annulus's and the contact patch's mean φ of a "ring".
+pub const RING_MARGIN: f64 = 0.1;
 
 /// The three plates of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -54,6 +66,11 @@ impl Plate {
             Plate::Lam0 => "(0)6",
             Plate::Lam45 => "(±45/0)s",
         }
+    }
+
+    /// The plate of a short name.
+    pub fn parse(name: &str) -> Option<Plate> {
+        Plate::ALL.into_iter().find(|p| p.name() == name)
     }
 }
 
@@ -95,6 +112,21 @@ impl Case {
             Bonds::Pmb => format!("{}-pmb-{}", self.plate.name(), self.velocity_m_s),
         }
     }
+
+    /// The case of a label written by [`Case::label`].
+    pub fn parse(label: &str) -> Option<Case> {
+        let (rest, v) = label.rsplit_once('-')?;
+        let velocity_m_s = v.parse().ok()?;
+        let (plate, bonds) = match rest.strip_suffix("-pmb") {
+            Some(p) => (p, Bonds::Pmb),
+            None => (rest, Bonds::Rate),
+        };
+        Some(Case {
+            plate: Plate::parse(plate)?,
+            bonds,
+            velocity_m_s,
+        })
+    }
 }
 
 /// Onset times (s) of damage ≥ [`A_MIN`] in a run's time series (top, bottom, edge slice).
@@ -122,42 +154,123 @@ impl Onset {
     }
 }
 
-/// What the rules need of one finished run.
+/// The energy budget of a run at the time it is read (J; docs/MODEL.md §7).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Energies {
+    /// The ball's kinetic energy at impact.
+    pub projectile_kinetic_initial: f64,
+    /// The ball's kinetic energy.
+    pub projectile_kinetic: f64,
+    /// The plate's kinetic energy.
+    pub plate_kinetic: f64,
+    /// Elastic energy of the intact bonds.
+    pub strain: f64,
+    /// Elastic energy carried away by broken bonds.
+    pub broken_bonds: f64,
+    /// Dissipated by bond damping.
+    pub damping: f64,
+    /// Stored in the contact.
+    pub contact: f64,
+}
+
+/// What the rules need of one run, read at its end (or at the reading's time).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
-    /// Final damaged areas at the scorecard's threshold.
+    /// Time the run was read at (s): its end, or the reading's run length.
+    pub time_s: f64,
+    /// Damaged areas at the scorecard's threshold.
     pub areas: Areas,
-    /// The ball's centre passed below the bottom face.
-    pub perforated: bool,
-    /// Final ball velocity along its travel (m/s).
+    /// The geometric maxima of the same areas (every cell of the region damaged), e.g. the edge slice's
+    /// bins × layers × a².
+    pub max_areas: Areas,
+    /// Perforated, stopped or still moving.
+    pub end: End,
+    /// Ball velocity along its travel (m/s; negative = rebounding).
     pub residual_m_s: f64,
+    /// First sampled time with the ball's centre below the bottom face (s).
+    pub perforation_time_s: Option<f64>,
     /// Top-face ring test.
     pub ring: Ring,
     /// Bottom-face symmetry test.
     pub symmetry: Symmetry,
-    /// Damage onset times from the time series.
+    /// Damage onset times from the time series (at the run's own φ_c).
     pub onset: Onset,
+    /// The energy budget.
+    pub energy_j: Energies,
 }
 
-/// The bracket of a plate's ballistic limit: the highest velocity that did not perforate (0 when
-/// every probe perforated) and the lowest that did (∞ when none did).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// One ballistic-limit probe as the rules see it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LimitProbe {
+    /// Impact velocity (m/s).
+    pub velocity_m_s: f64,
+    /// Perforated, stopped or still moving at the end of its (possibly extended) run.
+    pub end: End,
+    /// Ball velocity along its travel at the end (m/s).
+    pub residual_m_s: f64,
+    /// Its damaged areas at the scorecard's threshold (statement 14's sweep).
+    pub areas: Areas,
+    /// The run, by its label in the store.
+    pub run: String,
+}
+
+/// A plate's ballistic-limit search: the bracket of decided outcomes, or why there is none.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Limit {
-    /// Highest velocity that did not perforate (m/s; 0 when every probe perforated).
+    /// Highest velocity that stopped the ball (m/s; 0 when every probe perforated).
     pub lo_m_s: f64,
-    /// Lowest velocity that perforated (m/s; ∞ when none did).
+    /// Lowest velocity that perforated (m/s; ∞, written `null`, when none did).
+    #[serde(with = "infinite_as_null")]
     pub hi_m_s: f64,
+    /// Why the search did not bracket the limit (range too narrow, or a probe undecided).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// The velocity of a probe inside the bracket whose ball was still moving at the end of a run
+    /// that could not be made longer (m/s): the bracket decides nothing then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub undecided_m_s: Option<f64>,
+    /// Every probe, by velocity (the table cases of the plate included).
+    pub probes: Vec<LimitProbe>,
+}
+
+/// `f64::INFINITY` as JSON `null` (JSON has no infinity) and back.
+mod infinite_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
 }
 
 /// Everything the statements are decided on.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Evidence {
-    /// Every scored case.
-    pub cases: BTreeMap<Case, Outcome>,
+    /// Every scored case, by [`Case::label`].
+    pub cases: BTreeMap<String, Outcome>,
     /// Velocities of the Fig. 9 series ((±45/0)s, rate-dependent), ascending.
     pub fig9_velocities: Vec<u32>,
-    /// Ballistic-limit brackets.
-    pub limits: BTreeMap<Plate, Limit>,
+    /// Ballistic-limit searches, by [`Plate::name`].
+    pub limits: BTreeMap<String, Limit>,
+}
+
+impl Evidence {
+    /// The outcome of a case.
+    pub fn case(&self, case: Case) -> Option<&Outcome> {
+        self.cases.get(&case.label())
+    }
+
+    /// A plate's limit search.
+    pub fn limit(&self, plate: Plate) -> Option<&Limit> {
+        self.limits.get(plate.name())
+    }
 }
 
 /// One decided statement.
@@ -197,7 +310,7 @@ const STATEMENTS: [Rule; 15] = [
     },
     Rule {
         text: "Table 1: its bottom damage is a cross-star with the lattice's 4-fold symmetry.",
-        rule: "iso-60: bottom-centre damage (φ ≥ φ_c, r < R − 2δ) ≥ 1 mm², its smallest Jaccard overlap with its images under the 7 non-identity symmetries of the square ≥ 0.8, and its largest/smallest radial reach over 16 angular sectors ≥ 1.5 (arms, not a disc)",
+        rule: "iso-60: bottom-centre damage (φ ≥ φ_c, r < R − 2δ) ≥ 1 mm² and its largest/smallest radial reach over 16 angular sectors ≥ 1.5 (arms, not a disc). Sanity check, not evidence: its smallest Jaccard overlap with its images under the 7 non-identity symmetries of the square ≥ 0.8 (the lattice and the load are exactly 4-fold symmetric, so this half cannot fail unless the code breaks the symmetry)",
         decide: iso_bottom_cross_star,
     },
     Rule {
@@ -212,12 +325,12 @@ const STATEMENTS: [Rule; 15] = [
     },
     Rule {
         text: "Tables 1–3: no plate is perforated at 60 or 100 m/s.",
-        rule: "iso, lam0, lam45 at 60 and 100 m/s: none perforated (ball centre never below the bottom face)",
+        rule: "iso, lam0, lam45 at 60 and 100 m/s: none perforated at the end of the run (stopped or still moving; the card says which)",
         decide: none_perforated_below_200,
     },
     Rule {
         text: "Table 2: every damaged area grows from 60 to 100 m/s.",
-        rule: "each plate, each of top, bottom and edge slice that is ≥ 1 mm² at 60 or 100 m/s: area(100) > area(60)",
+        rule: "each plate, each of top, bottom and edge slice that is ≥ 1 mm² at 60 or 100 m/s: area(100) > area(60), or area(100) is the region's geometric maximum (every cell damaged: it cannot grow; the edge slice's is bins × layers × a², 348 mm² on the paper's plates)",
         decide: damage_grows_60_to_100,
     },
     Rule {
@@ -227,12 +340,12 @@ const STATEMENTS: [Rule; 15] = [
     },
     Rule {
         text: "Table 2: top damage is a ring around the contact zone.",
-        rule: "each plate at 100 m/s: mean φ of top-face nodes with r < Rp/2 (the contact patch) < mean φ of top-face nodes with Rp/2 ≤ r < Rp (the annulus around it)",
+        rule: "each plate at 100 m/s, top-face nodes: the contact patch (r < Rp/2) is not itself destroyed (its mean φ < φ_c) and the annulus around it (Rp/2 ≤ r < Rp) is more damaged by a margin (mean φ(annulus) − mean φ(patch) ≥ 0.1)",
         decide: top_ring,
     },
     Rule {
         text: "Table 3: all three plates are perforated at 200 m/s.",
-        rule: "iso, lam0, lam45 at 200 m/s: all perforated",
+        rule: "iso, lam0, lam45 at 200 m/s: all perforated at the end of the run",
         decide: all_perforated_at_200,
     },
     Rule {
@@ -256,27 +369,52 @@ const STATEMENTS: [Rule; 15] = [
         decide: pmb_above_rate,
     },
     Rule {
-        text: "Text: in the isotropic plate at 60 m/s damage appears first at the edge, then the bottom, then the top (onset times from the time series).",
-        rule: "iso-60 time series at the run's own φ_c (onset = first sample with area ≥ 1 mm²): t(edge slice) < t(bottom) < t(top), all three present",
-        decide: onset_edge_bottom_top,
+        text: "Abstract: with the impacting velocity increasing gradually, damage occurs first at the edge, then on the bottom surface, finally on the top surface.",
+        rule: "each plate, over every rate-dependent run of it in the card (the table cases, the Fig. 9 series and the ballistic-limit probes: a low-velocity sweep): the lowest velocity with edge slice ≥ 1 mm² < the lowest with bottom-centre ≥ 1 mm² < the lowest with top-centre ≥ 1 mm² (a region never damaged counts as later than every velocity run, and two regions never damaged are not ordered)",
+        decide: velocity_order_edge_bottom_top,
     },
     Rule {
         text: "Text: strength order (±45/0)s > (0)6 > isotropic (by ballistic limit).",
-        rule: "ballistic-limit brackets [highest not perforating, lowest perforating]: lo(lam45) ≥ hi(lam0) and lo(lam0) ≥ hi(iso)",
+        rule: "ballistic-limit brackets of decided outcomes [highest stopped, lowest perforated]: lo(lam45) ≥ hi(lam0) and lo(lam0) ≥ hi(iso); a search left undecided by a ball still moving at the end of a run that cannot be made longer decides nothing",
         decide: strength_order,
     },
 ];
 
+/// The digest of the rule table that names the rules of a scorecard: FNV-1a (64 bit) over every
+/// statement's text and rule and the thresholds, as 16 hex digits. A change of a rule's words or of a
+/// threshold gives another version; the CI test rescores every committed card with the current rules.
+pub fn version() -> String {
+    let mut text = format!(
+        "A_MIN={A_MIN};SYMMETRY_MIN={SYMMETRY_MIN};STAR_MIN={STAR_MIN};RING_MARGIN={RING_MARGIN}\n"
+    );
+    for (k, r) in STATEMENTS.iter().enumerate() {
+        text.push_str(&format!("{}|{}|{}\n", k + 1, r.text, r.rule));
+    }
+    format!("{:016x}", fnv1a(text.as_bytes()))
+}
+
+/// FNV-1a (64 bit): a digest that is stable across runs, machines and Rust versions (std's hasher is
+/// not), for names of runs and of rule versions.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
 /// Collects numbers and the missing cases while a rule runs.
 struct Ctx<'a> {
     ev: &'a Evidence,
+    phi_c: f64,
     numbers: BTreeMap<String, f64>,
     missing: Vec<String>,
 }
 
 impl<'a> Ctx<'a> {
     fn get(&mut self, case: Case) -> Option<&'a Outcome> {
-        let o = self.ev.cases.get(&case);
+        let o = self.ev.case(case);
         if o.is_none() {
             self.missing.push(case.label());
         }
@@ -295,15 +433,16 @@ impl<'a> Ctx<'a> {
     }
 }
 
-/// Decides all fifteen statements.
-pub fn score(ev: &Evidence) -> Vec<Statement> {
-    (1..=15).map(|id| decide(ev, id)).collect()
+/// Decides all fifteen statements at the damage threshold `phi_c` the evidence was measured at.
+pub fn score(ev: &Evidence, phi_c: f64) -> Vec<Statement> {
+    (1..=15).map(|id| decide(ev, phi_c, id)).collect()
 }
 
-fn decide(ev: &Evidence, id: u32) -> Statement {
+fn decide(ev: &Evidence, phi_c: f64, id: u32) -> Statement {
     let statement = &STATEMENTS[id as usize - 1];
     let mut c = Ctx {
         ev,
+        phi_c,
         numbers: BTreeMap::new(),
         missing: Vec::new(),
     };
@@ -366,12 +505,12 @@ fn iso_damaged_everywhere(c: &mut Ctx) -> Option<bool> {
     Some(e? >= A_MIN && t? >= A_MIN && b? >= A_MIN)
 }
 
-/// Statement 2.
+/// Statement 2: the star decides, the symmetry is a sanity check that must hold too.
 fn iso_bottom_cross_star(c: &mut Ctx) -> Option<bool> {
     let k = Case::rate(Plate::Iso, 60);
     let b = c.area(k, "bottom-centre", bottom_centre)?;
     let s = c.get(k)?.symmetry;
-    c.note("iso-60 bottom-centre min D4 Jaccard", s.min_jaccard);
+    c.note("iso-60 bottom-centre min D4 Jaccard (sanity check)", s.min_jaccard);
     c.note("iso-60 bottom-centre reach ratio", s.reach_ratio);
     Some(b >= A_MIN && s.min_jaccard >= SYMMETRY_MIN && s.reach_ratio >= STAR_MIN)
 }
@@ -388,23 +527,20 @@ fn lam45_edge_only(c: &mut Ctx) -> Option<bool> {
     Some(e? >= A_MIN && t? < A_MIN && b? < A_MIN)
 }
 
-/// Every plate at each of `speeds` perforated (`want`) or not, with the numbers noted.
+/// Every plate at each of `speeds` perforated (`want`) or not at the end of its run, with the
+/// outcomes noted.
 fn perforation_at(c: &mut Ctx, speeds: &[u32], want: bool) -> Option<bool> {
     let mut all = Some(true);
     for p in Plate::ALL {
         for &v in speeds {
             let k = Case::rate(p, v);
-            let ok = c
-                .get(k)
-                .map(|o| (o.perforated, o.residual_m_s))
-                .map(|(perf, vr)| {
-                    c.note(
-                        format!("{} perforated", k.label()),
-                        f64::from(u8::from(perf)),
-                    );
-                    c.note(format!("{} residual velocity", k.label()), vr);
-                    perf == want
-                });
+            let ok = c.get(k).map(|o| (o.end, o.residual_m_s)).map(|(end, vr)| {
+                let l = k.label();
+                c.note(format!("{l} perforated"), f64::from(u8::from(end == End::Perforated)));
+                c.note(format!("{l} still moving"), f64::from(u8::from(end == End::Moving)));
+                c.note(format!("{l} residual velocity"), vr);
+                (end == End::Perforated) == want
+            });
             all = and(all, ok);
         }
     }
@@ -421,7 +557,7 @@ fn all_perforated_at_200(c: &mut Ctx) -> Option<bool> {
     perforation_at(c, &[200], true)
 }
 
-/// Statement 6.
+/// Statement 6: an area at its geometric maximum at 100 m/s cannot grow and counts as not shrinking.
 fn damage_grows_60_to_100(c: &mut Ctx) -> Option<bool> {
     each_plate(c, |c, p| {
         let mut ok = Some(true);
@@ -432,7 +568,14 @@ fn damage_grows_60_to_100(c: &mut Ctx) -> Option<bool> {
         ] {
             let lo = c.area(Case::rate(p, 60), name, pick);
             let hi = c.area(Case::rate(p, 100), name, pick);
-            let grows = lo.zip(hi).map(|(lo, hi)| lo.max(hi) < A_MIN || hi > lo);
+            let max = c.get(Case::rate(p, 100)).map(|o| pick(&o.max_areas));
+            if let Some(m) = max {
+                c.note(format!("{} {name} maximum", p.name()), m);
+            }
+            let grows = lo
+                .zip(hi)
+                .zip(max)
+                .map(|((lo, hi), max)| lo.max(hi) < A_MIN || hi > lo || hi >= max);
             ok = and(ok, grows);
         }
         ok
@@ -451,14 +594,14 @@ fn bottom_centre_above_top_centre(c: &mut Ctx) -> Option<bool> {
     })
 }
 
-/// Statement 8.
+/// Statement 8: an intact (on average undamaged) patch inside a more damaged annulus.
 fn top_ring(c: &mut Ctx) -> Option<bool> {
     each_plate(c, |c, p| {
         let k = Case::rate(p, 100);
         let r = c.get(k)?.ring;
         c.note(format!("{} top patch mean φ", k.label()), r.patch_mean);
         c.note(format!("{} top annulus mean φ", k.label()), r.annulus_mean);
-        Some(r.patch_mean < r.annulus_mean)
+        Some(r.patch_mean < c.phi_c && r.annulus_mean - r.patch_mean >= RING_MARGIN)
     })
 }
 
@@ -530,28 +673,61 @@ fn pmb_above_rate(c: &mut Ctx) -> Option<bool> {
     ok
 }
 
-/// Statement 14.
-fn onset_edge_bottom_top(c: &mut Ctx) -> Option<bool> {
-    let o = c.get(Case::rate(Plate::Iso, 60))?.onset;
-    let us = |t: Option<f64>| t.map_or(f64::NAN, |t| t * 1e6);
-    c.note("iso-60 onset edge (µs)", us(o.edge_s));
-    c.note("iso-60 onset bottom (µs)", us(o.bottom_s));
-    c.note("iso-60 onset top (µs)", us(o.top_s));
-    match (o.edge_s, o.bottom_s, o.top_s) {
-        (Some(e), Some(b), Some(t)) => Some(e < b && b < t),
-        _ => Some(false),
+/// A plate's low-velocity sweep: `(velocity, areas)` of every rate-dependent run of it in the
+/// evidence (cases and limit probes), by velocity, one per velocity.
+fn sweep(ev: &Evidence, plate: Plate) -> Vec<(f64, Areas)> {
+    let mut runs: Vec<(f64, Areas)> = ev
+        .cases
+        .iter()
+        .filter_map(|(label, o)| {
+            let k = Case::parse(label)?;
+            (k.plate == plate && k.bonds == Bonds::Rate).then(|| (f64::from(k.velocity_m_s), o.areas))
+        })
+        .collect();
+    if let Some(l) = ev.limit(plate) {
+        runs.extend(l.probes.iter().map(|p| (p.velocity_m_s, p.areas)));
     }
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    runs.dedup_by(|a, b| a.0 == b.0);
+    runs
+}
+
+/// Statement 14: the order in impact velocity in which the regions are first damaged.
+fn velocity_order_edge_bottom_top(c: &mut Ctx) -> Option<bool> {
+    each_plate(c, |c, p| {
+        let runs = sweep(c.ev, p);
+        if runs.is_empty() {
+            c.missing.push(format!("{} runs", p.name()));
+            return None;
+        }
+        let first = |pick: fn(&Areas) -> f64| {
+            runs.iter()
+                .find(|(_, a)| pick(a) >= A_MIN)
+                .map_or(f64::INFINITY, |r| r.0)
+        };
+        let (e, b, t) = (first(edge), first(bottom_centre), first(top_centre));
+        c.note(format!("{} lowest velocity run", p.name()), runs[0].0);
+        c.note(format!("{} runs in the sweep", p.name()), runs.len() as f64);
+        for (name, v) in [("edge", e), ("bottom-centre", b), ("top-centre", t)] {
+            c.note(format!("{} first {name} damage (m/s)", p.name()), v);
+        }
+        Some(e.is_finite() && e < b && b < t)
+    })
 }
 
 /// Statement 15.
 fn strength_order(c: &mut Ctx) -> Option<bool> {
     let mut get = |p: Plate| {
-        let l = c.ev.limits.get(&p).copied();
+        let l = c.ev.limit(p).cloned();
         match l {
             Some(l) => {
                 c.note(format!("{} limit bracket lo", p.name()), l.lo_m_s);
                 c.note(format!("{} limit bracket hi", p.name()), l.hi_m_s);
-                Some(l)
+                if let Some(v) = l.undecided_m_s {
+                    c.note(format!("{} undecided at (m/s)", p.name()), v);
+                    return Some(None);
+                }
+                Some(Some(l))
             }
             None => {
                 c.missing.push(format!("{} ballistic limit", p.name()));
@@ -560,25 +736,35 @@ fn strength_order(c: &mut Ctx) -> Option<bool> {
         }
     };
     let (i, l0, l45) = (get(Plate::Iso), get(Plate::Lam0), get(Plate::Lam45));
-    Some(l45?.lo_m_s >= l0?.hi_m_s && l0?.lo_m_s >= i?.hi_m_s)
+    let (Some(i), Some(l0), Some(l45)) = (i?, l0?, l45?) else {
+        return Some(false);
+    };
+    Some(l45.lo_m_s >= l0.hi_m_s && l0.lo_m_s >= i.hi_m_s)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn areas(top_c: f64, bottom_c: f64, edge: f64) -> Areas {
+        Areas {
+            threshold: 0.3,
+            top_mm2: top_c,
+            top_centre_mm2: top_c,
+            bottom_mm2: bottom_c,
+            bottom_centre_mm2: bottom_c,
+            edge_mm2: edge,
+        }
+    }
+
     fn outcome(top_c: f64, bottom_c: f64, edge: f64, perforated: bool) -> Outcome {
         Outcome {
-            areas: Areas {
-                threshold: 0.3,
-                top_mm2: top_c,
-                top_centre_mm2: top_c,
-                bottom_mm2: bottom_c,
-                bottom_centre_mm2: bottom_c,
-                edge_mm2: edge,
-            },
-            perforated,
-            residual_m_s: if perforated { 30.0 } else { 0.0 },
+            time_s: 3e-4,
+            areas: areas(top_c, bottom_c, edge),
+            max_areas: areas(1000.0, 1000.0, 348.0),
+            end: if perforated { End::Perforated } else { End::Stopped },
+            residual_m_s: if perforated { 30.0 } else { -1.0 },
+            perforation_time_s: perforated.then_some(1e-4),
             ring: Ring {
                 patch_mean: 0.1,
                 annulus_mean: 0.4,
@@ -593,36 +779,55 @@ mod tests {
                 bottom_s: Some(20e-6),
                 top_s: Some(30e-6),
             },
+            energy_j: Energies::default(),
         }
+    }
+
+    fn probe(v: f64, end: End, a: Areas) -> LimitProbe {
+        LimitProbe {
+            velocity_m_s: v,
+            end,
+            residual_m_s: 0.0,
+            areas: a,
+            run: format!("v{v}"),
+        }
+    }
+
+    fn limit(lo: f64, hi: f64, probes: Vec<LimitProbe>) -> Limit {
+        Limit {
+            lo_m_s: lo,
+            hi_m_s: hi,
+            error: None,
+            undecided_m_s: None,
+            probes,
+        }
+    }
+
+    fn get(ev: &mut Evidence, k: Case) -> &mut Outcome {
+        ev.cases.get_mut(&k.label()).expect("case")
     }
 
     /// Synthetic evidence shaped like the paper's statements, every one true.
     fn paper_like() -> Evidence {
         use Plate::*;
         let mut ev = Evidence::default();
-        let c = &mut ev.cases;
-        c.insert(Case::rate(Iso, 60), outcome(10.0, 20.0, 30.0, false));
-        c.insert(Case::rate(Iso, 100), outcome(15.0, 30.0, 40.0, false));
-        c.insert(Case::rate(Iso, 200), outcome(50.0, 60.0, 20.0, true));
-        c.insert(Case::rate(Lam0, 60), outcome(0.0, 20.0, 10.0, false));
-        c.insert(Case::rate(Lam0, 100), outcome(0.0, 30.0, 12.0, false));
-        c.insert(Case::rate(Lam0, 200), outcome(20.0, 60.0, 5.0, true));
-        c.insert(Case::rate(Lam45, 60), outcome(0.0, 0.5, 10.0, false));
-        c.insert(Case::rate(Lam45, 100), outcome(2.0, 10.0, 12.0, false));
-        c.insert(Case::rate(Lam45, 200), outcome(40.0, 90.0, 5.0, true));
+        let mut put = |k: Case, o: Outcome| ev.cases.insert(k.label(), o);
+        put(Case::rate(Iso, 60), outcome(10.0, 20.0, 30.0, false));
+        put(Case::rate(Iso, 100), outcome(15.0, 30.0, 40.0, false));
+        put(Case::rate(Iso, 200), outcome(50.0, 60.0, 20.0, true));
+        put(Case::rate(Lam0, 60), outcome(0.0, 20.0, 10.0, false));
+        put(Case::rate(Lam0, 100), outcome(0.0, 30.0, 12.0, false));
+        put(Case::rate(Lam0, 200), outcome(20.0, 60.0, 5.0, true));
+        put(Case::rate(Lam45, 60), outcome(0.0, 0.5, 10.0, false));
+        put(Case::rate(Lam45, 100), outcome(2.0, 10.0, 12.0, false));
+        put(Case::rate(Lam45, 200), outcome(40.0, 90.0, 5.0, true));
         // Fig. 9: top > bottom up to 160, then below; total peaks at 170.
         for (v, t, b) in [(30, 3.0, 1.0), (130, 50.0, 40.0), (170, 60.0, 80.0)] {
-            c.insert(Case::rate(Lam45, v), outcome(t, b, 5.0, false));
+            put(Case::rate(Lam45, v), outcome(t, b, 5.0, false));
         }
-        // Overwrite the table cases' top/bottom to fit Fig. 9 too.
-        for (v, t, b) in [(60, 5.0, 0.5), (100, 20.0, 10.0), (200, 40.0, 90.0)] {
-            let o = c.get_mut(&Case::rate(Lam45, v)).expect("case");
-            o.areas.top_mm2 = t;
-            o.areas.bottom_mm2 = b;
-        }
-        c.insert(Case::rate(Lam45, 140), outcome(10.0, 10.0, 1.0, false));
+        put(Case::rate(Lam45, 140), outcome(10.0, 10.0, 1.0, false));
         for v in [60, 100, 140] {
-            c.insert(
+            put(
                 Case {
                     plate: Lam45,
                     bonds: Bonds::Pmb,
@@ -631,34 +836,40 @@ mod tests {
                 outcome(100.0, 100.0, 1.0, false),
             );
         }
+        // Overwrite the table cases' top/bottom to fit Fig. 9 too.
+        for (v, t, b) in [(60, 5.0, 0.5), (100, 20.0, 10.0), (200, 40.0, 90.0)] {
+            let o = get(&mut ev, Case::rate(Lam45, v));
+            o.areas.top_mm2 = t;
+            o.areas.bottom_mm2 = b;
+        }
+        // Low-velocity probes: edge first, then bottom, then top (iso at 20, 30, 40 m/s).
+        let iso_probes = vec![
+            probe(20.0, End::Stopped, areas(0.0, 0.0, 5.0)),
+            probe(30.0, End::Stopped, areas(0.0, 2.0, 8.0)),
+            probe(40.0, End::Stopped, areas(2.0, 3.0, 9.0)),
+        ];
+        // (0)6 and (±45/0)s: their table cases order them already (lam0: top only at 200 m/s).
+        ev.limits.insert("iso".into(), limit(120.0, 130.0, iso_probes));
+        ev.limits.insert(
+            "lam0".into(),
+            limit(140.0, 150.0, vec![probe(20.0, End::Stopped, areas(0.0, 0.0, 2.0))]),
+        );
+        ev.limits.insert(
+            "lam45".into(),
+            limit(160.0, 170.0, vec![probe(20.0, End::Stopped, areas(0.0, 0.0, 2.0))]),
+        );
+        // (±45/0)s: no centre damage at 30 m/s, bottom-centre from 100 m/s, top-centre from 140 m/s.
+        let a = &mut get(&mut ev, Case::rate(Lam45, 30)).areas;
+        (a.top_centre_mm2, a.bottom_centre_mm2) = (0.0, 0.0);
+        get(&mut ev, Case::rate(Lam45, 100)).areas.top_centre_mm2 = 0.5;
+        get(&mut ev, Case::rate(Lam45, 130)).areas.top_centre_mm2 = 0.5;
         ev.fig9_velocities = vec![30, 60, 100, 130, 170, 200];
-        ev.limits.insert(
-            Iso,
-            Limit {
-                lo_m_s: 120.0,
-                hi_m_s: 130.0,
-            },
-        );
-        ev.limits.insert(
-            Lam0,
-            Limit {
-                lo_m_s: 140.0,
-                hi_m_s: 150.0,
-            },
-        );
-        ev.limits.insert(
-            Lam45,
-            Limit {
-                lo_m_s: 160.0,
-                hi_m_s: 170.0,
-            },
-        );
         ev
     }
 
     #[test]
     fn paper_like_evidence_reproduces_every_statement() {
-        let s = score(&paper_like());
+        let s = score(&paper_like(), 0.3);
         assert_eq!(s.len(), 15);
         for st in &s {
             assert!(st.reproduced, "{}: {:?}", st.id, st);
@@ -671,109 +882,45 @@ mod tests {
         use Plate::*;
         type Spoil = fn(&mut Evidence);
         let cases: [(u32, Spoil); 15] = [
-            (1, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Iso, 60))
-                    .unwrap()
-                    .areas
-                    .edge_mm2 = 0.5
-            }),
-            (2, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Iso, 60))
-                    .unwrap()
-                    .symmetry
-                    .reach_ratio = 1.1
-            }),
-            (3, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Lam0, 60))
-                    .unwrap()
-                    .areas
-                    .top_centre_mm2 = 3.0
-            }),
-            (4, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Lam45, 60))
-                    .unwrap()
-                    .areas
-                    .bottom_centre_mm2 = 1.0
-            }),
-            (5, |e| {
-                e.cases.get_mut(&Case::rate(Lam45, 100)).unwrap().perforated = true
-            }),
-            (6, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Iso, 100))
-                    .unwrap()
-                    .areas
-                    .edge_mm2 = 30.0
-            }),
-            (7, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Lam0, 100))
-                    .unwrap()
-                    .areas
-                    .top_centre_mm2 = 31.0
-            }),
-            (8, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Lam0, 100))
-                    .unwrap()
-                    .ring
-                    .patch_mean = 0.9
-            }),
-            (9, |e| {
-                e.cases.get_mut(&Case::rate(Iso, 200)).unwrap().perforated = false
-            }),
-            (10, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Lam45, 200))
-                    .unwrap()
-                    .areas
-                    .edge_mm2 = 12.0
-            }),
-            (11, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Lam45, 130))
-                    .unwrap()
-                    .areas
-                    .top_mm2 = 500.0
-            }),
-            (12, |e| {
-                e.cases
-                    .get_mut(&Case::rate(Lam45, 30))
-                    .unwrap()
-                    .areas
-                    .bottom_mm2 = 4.0
-            }),
+            (1, |e| get(e, Case::rate(Iso, 60)).areas.edge_mm2 = 0.5),
+            (2, |e| get(e, Case::rate(Iso, 60)).symmetry.reach_ratio = 1.1),
+            (3, |e| get(e, Case::rate(Lam0, 60)).areas.edge_mm2 = 0.5),
+            (4, |e| get(e, Case::rate(Lam45, 60)).areas.bottom_centre_mm2 = 1.0),
+            (5, |e| get(e, Case::rate(Lam45, 100)).end = End::Perforated),
+            (6, |e| get(e, Case::rate(Iso, 100)).areas.edge_mm2 = 30.0),
+            (7, |e| get(e, Case::rate(Lam0, 100)).areas.top_centre_mm2 = 31.0),
+            (8, |e| get(e, Case::rate(Lam0, 100)).ring.patch_mean = 0.9),
+            (9, |e| get(e, Case::rate(Iso, 200)).end = End::Moving),
+            (10, |e| get(e, Case::rate(Lam45, 200)).areas.edge_mm2 = 12.0),
+            (11, |e| get(e, Case::rate(Lam45, 130)).areas.top_mm2 = 500.0),
+            (12, |e| get(e, Case::rate(Lam45, 30)).areas.bottom_mm2 = 4.0),
             (13, |e| {
-                let a = &mut e
-                    .cases
-                    .get_mut(&Case {
+                let a = &mut get(
+                    e,
+                    Case {
                         plate: Lam45,
                         bonds: Bonds::Pmb,
                         velocity_m_s: 140,
-                    })
-                    .unwrap()
-                    .areas;
+                    },
+                )
+                .areas;
                 a.top_mm2 = 1.0;
                 a.bottom_mm2 = 1.0;
             }),
             (14, |e| {
-                e.cases.get_mut(&Case::rate(Iso, 60)).unwrap().onset.top_s = Some(5e-6)
+                e.limits.get_mut("iso").expect("iso").probes[1].areas.top_centre_mm2 = 2.0
             }),
-            (15, |e| e.limits.get_mut(&Lam0).unwrap().hi_m_s = 165.0),
+            (15, |e| e.limits.get_mut("lam0").expect("lam0").hi_m_s = 165.0),
         ];
         for (id, spoil) in cases {
             let mut ev = paper_like();
             spoil(&mut ev);
-            let s = score(&ev);
+            let s = score(&ev, 0.3);
             for st in &s {
                 assert_eq!(
                     st.reproduced,
                     st.id != id,
-                    "spoiling {id} changed {}",
+                    "spoiling {id} changed {}: {st:?}",
                     st.id
                 );
             }
@@ -781,10 +928,45 @@ mod tests {
     }
 
     #[test]
+    fn the_reviewed_rules_say_what_the_paper_says() {
+        use Plate::*;
+        // 6: an edge slice saturated at its maximum at 60 and 100 m/s does not count as shrinking.
+        let mut ev = paper_like();
+        get(&mut ev, Case::rate(Iso, 60)).areas.edge_mm2 = 348.0;
+        get(&mut ev, Case::rate(Iso, 100)).areas.edge_mm2 = 348.0;
+        assert!(score(&ev, 0.3)[5].reproduced);
+        get(&mut ev, Case::rate(Iso, 100)).areas.edge_mm2 = 347.75;
+        assert!(!score(&ev, 0.3)[5].reproduced);
+        // 8: a destroyed patch in a destroyed annulus (a hole, 0.97 vs 0.99) is not a ring; nor is a
+        // patch that is less damaged by less than the margin.
+        let mut ev = paper_like();
+        let r = &mut get(&mut ev, Case::rate(Lam45, 100)).ring;
+        (r.patch_mean, r.annulus_mean) = (0.97, 0.99);
+        assert!(!score(&ev, 0.3)[7].reproduced);
+        let r = &mut get(&mut ev, Case::rate(Lam45, 100)).ring;
+        (r.patch_mean, r.annulus_mean) = (0.2, 0.25);
+        assert!(!score(&ev, 0.3)[7].reproduced);
+        // 5: a ball still moving at the end of the run is not perforated (the card says so).
+        let mut ev = paper_like();
+        get(&mut ev, Case::rate(Lam0, 100)).end = End::Moving;
+        let st = &score(&ev, 0.3)[4];
+        assert!(st.reproduced);
+        assert_eq!(st.numbers["lam0-100 still moving"], 1.0);
+        // 14: the time order inside iso-60 no longer decides it.
+        let mut ev = paper_like();
+        get(&mut ev, Case::rate(Iso, 60)).onset.top_s = Some(1e-6);
+        assert!(score(&ev, 0.3)[13].reproduced);
+        // 15: an undecided limit decides nothing.
+        let mut ev = paper_like();
+        ev.limits.get_mut("iso").expect("iso").undecided_m_s = Some(60.0);
+        assert!(!score(&ev, 0.3)[14].reproduced);
+    }
+
+    #[test]
     fn a_missing_case_is_named_and_not_reproduced() {
         let mut ev = paper_like();
-        ev.cases.remove(&Case::rate(Plate::Lam0, 100));
-        let s = score(&ev);
+        ev.cases.remove(&Case::rate(Plate::Lam0, 100).label());
+        let s = score(&ev, 0.3);
         for id in [5, 6, 7, 8, 10] {
             let st = &s[id - 1];
             assert!(!st.reproduced);
@@ -795,6 +977,34 @@ mod tests {
             );
         }
         assert!(s[0].reproduced);
+    }
+
+    #[test]
+    fn labels_parse_back_and_the_version_is_stable() {
+        for k in [
+            Case::rate(Plate::Iso, 60),
+            Case {
+                plate: Plate::Lam45,
+                bonds: Bonds::Pmb,
+                velocity_m_s: 140,
+            },
+        ] {
+            assert_eq!(Case::parse(&k.label()), Some(k));
+        }
+        assert_eq!(Case::parse("lam3-60"), None);
+        assert_eq!(version(), version());
+        assert_eq!(version().len(), 16);
+        // FNV-1a of "a" (the published test vector).
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
+
+    #[test]
+    fn evidence_round_trips_through_json() {
+        let mut ev = paper_like();
+        ev.limits.get_mut("iso").expect("iso").hi_m_s = f64::INFINITY;
+        let text = serde_json::to_string(&ev).expect("json");
+        let back: Evidence = serde_json::from_str(&text).expect("parse");
+        assert_eq!(back, ev);
     }
 
     #[test]

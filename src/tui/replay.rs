@@ -104,14 +104,13 @@ pub fn open_run(dir: &Path, theme: Theme) -> Result<App, ReplayError> {
         .get("failure")
         .and_then(serde_json::Value::as_str)
         .map(str::to_string);
-    let spec_run = &scenario.spec.run;
     let info = RunInfo {
         preset: scenario.name.clone(),
         nodes: number("nodes").unwrap_or(0.0) as usize,
         bonds: number("bonds").unwrap_or(0.0) as usize,
         threads: number("threads").unwrap_or(0.0) as usize,
         dt_crit_s: number("dt_crit_s").unwrap_or(f64::NAN),
-        total_steps: crate::sim::total_steps(frames.end_time_s(), spec_run.dt_s),
+        total_steps: crate::sim::total_steps(frames.end_time_s(), frames.dt_s()),
         build_time_s: 0.0,
     };
     let last = frames.len() - 1;

@@ -45,8 +45,10 @@ fn a_quick_scorecard_decides_every_statement_and_reuses_its_runs() {
     let card: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("scorecard.json")).expect("json"))
             .expect("parse");
-    assert_eq!(card["hypothesis"], "tiny");
-    assert_eq!(card["quick"], true);
+    assert_eq!(card["hypothesis"]["name"], "tiny");
+    assert_eq!(card["hypothesis"]["source"], "tiny.toml");
+    assert_eq!(card["depth"], "quick");
+    assert_eq!(card["rules_version"].as_str().map(str::len), Some(16));
     let statements = card["statements"].as_array().expect("statements");
     assert_eq!(statements.len(), 15);
     for (k, s) in statements.iter().enumerate() {
@@ -64,9 +66,24 @@ fn a_quick_scorecard_decides_every_statement_and_reuses_its_runs() {
         .count();
     assert_eq!(card["score"], score);
     for plate in ["iso", "lam0", "lam45"] {
-        assert!(card["limits"][plate]["bracket_m_s"].is_array(), "{plate}");
+        assert!(card["limits"][plate].is_object(), "{plate}");
         assert!(out.join("limits").join(plate).join("limit.json").is_file());
     }
+    // Every case says how its ball ended, and the card names its runs by store folder only.
+    for (case, end) in card["outcomes"].as_object().expect("outcomes") {
+        assert!(
+            ["perforated", "stopped", "moving"].contains(&end.as_str().expect("str")),
+            "{case}: {end}"
+        );
+    }
+    let json = std::fs::read_to_string(out.join("scorecard.json")).expect("json");
+    assert!(!json.contains(dir.path().to_str().expect("utf-8")), "a path in the card");
+    // The card is its evidence rescored: --rescore rewrites the same bytes.
+    let before = std::fs::read(out.join("scorecard.md")).expect("md");
+    std::fs::remove_file(out.join("scorecard.md")).expect("rm");
+    let r = pdimpact(&["paper", "--rescore", out.to_str().expect("utf-8")]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(std::fs::read(out.join("scorecard.md")).expect("md"), before);
     let md = std::fs::read_to_string(out.join("scorecard.md")).expect("md");
     assert!(md.contains(&format!("**{score} of 15 statements reproduced**")));
     assert!(md.contains("QUICK scorecard"));
@@ -112,7 +129,7 @@ fn a_screen_runs_the_table_1_cases_and_a_later_scorecard_reuses_them() {
     let card: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("scorecard.json")).expect("json"))
             .expect("parse");
-    assert_eq!(card["screen"], true);
+    assert_eq!(card["depth"], "screen");
     let ids: Vec<u64> = card["statements"]
         .as_array()
         .expect("statements")
@@ -135,8 +152,141 @@ fn a_screen_runs_the_table_1_cases_and_a_later_scorecard_reuses_them() {
         &std::fs::read_to_string(dir.path().join("card").join("scorecard.json")).expect("json"),
     )
     .expect("parse");
-    let total = card["runs"].as_array().expect("runs").len() as u64;
-    assert_eq!(card["runs_run_now"].as_u64(), Some(total - 3), "{text}");
+    let total = card["runs"].as_array().expect("runs").len();
+    assert!(text.contains(&format!(", {} run now,", total - 3)), "{text}");
+}
+
+/// Issue 20 item 3: the runs of a card read at t from longer runs give the card of runs that end at
+/// t, statement by statement and number by number.
+#[test]
+fn a_reading_from_longer_runs_is_the_card_of_runs_that_end_there() {
+    let dir = tempfile::tempdir().expect("dir");
+    let arg = |p: &Path| p.to_str().expect("utf-8").to_string();
+    // 20 µs runs, read at 10 µs.
+    let long = dir.path().join("long.toml");
+    std::fs::write(&long, TINY.replace("run.end_time_s=1e-5", "run.end_time_s=2e-5")).expect("w");
+    let runs = dir.path().join("runs");
+    let full = paper(&long, &dir.path().join("long-card"), &runs);
+    assert!(full.status.success(), "{}", String::from_utf8_lossy(&full.stderr));
+    let read = |hyp: &Path, out: &Path, runs: &Path| {
+        pdimpact(&[
+            "paper",
+            "--quick",
+            "-q",
+            "--jobs",
+            "2",
+            "--run-length",
+            "10us",
+            "--hypothesis",
+            &arg(hyp),
+            "--runs",
+            &arg(runs),
+            "--out",
+            &arg(out),
+        ])
+    };
+    let a = read(&long, &dir.path().join("a"), &runs);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    // 10 µs runs in a store of their own.
+    let short = dir.path().join("short.toml");
+    std::fs::write(&short, TINY).expect("w");
+    let b = read(&short, &dir.path().join("b"), &dir.path().join("runs-short"));
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    let json = |d: &str| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(d).join("evidence.json")).expect("json"),
+        )
+        .expect("parse")
+    };
+    let (ea, eb) = (json("a"), json("b"));
+    // The cases of `a` were read from the 20 µs runs: no case run of its own.
+    for r in ea["runs"].as_array().expect("runs") {
+        let role = r["role"].as_str().expect("role");
+        if !role.contains("-v") {
+            assert!(r["end_time_s"].as_f64().expect("end") > 1.5e-5, "{r}");
+            assert!((r["read_at_s"].as_f64().expect("t") - 1e-5).abs() < 1e-12, "{r}");
+        }
+    }
+    assert_eq!(ea["evidence"], eb["evidence"]);
+    let card = |d: &str| -> serde_json::Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(d).join("scorecard.json")).expect("json"),
+        )
+        .expect("parse")
+    };
+    assert_eq!(card("a")["statements"], card("b")["statements"]);
+    assert_eq!(card("a")["score"], card("b")["score"]);
+}
+
+/// Issue 20 item 4: a grid of two keys scores every combination into grid.csv and a heat map, and a
+/// combination whose damping needs a smaller Δt than the preset's runs at 0.8 Δt_crit and says so.
+#[test]
+fn a_grid_scores_every_combination() {
+    let dir = tempfile::tempdir().expect("dir");
+    let hyp = dir.path().join("tiny.toml");
+    std::fs::write(&hyp, TINY).expect("write");
+    let out = dir.path().join("grid");
+    let r = pdimpact(&[
+        "paper",
+        "--screen",
+        "-q",
+        "--hypothesis",
+        hyp.to_str().expect("utf-8"),
+        "--grid",
+        "model.damping_s=1e-7,1e-6",
+        "--grid",
+        "projectile.radius_m=0.001,0.002",
+        "--runs",
+        dir.path().join("runs").to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    let text = String::from_utf8_lossy(&r.stdout).into_owned();
+    assert!(r.status.success(), "{text}\n{}", String::from_utf8_lossy(&r.stderr));
+    let csv = std::fs::read_to_string(out.join("grid.csv")).expect("csv");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "model.damping_s,projectile.radius_m,score,of,reproduced,card"
+    );
+    assert_eq!(lines.len(), 5, "{csv}");
+    for line in &lines[1..] {
+        let cols: Vec<&str> = line.split(',').collect();
+        assert_eq!(cols.len(), 6, "{line}");
+        assert_eq!(cols[3], "4");
+        let card = out.join(cols[5]);
+        let c: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(card.join("scorecard.json")).expect("card"),
+        )
+        .expect("parse");
+        assert_eq!(c["score"].as_u64().map(|s| s.to_string()), Some(cols[2].to_string()));
+        // χ = 1e-6 s needs Δt below 0.8 Δt_crit ≈ 9.9e-8 s on the epoxy plate (2e-7 s in its preset).
+        let auto = c["notes"].as_array().is_some_and(|notes| {
+            notes
+                .iter()
+                .any(|n| n.as_str().is_some_and(|n| n.contains("0.8 × Δt_crit")))
+        });
+        assert_eq!(auto, cols[0] == "1e-6", "{line}: {c}");
+        assert!(card.join("evidence.json").is_file());
+    }
+    for f in ["grid.svg", "grid.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // The same grid as cluster jobs: every combination's cases, each once.
+    let jobs = dir.path().join("jobs");
+    let r = pdimpact(&[
+        "paper",
+        "--screen",
+        "--hypothesis",
+        hyp.to_str().expect("utf-8"),
+        "--grid",
+        "model.damping_s=1e-7,4e-7",
+        "--emit-jobs",
+        jobs.to_str().expect("utf-8"),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let n = std::fs::read_dir(jobs.join("points")).expect("points").count();
+    assert_eq!(n, 6, "2 combinations × 3 Table 1 cases");
 }
 
 #[test]
@@ -193,6 +343,12 @@ fn list_and_bad_hypotheses() {
             "score.damage_threshold = 0 is out of range",
         ),
         ("description = 1", "description"),
+        (
+            // Issue 19 item 13: a value that makes another field of the preset fail names the
+            // hypothesis file and the key it set.
+            "description = \"x\"\nset = [\"geometry.spacing_m=1e-9\"]",
+            "set geometry.spacing_m=1e-9",
+        ),
     ] {
         let hyp = dir.path().join("bad.toml");
         std::fs::write(&hyp, text).expect("write");

@@ -11,7 +11,12 @@
 //! set = ["material.alpha=0.25"]                # the two laminates only
 //! [score]
 //! damage_threshold = 0.1                       # presentation only: rescoring, no new runs
+//! run_length_us = 50                           # a reading: score every run at 50 µs (or
+//! # run_length_steps = 1000                    #   after 1,000 steps), from longer runs' frames
 //! ```
+//!
+//! A reading costs no runs when a longer run of the case is in the store: a run's frames and time
+//! series up to t are the same bits as those of a run that ends at t (issue 20, item 3).
 
 use serde::Deserialize;
 
@@ -107,11 +112,46 @@ pub const HYPOTHESES: &[(&str, &str)] = &[
         "ball-light-8",
         include_str!("../../../presets/hypotheses/ball-light-8.toml"),
     ),
+    (
+        "run-1000steps",
+        include_str!("../../../presets/hypotheses/run-1000steps.toml"),
+    ),
+    (
+        "run-200us",
+        include_str!("../../../presets/hypotheses/run-200us.toml"),
+    ),
+    (
+        "chi-x2",
+        include_str!("../../../presets/hypotheses/chi-x2.toml"),
+    ),
+    (
+        "chi-x4",
+        include_str!("../../../presets/hypotheses/chi-x4.toml"),
+    ),
+    (
+        "chi-x10",
+        include_str!("../../../presets/hypotheses/chi-x10.toml"),
+    ),
+    (
+        "chi-x30",
+        include_str!("../../../presets/hypotheses/chi-x30.toml"),
+    ),
+    (
+        "ball-r2.5",
+        include_str!("../../../presets/hypotheses/ball-r2.5.toml"),
+    ),
+    (
+        "tough-x1.5",
+        include_str!("../../../presets/hypotheses/tough-x1.5.toml"),
+    ),
+    (
+        "tough-x2",
+        include_str!("../../../presets/hypotheses/tough-x2.toml"),
+    ),
 ];
 
 /// The fields of a hypothesis file, for messages that cannot point at a line.
-const FIELDS: &str =
-    " (fields: description, basis, set, [iso] set, [laminate] set, [score] damage_threshold)";
+const FIELDS: &str = " (fields: description, basis, set, [iso] set, [laminate] set, [score] damage_threshold, run_length_us, run_length_steps)";
 
 /// Overrides of one material group.
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -126,6 +166,62 @@ struct Group {
 #[serde(deny_unknown_fields)]
 struct Score {
     damage_threshold: Option<f64>,
+    run_length_us: Option<f64>,
+    run_length_steps: Option<u64>,
+}
+
+/// When the runs of a scorecard are read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Reading {
+    /// At the end of each run (its preset's run length).
+    End,
+    /// At this time (s) of every run.
+    Time(f64),
+    /// After this many steps of every run (1,000 is LAMMPS's `examples/peri/in.peri`).
+    Steps(u64),
+}
+
+impl Reading {
+    /// Parses `--run-length`: `50us` (µs) or `1000steps`.
+    pub fn parse(text: &str) -> Result<Reading, String> {
+        let bad = || {
+            format!("--run-length {text:?}: expected a time in µs such as 50us, or a step count such as 1000steps (> 0)")
+        };
+        if let Some(n) = text.strip_suffix("steps") {
+            return n
+                .trim()
+                .parse::<u64>()
+                .ok()
+                .filter(|&n| n > 0)
+                .map(Reading::Steps)
+                .ok_or_else(bad);
+        }
+        let us = text.strip_suffix("us").ok_or_else(bad)?;
+        us.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|t| t.is_finite() && *t > 0.0)
+            .map(|t| Reading::Time(t / 1e6))
+            .ok_or_else(bad)
+    }
+
+    /// Its name in card folders and tables: `end of each run`, `50us`, `1000steps`.
+    pub fn name(self) -> String {
+        match self {
+            Reading::End => "end of each run".into(),
+            Reading::Time(t) => format!("{}us", crate::config::num(t * 1e6)),
+            Reading::Steps(n) => format!("{n}steps"),
+        }
+    }
+
+    /// The step a run with time step `dt_s` is read at (`None`: its last).
+    pub fn step(self, dt_s: f64) -> Option<u64> {
+        match self {
+            Reading::End => None,
+            Reading::Time(t) => Some(crate::sim::total_steps(t, dt_s)),
+            Reading::Steps(n) => Some(n),
+        }
+    }
 }
 
 /// A hypothesis file as written.
@@ -164,6 +260,11 @@ pub struct Hypothesis {
     pub laminate: Vec<String>,
     /// Scoring threshold φ_c (`None`: the runs' own).
     pub damage_threshold: Option<f64>,
+    /// When the runs are read.
+    pub reading: Reading,
+    /// Where it came from, as a card records it: `presets/hypotheses/NAME.toml` for an embedded one, the
+    /// file's name for another (never a path of this machine).
+    pub source: String,
 }
 
 /// Loads an embedded hypothesis by name, or a file by path.
@@ -206,6 +307,26 @@ pub fn parse(name: &str, origin: &str, text: &str) -> Result<Hypothesis, CliErro
             )));
         }
     }
+    let reading = match (f.score.run_length_us, f.score.run_length_steps) {
+        (Some(_), Some(_)) => {
+            return Err(CliError::Input(format!(
+                "{origin}: score.run_length_us and score.run_length_steps: give one of them"
+            )))
+        }
+        (Some(t), None) if t.is_finite() && t > 0.0 => Reading::Time(t / 1e6),
+        (Some(t), None) => {
+            return Err(CliError::Input(format!(
+                "{origin}: score.run_length_us = {t} is out of range: allowed > 0"
+            )))
+        }
+        (None, Some(0)) => {
+            return Err(CliError::Input(format!(
+                "{origin}: score.run_length_steps = 0 is out of range: allowed ≥ 1"
+            )))
+        }
+        (None, Some(n)) => Reading::Steps(n),
+        (None, None) => Reading::End,
+    };
     for s in f.set.iter().chain(&f.iso.set).chain(&f.laminate.set) {
         if !s.contains('=') {
             return Err(CliError::Input(format!(
@@ -227,6 +348,14 @@ pub fn parse(name: &str, origin: &str, text: &str) -> Result<Hypothesis, CliErro
         iso: f.iso.set,
         laminate: f.laminate.set,
         damage_threshold: f.score.damage_threshold,
+        reading,
+        source: if origin.starts_with("hypothesis ") {
+            format!("presets/hypotheses/{name}.toml")
+        } else {
+            std::path::Path::new(origin)
+                .file_name()
+                .map_or_else(|| name.to_string(), |n| n.to_string_lossy().into_owned())
+        },
     })
 }
 
@@ -269,6 +398,14 @@ mod tests {
                 "comes from the paper",
             ),
             ("set = []", "missing field `description`"),
+            (
+                "description = \"x\"\n[score]\nrun_length_us = -5",
+                "score.run_length_us = -5",
+            ),
+            (
+                "description = \"x\"\n[score]\nrun_length_us = 5\nrun_length_steps = 9",
+                "give one of them",
+            ),
         ] {
             let e = parse("t", "t.toml", text).expect_err(text).to_string();
             assert!(e.starts_with("t.toml") && e.contains(why), "{e}");
@@ -277,5 +414,22 @@ mod tests {
             .expect_err("missing")
             .to_string()
             .contains("defaults"));
+    }
+
+    #[test]
+    fn readings_parse_and_name_their_step() {
+        assert_eq!(Reading::parse("50us"), Ok(Reading::Time(5e-5)));
+        assert_eq!(Reading::parse("1000steps"), Ok(Reading::Steps(1000)));
+        for bad in ["50", "0us", "-3us", "0steps", "xsteps", "nanus"] {
+            assert!(Reading::parse(bad).is_err(), "{bad}");
+        }
+        // 50 µs at the laminates' Δt = 5e-8 s is step 1,000 (in.peri's run), at the epoxy's 2e-7 s 250.
+        assert_eq!(Reading::Time(5e-5).step(5e-8), Some(1000));
+        assert_eq!(Reading::Time(5e-5).step(2e-7), Some(250));
+        assert_eq!(Reading::End.step(5e-8), None);
+        assert_eq!(Reading::Time(5e-5).name(), "50us");
+        let h = load("run-50us").expect("embedded");
+        assert_eq!(h.reading, Reading::Time(5e-5));
+        assert_eq!(h.source, "presets/hypotheses/run-50us.toml");
     }
 }

@@ -32,10 +32,13 @@ pub struct Point {
 }
 
 impl Point {
-    /// Steps the point's run takes (without an early stop).
+    /// Steps the point's run takes (without an early stop); 0 when its Δt is found at the start
+    /// (`run.dt_s = "auto"`).
     pub(super) fn total_steps(&self) -> u64 {
         let run = &self.scenario.spec.run;
-        crate::sim::total_steps(run.end_time_s.unwrap_or(0.0), run.dt_s)
+        run.dt_s
+            .seconds()
+            .map_or(0, |dt| crate::sim::total_steps(run.end_time_s.unwrap_or(0.0), dt))
     }
 }
 
