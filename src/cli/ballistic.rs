@@ -26,9 +26,9 @@ use crate::study::bisect::{self, Next, Probe, RangeError, RESOLUTION_M_S};
 use crate::study::fit::{self, LambertJonas};
 use crate::study::outcome::End;
 
-/// A probe still moving at the end of its run is run again up to this many times the case's own run
-/// length (doubling each time).
-pub const EXTEND_MAX: f64 = 4.0;
+/// A probe still moving at the end of its run is run again once, twice as long (a longer cap would
+/// cost each undecided laminate probe a 1.2 ms run: 24,000 steps).
+pub const EXTEND_MAX: f64 = 2.0;
 
 /// Arguments of `pdimpact ballistic-limit`.
 #[derive(Debug, clap::Args)]
