@@ -1,101 +1,131 @@
 #!/usr/bin/env python3
-"""The tables of docs/PAPER-STUDY.md from `pdimpact paper` scorecards (standard library only).
+"""The tables of docs/PAPER-STUDY.md from committed cards (standard library only).
 
-    python3 tools/paper_tables.py cards   NAME=DIR [NAME=DIR ...]   # statements side by side, then limits
-    python3 tools/paper_tables.py screens NAME=DIR [NAME=DIR ...]   # the Table 1 screens
+    python3 tools/paper_tables.py cards       DIR [DIR ...]        # statements side by side, score, cost
+    python3 tools/paper_tables.py table1      DIR [DIR ...]        # 60 m/s areas and how each ball ended
+    python3 tools/paper_tables.py sensitivity BASE DIR [DIR ...]   # statements each card flips against BASE
+    python3 tools/paper_tables.py limits      DIR [DIR ...]        # ballistic-limit brackets
 
-DIR is an output folder of `pdimpact paper` (it holds scorecard.json); NAME is the column or row label.
-`cards` wants full or quick scorecards (15 statements), `screens` wants any scorecard that has the three
-Table 1 cases (a `--screen` one, or a full or quick one). The screens table reads each Table 1 run's
-summary.json for its final velocity, so run it where the run folders named in the scorecard are.
+DIR is a card folder (evidence.json + scorecard.json, e.g. docs/paper-study/chi-x2-screen). Everything is
+read from the committed files: no run folder is needed.
 """
 
 import json
 import sys
 
 
-def load(args):
-    """(name, scorecard) for every NAME=DIR argument."""
-    cards = []
-    for a in args:
-        name, sep, folder = a.partition("=")
-        if not sep:
-            raise SystemExit(f"{a}: expected NAME=DIR")
-        path = f"{folder}/scorecard.json"
-        try:
-            with open(path, encoding="utf-8") as f:
-                cards.append((name, json.load(f)))
-        except (OSError, ValueError) as e:
-            raise SystemExit(f"{path}: not a readable scorecard ({e})")
-    return cards
+def load(folder):
+    with open(f"{folder}/scorecard.json", encoding="utf-8") as f:
+        card = json.load(f)
+    with open(f"{folder}/evidence.json", encoding="utf-8") as f:
+        ev = json.load(f)
+    return folder.rstrip("/").split("/")[-1], card, ev
 
 
 def yes(flag):
     return "**yes**" if flag else "no"
 
 
-def cards_table(cards):
-    """Statements as rows, hypotheses as columns; then the ballistic limits and the cost."""
-    for name, c in cards:
-        if c.get("screen"):
-            raise SystemExit(f"{name}: a screen has 4 statements; use `screens`")
-    first = cards[0][1]["statements"]
-    print("| # | statement | " + " | ".join(f"`{n}`" for n, _ in cards) + " |")
-    print("|---|---|" + "---|" * len(cards))
-    for i, st in enumerate(first):
-        cells = [yes(c["statements"][i]["reproduced"]) for _, c in cards]
-        print(f"| {st['id']} | {st['text']} | " + " | ".join(cells) + " |")
-    print("| | **score** | " + " | ".join(f"**{c['score']}/15**" for _, c in cards) + " |")
-    print()
-    print("| hypothesis | iso bracket (m/s) | (0)6 bracket | (±45/0)s bracket | runs | total run time (s) "
-          "| LJ v_bl iso / lam0 / lam45 |")
-    print("|---|---|---|---|---|---|---|")
-
-    def bracket(limit):
-        lo, hi = limit["bracket_m_s"]
-        text = lambda v: "∞" if v is None else f"{v:g}"
-        return f"{text(lo)} – {text(hi)}"
-
-    for name, c in cards:
-        lim = c["limits"]
-        plates = ["iso", "lam0", "lam45"]
-        fit = " / ".join("–" if lim[p]["v_bl_fit_m_s"] is None else f"{lim[p]['v_bl_fit_m_s']:.1f}"
-                         for p in plates)
-        cost = sum(r["wall_time_s"] for r in c["runs"])
-        print(f"| `{name}` | " + " | ".join(bracket(lim[p]) for p in plates)
-              + f" | {len(c['runs'])} | {cost:.0f} | {fit} |")
+def verdicts(card):
+    return {s["id"]: s["reproduced"] for s in card["statements"]}
 
 
-def screens_table(cards):
-    """One row per hypothesis: statements 1–4 and the Table 1 areas, perforation and cost."""
-    print("| hypothesis | 1 | 2 | 3 | 4 | score | iso-60 edge / top-c / bottom-c (mm²) | lam0-60 | lam45-60 "
-          "| perforated? (P/n) and final velocity (m/s), iso · lam0 · lam45 | run time (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for name, c in cards:
-        st = {s["id"]: s for s in c["statements"]}
-        runs = {r["label"]: r for r in c["runs"]}
-        perf, cost = [], 0.0
-        for label in ["iso-60", "lam0-60", "lam45-60"]:
-            with open(runs[label]["dir"] + "/summary.json", encoding="utf-8") as f:
-                p = json.load(f)["projectile"]
-            cost += runs[label]["wall_time_s"]
-            perf.append(f"{'P' if p['perforated'] else 'n'} {p['v_final_m_s']:.0f}")
-        n = lambda i, k: f"{st[i]['numbers'][k]:g}"
-        areas = lambda i, plate: " / ".join(n(i, f"{plate} {k}") for k in ("edge", "top-centre", "bottom-centre"))
-        score = sum(st[i]["reproduced"] for i in (1, 2, 3, 4))
-        print(f"| `{name}` | " + " | ".join(yes(st[i]["reproduced"]) for i in (1, 2, 3, 4))
-              + f" | {score}/4 | {areas(1, 'iso-60')} | {areas(3, 'lam0-60')} | {areas(4, 'lam45-60')} | "
-              + " · ".join(perf) + f" | {cost:.0f} |")
+def cards_table(folders):
+    loaded = [load(f) for f in folders]
+    ids = sorted({s["id"] for _, c, _ in loaded for s in c["statements"]})
+    print("| # | " + " | ".join(f"`{n}`" for n, _, _ in loaded) + " |")
+    print("|---|" + "---|" * len(loaded))
+    for i in ids:
+        row = []
+        for _, c, _ in loaded:
+            v = verdicts(c)
+            row.append(yes(v[i]) if i in v else "")
+        print(f"| {i} | " + " | ".join(row) + " |")
+    print("| score | " + " | ".join(f"**{c['score']}/{c['of']}**" for _, c, _ in loaded) + " |")
+    print("| runs | " + " | ".join(str(len(c["runs"])) for _, c, _ in loaded) + " |")
+    print("| run time (s) | " + " | ".join(f"{c['run_time_s']:.0f}" for _, c, _ in loaded) + " |")
+
+
+def short(end, v):
+    return {"perforated": f"P {v:.0f}", "stopped": f"stopped {v:.0f}", "moving": f"moving {v:.0f}"}[end]
+
+
+def table1(folders):
+    print("| card | iso-60 edge / top-c / bottom-c (mm²) | lam0-60 | lam45-60 | iso · lam0 · lam45: outcome, velocity (m/s) | energy: damping / broken bonds at lam45-60 (J) |")
+    print("|---|---|---|---|---|---|")
+    for f in folders:
+        name, _, ev = load(f)
+        cases = ev["evidence"]["cases"]
+        cells, ends = [], []
+        for p in ("iso", "lam0", "lam45"):
+            o = cases.get(f"{p}-60")
+            if o is None:
+                cells.append("–")
+                ends.append("–")
+                continue
+            a = o["areas"]
+            cells.append(f"{a['edge_mm2']:g} / {a['top_centre_mm2']:g} / {a['bottom_centre_mm2']:g}")
+            ends.append(short(o["end"], o["residual_m_s"]))
+        o = cases.get("lam45-60")
+        energy = "–" if o is None else f"{o['energy_j']['damping']:.2f} / {o['energy_j']['broken_bonds']:.2f}"
+        print(f"| `{name}` | " + " | ".join(cells) + " | " + " · ".join(ends) + f" | {energy} |")
+
+
+def sensitivity(base, folders):
+    bname, bcard, _ = load(base)
+    bv = verdicts(bcard)
+    print(f"| lever (against `{bname}`) | score | gained (no → yes) | lost (yes → no) |")
+    print("|---|---|---|---|")
+    for f in folders:
+        name, c, _ = load(f)
+        v = verdicts(c)
+        common = sorted(set(v) & set(bv))
+        gained = [str(i) for i in common if v[i] and not bv[i]]
+        lost = [str(i) for i in common if bv[i] and not v[i]]
+        base_score = sum(1 for i in common if bv[i])
+        print(
+            f"| `{name}` | {base_score} → {sum(1 for i in common if v[i])} of {len(common)} | "
+            f"{', '.join(gained) or '–'} | {', '.join(lost) or '–'} |"
+        )
+
+
+def limits(folders):
+    print("| card | iso bracket (m/s) | (0)6 | (±45/0)s | notes |")
+    print("|---|---|---|---|---|")
+    for f in folders:
+        name, c, _ = load(f)
+        cells, notes = [], []
+        for p in ("iso", "lam0", "lam45"):
+            l = c["limits"].get(p)
+            if l is None:
+                cells.append("–")
+                continue
+            b = l.get("bracket_m_s")
+            cells.append(f"{b[0]:g} – {b[1]:g}" if b else "open")
+            if l.get("range_error"):
+                notes.append(f"{p}: {l['range_error']}")
+            if l.get("fit_at_bounds"):
+                notes.append(f"{p} fit at a bound: {'; '.join(l['fit_at_bounds'])}")
+            if l.get("extended"):
+                notes.append(f"{p}: {l['extended']} probes extended")
+        print(f"| `{name}` | " + " | ".join(cells) + f" | {'; '.join(notes) or '–'} |")
 
 
 def main(argv):
-    if len(argv) < 3 or argv[1] not in ("cards", "screens"):
-        print(__doc__)
-        return 2
-    cards = load(argv[2:])
-    (cards_table if argv[1] == "cards" else screens_table)(cards)
-    return 0
+    if len(argv) < 2:
+        raise SystemExit(__doc__)
+    what, rest = argv[0], argv[1:]
+    if what == "cards":
+        cards_table(rest)
+    elif what == "table1":
+        table1(rest)
+    elif what == "sensitivity":
+        sensitivity(rest[0], rest[1:])
+    elif what == "limits":
+        limits(rest)
+    else:
+        raise SystemExit(__doc__)
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    main(sys.argv[1:])

@@ -2,7 +2,8 @@
 //! paper's text); Enter opens a statement's cases — one row per case its numbers name, e.g.
 //! `iso-60 edge` names the run `iso-60` — each opening its run, or the plate's ballistic-limit probes
 //! for `iso limit …`. Two cases of a statement (PMB and rate, 60 and 100 m/s) can be put side by side.
-//! The runs are where `scorecard.json` recorded them, or in `--runs DIR`, or in `DIR/runs`.
+//! The card names its runs by their folder in the store; they are looked for in `--runs DIR`, in
+//! `DIR/runs` or in `runs/` of one of its two parents.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -15,11 +16,18 @@ use super::read_json;
 use crate::cli::CliError;
 use crate::tui::browse::{Entry, Listing, Open};
 
-/// A run of the scorecard.
+/// A run of the scorecard: its store folder and what it was for (a case label or a limit probe).
 #[derive(Debug, Deserialize)]
 struct RunRef {
-    label: String,
-    dir: PathBuf,
+    run: PathBuf,
+    role: String,
+}
+
+/// The hypothesis of a scorecard.
+#[derive(Debug, Deserialize)]
+struct Hypothesis {
+    name: String,
+    description: String,
 }
 
 /// A statement as `scorecard.json` records it (`study::rules::Statement`, whose numbers are written
@@ -38,9 +46,8 @@ struct Statement {
 /// The parts of `scorecard.json` the view shows.
 #[derive(Debug, Deserialize)]
 struct Card {
-    hypothesis: String,
-    description: String,
-    quick: bool,
+    hypothesis: Hypothesis,
+    depth: String,
     score: usize,
     statements: Vec<Statement>,
     runs: Vec<RunRef>,
@@ -87,11 +94,11 @@ fn statement_listing(
             .map(|(what, v)| format!("{what} {}", number(*v)))
             .collect();
         let limit_dir = dir.join("limits").join(&case);
-        let run = card.runs.iter().find(|r| r.label == case);
+        let run = card.runs.iter().find(|r| r.role == case);
         let open = if let Some(r) = run {
-            match find_run(&r.dir, dir, runs) {
+            match find_run(&r.run, dir, runs) {
                 Some(d) => Open::Run(d),
-                None => Open::Unavailable(not_found(&case, &r.dir, runs)),
+                None => Open::Unavailable(not_found(&case, &r.run, runs)),
             }
         } else if numbers.iter().any(|(w, _)| w.starts_with("limit"))
             && limit_dir.join("limit.json").is_file()
@@ -128,7 +135,7 @@ fn statement_listing(
         notes.push((format!("undecided: {m}"), true));
     }
     Ok(Listing {
-        title: format!("statement {} of {}", s.id, card.hypothesis),
+        title: format!("statement {} of {}", s.id, card.hypothesis.name),
         folder: dir.to_path_buf(),
         notes,
         columns: ["case", "opens", "numbers"].map(String::from).to_vec(),
@@ -166,14 +173,18 @@ pub fn listing(dir: &Path, runs: Option<&Path>) -> Result<Listing, CliError> {
     let missing_runs = card
         .runs
         .iter()
-        .filter(|r| find_run(&r.dir, dir, runs).is_none())
+        .filter(|r| find_run(&r.run, dir, runs).is_none())
         .count();
     let mut notes = vec![(
         format!(
             "{}: {}{}",
-            card.hypothesis,
-            card.description,
-            if card.quick { " (quick)" } else { "" }
+            card.hypothesis.name,
+            card.hypothesis.description,
+            match card.depth.as_str() {
+                "quick" => " (quick)",
+                "screen" => " (screen)",
+                _ => "",
+            }
         ),
         false,
     )];
@@ -189,7 +200,7 @@ pub fn listing(dir: &Path, runs: Option<&Path>) -> Result<Listing, CliError> {
     Ok(Listing {
         title: format!(
             "scorecard {}: {} of {} reproduced",
-            card.hypothesis,
+            card.hypothesis.name,
             card.score,
             card.statements.len()
         ),
