@@ -122,7 +122,7 @@ impl Field {
         f
     }
 
-    /// Damaged areas at threshold `phi_c`; at `f64::NEG_INFINITY` the geometric maxima (every cell of
+    /// Damaged areas at threshold `phi_c`; at 0 the geometric maxima (φ ≥ 0 everywhere: every cell of
     /// every region counted).
     pub fn areas(&self, phi_c: f64) -> Areas {
         let a2 = (self.spacing_m * 1e3).powi(2);
@@ -232,9 +232,11 @@ impl Field {
 /// Mean top-face damage under the contact patch and around it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Ring {
-    /// Mean φ of the top-face nodes with r < Rp/2.
+    /// Mean φ of the top-face nodes with r < Rp/2 (NaN without nodes).
+    #[serde(with = "super::json::nan_as_null")]
     pub patch_mean: f64,
-    /// Mean φ of the top-face nodes with Rp/2 ≤ r < Rp.
+    /// Mean φ of the top-face nodes with Rp/2 ≤ r < Rp (NaN without nodes).
+    #[serde(with = "super::json::nan_as_null")]
     pub annulus_mean: f64,
 }
 
@@ -247,6 +249,7 @@ pub struct Symmetry {
     pub min_jaccard: f64,
     /// Largest over smallest radial reach of the damage in 16 angular sectors (∞ when a sector is
     /// empty).
+    #[serde(with = "super::json::infinite_as_null")]
     pub reach_ratio: f64,
 }
 
@@ -295,7 +298,7 @@ mod tests {
         assert_eq!(f.areas(0.6).top_mm2, 0.0);
         // The geometric maxima: every node of a face (π r² ≈ 317 nodes of a = 1 mm at r = 10a), every
         // edge cell (bins round(2π(R − δ)/a) = 50 × 2 layers, each holding a node at this size).
-        let max = f.areas(f64::NEG_INFINITY);
+        let max = f.areas(0.0);
         assert_eq!(max.top_mm2, f.top.len() as f64);
         assert_eq!(max.top_mm2, 317.0);
         assert_eq!(max.edge_mm2, 100.0);

@@ -8,5 +8,6 @@
 pub mod bisect;
 pub mod field;
 pub mod fit;
+pub mod json;
 pub mod outcome;
 pub mod rules;

@@ -220,7 +220,7 @@ pub struct Limit {
     /// Highest velocity that stopped the ball (m/s; 0 when every probe perforated).
     pub lo_m_s: f64,
     /// Lowest velocity that perforated (m/s; ∞, written `null`, when none did).
-    #[serde(with = "infinite_as_null")]
+    #[serde(with = "super::json::infinite_as_null")]
     pub hi_m_s: f64,
     /// Why the search did not bracket the limit (range too narrow, or a probe undecided).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -231,23 +231,6 @@ pub struct Limit {
     pub undecided_m_s: Option<f64>,
     /// Every probe, by velocity (the table cases of the plate included).
     pub probes: Vec<LimitProbe>,
-}
-
-/// `f64::INFINITY` as JSON `null` (JSON has no infinity) and back.
-mod infinite_as_null {
-    use serde::{Deserialize, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
-        if v.is_finite() {
-            s.serialize_f64(*v)
-        } else {
-            s.serialize_none()
-        }
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
-    }
 }
 
 /// Everything the statements are decided on.

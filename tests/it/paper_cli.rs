@@ -198,13 +198,22 @@ fn a_reading_from_longer_runs_is_the_card_of_runs_that_end_there() {
         )
         .expect("parse")
     };
-    let (ea, eb) = (json("a"), json("b"));
+    let (mut ea, mut eb) = (json("a"), json("b"));
     // The cases of `a` were read from the 20 µs runs: no case run of its own.
     for r in ea["runs"].as_array().expect("runs") {
         let role = r["role"].as_str().expect("role");
         if !role.contains("-v") {
             assert!(r["end_time_s"].as_f64().expect("end") > 1.5e-5, "{r}");
             assert!((r["read_at_s"].as_f64().expect("t") - 1e-5).abs() < 1e-12, "{r}");
+        }
+    }
+    // The limit probes are other run folders (runs of another length have another digest); what they
+    // measured must be the same.
+    for e in [&mut ea, &mut eb] {
+        for l in e["evidence"]["limits"].as_object_mut().expect("limits").values_mut() {
+            for p in l["probes"].as_array_mut().expect("probes") {
+                p.as_object_mut().expect("probe").remove("run");
+            }
         }
     }
     assert_eq!(ea["evidence"], eb["evidence"]);

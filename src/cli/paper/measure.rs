@@ -110,7 +110,7 @@ pub fn read(
     Ok(Outcome {
         time_s: snap.time_s,
         areas: field.areas(phi_c),
-        max_areas: field.areas(f64::NEG_INFINITY),
+        max_areas: field.areas(0.0),
         end: End::of(now.projectile.perforated, residual),
         residual_m_s: residual,
         perforation_time_s: snap
