@@ -167,7 +167,10 @@ pub fn digest(scenario: &Scenario) -> Result<String, CliError> {
     let mut spec = scenario.spec.clone();
     spec.description.clear();
     let text = preset_toml(&spec).context("cannot write a preset as TOML")?;
-    Ok(format!("{:016x}", crate::study::rules::fnv1a(text.as_bytes())))
+    Ok(format!(
+        "{:016x}",
+        crate::study::rules::fnv1a(text.as_bytes())
+    ))
 }
 
 /// Parses `--range LO:HI`.
@@ -228,8 +231,13 @@ pub trait Prober {
     /// The point of a probe of search `i` at `v`, its run `end_time_s` long when given.
     fn point(&self, i: usize, v: f64, end_time_s: Option<f64>) -> Result<Point, CliError>;
     /// The record of a finished probe.
-    fn record(&self, i: usize, v: f64, point: &Point, s: &SummaryRecord)
-        -> Result<ProbeRecord, CliError>;
+    fn record(
+        &self,
+        i: usize,
+        v: f64,
+        point: &Point,
+        s: &SummaryRecord,
+    ) -> Result<ProbeRecord, CliError>;
 }
 
 /// Probes in a [`Store`], read at the end of their runs (`ballistic-limit`).
@@ -243,8 +251,10 @@ pub struct StoreProber<'a> {
 impl Prober for StoreProber<'_> {
     fn point(&self, i: usize, v: f64, end_time_s: Option<f64>) -> Result<Point, CliError> {
         let s = &self.searches[i];
-        self.store
-            .point(&probe_label(s, v, end_time_s), probe_case(s, v, end_time_s)?)
+        self.store.point(
+            &probe_label(s, v, end_time_s),
+            probe_case(s, v, end_time_s)?,
+        )
     }
 
     fn record(
@@ -287,7 +297,9 @@ pub fn search_all(
     }
     loop {
         if crate::stop::requested() {
-            eprintln!("interrupted: run the same command again to resume (finished probes are reused)");
+            eprintln!(
+                "interrupted: run the same command again to resume (finished probes are reused)"
+            );
             return Err(CliError::Interrupted);
         }
         let mut todo: Vec<(usize, f64, Option<f64>)> = Vec::new();
@@ -598,7 +610,9 @@ mod tests {
     #[test]
     fn a_tolerance_finer_than_the_velocities_is_refused() {
         // Issue 19 item 1: --tol 1e-7 used to spin forever on a repeated probe.
-        let e = check_tol(1e-7, 10.0, 200.0).expect_err("too fine").to_string();
+        let e = check_tol(1e-7, 10.0, 200.0)
+            .expect_err("too fine")
+            .to_string();
         assert!(e.contains("--tol 1e-7") && e.contains("resolution"), "{e}");
         assert!(check_tol(1e-6, 10.0, 200.0).is_ok());
         assert!(check_tol(95.0, 10.0, 200.0).is_err());

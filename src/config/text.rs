@@ -83,6 +83,9 @@ mod tests {
         // The user's part before it is still cut.
         let long = format!("unknown field `{}`, expected one of `a`", "y".repeat(500));
         let c = clip_message(&long, 60);
-        assert!(c.contains(" characters)") && c.ends_with("expected one of `a`"), "{c}");
+        assert!(
+            c.contains(" characters)") && c.ends_with("expected one of `a`"),
+            "{c}"
+        );
     }
 }

@@ -266,11 +266,7 @@ impl Simulation {
         }
         .ok_or(SimError::Cancelled)?;
         // `run.dt_s = "auto"`: the largest step the check below allows (docs/MODEL.md §6).
-        let dt = spec
-            .run
-            .dt_s
-            .seconds()
-            .unwrap_or(0.8 * stability.dt_crit_s);
+        let dt = spec.run.dt_s.seconds().unwrap_or(0.8 * stability.dt_crit_s);
         if dt > 0.8 * stability.dt_crit_s && !spec.run.allow_unstable_dt {
             return Err(SimError::UnstableStep {
                 dt_s: dt,

@@ -111,7 +111,9 @@ pub fn next(probes: &[Probe], lo_range: f64, hi_range: f64, tol: f64) -> Result<
     // An undecided probe where the limit may lie: nothing below it can be bracketed.
     let undecided = probes
         .iter()
-        .filter(|p| p.end == End::Moving && p.velocity_m_s >= lo_range && p.velocity_m_s <= hi_range)
+        .filter(|p| {
+            p.end == End::Moving && p.velocity_m_s >= lo_range && p.velocity_m_s <= hi_range
+        })
         .filter(|p| lo.is_none_or(|l| p.velocity_m_s > l) && hi.is_none_or(|h| p.velocity_m_s < h))
         .map(|p| p.velocity_m_s)
         .min_by(f64::total_cmp);
@@ -282,7 +284,10 @@ mod tests {
         // used to be asked for again forever.
         let (r, probes) = solve(73.2, 10.0, 400.0, 1e-7, &[]);
         let (lo, hi) = r.expect("bracketed");
-        assert!(lo < 73.2 && 73.2 <= hi && hi - lo <= 2.0 * RESOLUTION_M_S, "[{lo}, {hi}]");
+        assert!(
+            lo < 73.2 && 73.2 <= hi && hi - lo <= 2.0 * RESOLUTION_M_S,
+            "[{lo}, {hi}]"
+        );
         assert!(probes.len() < 60, "{}", probes.len());
     }
 }

@@ -493,7 +493,10 @@ fn iso_bottom_cross_star(c: &mut Ctx) -> Option<bool> {
     let k = Case::rate(Plate::Iso, 60);
     let b = c.area(k, "bottom-centre", bottom_centre)?;
     let s = c.get(k)?.symmetry;
-    c.note("iso-60 bottom-centre min D4 Jaccard (sanity check)", s.min_jaccard);
+    c.note(
+        "iso-60 bottom-centre min D4 Jaccard (sanity check)",
+        s.min_jaccard,
+    );
     c.note("iso-60 bottom-centre reach ratio", s.reach_ratio);
     Some(b >= A_MIN && s.min_jaccard >= SYMMETRY_MIN && s.reach_ratio >= STAR_MIN)
 }
@@ -519,8 +522,14 @@ fn perforation_at(c: &mut Ctx, speeds: &[u32], want: bool) -> Option<bool> {
             let k = Case::rate(p, v);
             let ok = c.get(k).map(|o| (o.end, o.residual_m_s)).map(|(end, vr)| {
                 let l = k.label();
-                c.note(format!("{l} perforated"), f64::from(u8::from(end == End::Perforated)));
-                c.note(format!("{l} still moving"), f64::from(u8::from(end == End::Moving)));
+                c.note(
+                    format!("{l} perforated"),
+                    f64::from(u8::from(end == End::Perforated)),
+                );
+                c.note(
+                    format!("{l} still moving"),
+                    f64::from(u8::from(end == End::Moving)),
+                );
                 c.note(format!("{l} residual velocity"), vr);
                 (end == End::Perforated) == want
             });
@@ -664,7 +673,8 @@ fn sweep(ev: &Evidence, plate: Plate) -> Vec<(f64, Areas)> {
         .iter()
         .filter_map(|(label, o)| {
             let k = Case::parse(label)?;
-            (k.plate == plate && k.bonds == Bonds::Rate).then(|| (f64::from(k.velocity_m_s), o.areas))
+            (k.plate == plate && k.bonds == Bonds::Rate)
+                .then(|| (f64::from(k.velocity_m_s), o.areas))
         })
         .collect();
     if let Some(l) = ev.limit(plate) {
@@ -745,7 +755,11 @@ mod tests {
             time_s: 3e-4,
             areas: areas(top_c, bottom_c, edge),
             max_areas: areas(1000.0, 1000.0, 348.0),
-            end: if perforated { End::Perforated } else { End::Stopped },
+            end: if perforated {
+                End::Perforated
+            } else {
+                End::Stopped
+            },
             residual_m_s: if perforated { 30.0 } else { -1.0 },
             perforation_time_s: perforated.then_some(1e-4),
             ring: Ring {
@@ -832,14 +846,23 @@ mod tests {
             probe(40.0, End::Stopped, areas(2.0, 3.0, 9.0)),
         ];
         // (0)6 and (±45/0)s: their table cases order them already (lam0: top only at 200 m/s).
-        ev.limits.insert("iso".into(), limit(120.0, 130.0, iso_probes));
+        ev.limits
+            .insert("iso".into(), limit(120.0, 130.0, iso_probes));
         ev.limits.insert(
             "lam0".into(),
-            limit(140.0, 150.0, vec![probe(20.0, End::Stopped, areas(0.0, 0.0, 2.0))]),
+            limit(
+                140.0,
+                150.0,
+                vec![probe(20.0, End::Stopped, areas(0.0, 0.0, 2.0))],
+            ),
         );
         ev.limits.insert(
             "lam45".into(),
-            limit(160.0, 170.0, vec![probe(20.0, End::Stopped, areas(0.0, 0.0, 2.0))]),
+            limit(
+                160.0,
+                170.0,
+                vec![probe(20.0, End::Stopped, areas(0.0, 0.0, 2.0))],
+            ),
         );
         // (±45/0)s: no centre damage at 30 m/s, bottom-centre from 100 m/s, top-centre from 140 m/s.
         let a = &mut get(&mut ev, Case::rate(Lam45, 30)).areas;
@@ -866,12 +889,18 @@ mod tests {
         type Spoil = fn(&mut Evidence);
         let cases: [(u32, Spoil); 15] = [
             (1, |e| get(e, Case::rate(Iso, 60)).areas.edge_mm2 = 0.5),
-            (2, |e| get(e, Case::rate(Iso, 60)).symmetry.reach_ratio = 1.1),
+            (2, |e| {
+                get(e, Case::rate(Iso, 60)).symmetry.reach_ratio = 1.1
+            }),
             (3, |e| get(e, Case::rate(Lam0, 60)).areas.edge_mm2 = 0.5),
-            (4, |e| get(e, Case::rate(Lam45, 60)).areas.bottom_centre_mm2 = 1.0),
+            (4, |e| {
+                get(e, Case::rate(Lam45, 60)).areas.bottom_centre_mm2 = 1.0
+            }),
             (5, |e| get(e, Case::rate(Lam45, 100)).end = End::Perforated),
             (6, |e| get(e, Case::rate(Iso, 100)).areas.edge_mm2 = 30.0),
-            (7, |e| get(e, Case::rate(Lam0, 100)).areas.top_centre_mm2 = 31.0),
+            (7, |e| {
+                get(e, Case::rate(Lam0, 100)).areas.top_centre_mm2 = 31.0
+            }),
             (8, |e| get(e, Case::rate(Lam0, 100)).ring.patch_mean = 0.9),
             (9, |e| get(e, Case::rate(Iso, 200)).end = End::Moving),
             (10, |e| get(e, Case::rate(Lam45, 200)).areas.edge_mm2 = 12.0),
@@ -891,9 +920,13 @@ mod tests {
                 a.bottom_mm2 = 1.0;
             }),
             (14, |e| {
-                e.limits.get_mut("iso").expect("iso").probes[1].areas.top_centre_mm2 = 2.0
+                e.limits.get_mut("iso").expect("iso").probes[1]
+                    .areas
+                    .top_centre_mm2 = 2.0
             }),
-            (15, |e| e.limits.get_mut("lam0").expect("lam0").hi_m_s = 165.0),
+            (15, |e| {
+                e.limits.get_mut("lam0").expect("lam0").hi_m_s = 165.0
+            }),
         ];
         for (id, spoil) in cases {
             let mut ev = paper_like();

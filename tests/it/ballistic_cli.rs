@@ -1,12 +1,12 @@
-//! `pdimpact ballistic-limit` end to end on the small plate run for 60 µs (so that the ball can pass
-//! through it): the bracket is consistent with its probes, the files are written, a second call reuses
+//! `pdimpact ballistic-limit` end to end on the small plate run for 100 µs (so that every probe near the limit ends
+//! perforated or stopped): the bracket is consistent with its probes, the files are written, a second call reuses
 //! every probe, and bad ranges exit with status 2.
 
 use crate::common::pdimpact;
 use std::path::Path;
 use std::process::Output;
 
-const CASE: [&str; 4] = ["--preset", "small-plate", "--set", "run.end_time_s=6e-5"];
+const CASE: [&str; 4] = ["--preset", "small-plate", "--set", "run.end_time_s=1e-4"];
 
 fn limit(out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
@@ -52,8 +52,8 @@ fn the_bracket_is_consistent_and_probes_are_reused() {
     };
     // Consistent: the run just below the bracket did not perforate, the one just above did, and so
     // did (not) every probe above (below) it.
-    assert_eq!(at(lo)["perforated"], false);
-    assert_eq!(at(hi)["perforated"], true);
+    assert_eq!(at(lo)["outcome"], "stopped");
+    assert_eq!(at(hi)["outcome"], "perforated");
     for p in probes {
         let v = p["velocity_m_s"].as_f64().expect("v");
         assert_eq!(p["perforated"].as_bool(), Some(v >= hi), "{p}");
@@ -66,7 +66,7 @@ fn the_bracket_is_consistent_and_probes_are_reused() {
     assert!(probes.iter().filter(|p| p["perforated"] == true).count() >= 3);
     let csv = std::fs::read_to_string(out.join("limit.csv")).expect("csv");
     assert_eq!(csv.lines().count(), probes.len() + 1);
-    assert!(csv.starts_with("velocity_m_s,perforated,residual_velocity_m_s,"));
+    assert!(csv.starts_with("velocity_m_s,outcome,perforated,residual_velocity_m_s,end_time_s,"));
     assert!(std::fs::read(out.join("limit.png"))
         .expect("png")
         .starts_with(b"\x89PNG"));
@@ -87,7 +87,7 @@ fn bad_ranges_exit_2() {
         (vec!["--range", "50:50"], "is not below HI"),
         (vec!["--range", "0:100"], "LO = 0 is not > 0"),
         (vec!["--range", "x"], "expected LO:HI"),
-        (vec!["--tol", "0"], "--tol 0: allowed > 0"),
+        (vec!["--tol", "0"], "--tol 0: allowed 1e-6"),
         (
             vec!["--set", "projectile.velocity_m_s=50"],
             "comes from the search",
@@ -100,7 +100,7 @@ fn bad_ranges_exit_2() {
         assert!(err.contains(why), "{args:?}: {err}");
         assert!(!out.exists(), "{args:?}: nothing written");
     }
-    // A range whose LO already perforates (the small plate perforates near 80 m/s in 60 µs): the
+    // A range whose LO already perforates (the small plate perforates from about 60 m/s in 100 µs): the
     // probe at LO is run and kept, the message says where the limit is.
     let r = limit(&out, &["--range", "200:400"]);
     let err = String::from_utf8_lossy(&r.stderr);
@@ -110,4 +110,40 @@ fn bad_ranges_exit_2() {
         "{err}"
     );
     assert!(!out.join("limit.json").exists());
+}
+
+/// Issue 20 item 6: a probe whose ball is still moving when its 20 µs run ends is run again for
+/// 40 µs and, still moving, leaves the limit undecided (status 2) instead of counting as "not
+/// perforated" (which used to give v_bl = 192 m/s from probes still moving at 110–158 m/s).
+#[test]
+fn a_ball_still_moving_at_the_end_decides_nothing() {
+    let dir = tempfile::tempdir().expect("dir");
+    let out = dir.path().join("bl");
+    let r = limit(
+        &out,
+        &[
+            "--set",
+            "run.end_time_s=2e-5",
+            "--range",
+            "10:400",
+            "--tol",
+            "5",
+        ],
+    );
+    let err = String::from_utf8_lossy(&r.stderr).into_owned();
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("undecided"), "{err}");
+    for probe in ["v010", "v010-t40us"] {
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(probe).join("summary.json")).expect("summary"),
+        )
+        .expect("parse");
+        assert_eq!(s["projectile"]["outcome"], "moving", "{probe}: {s}");
+    }
+    // Issue 19 item 1: a tolerance finer than the velocities can be is refused before any run.
+    let fine = dir.path().join("fine");
+    let r = limit(&fine, &["--range", "10:200", "--tol", "1e-7"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--tol 1e-7"));
+    assert!(!fine.join("v200").exists());
 }

@@ -77,7 +77,10 @@ fn a_quick_scorecard_decides_every_statement_and_reuses_its_runs() {
         );
     }
     let json = std::fs::read_to_string(out.join("scorecard.json")).expect("json");
-    assert!(!json.contains(dir.path().to_str().expect("utf-8")), "a path in the card");
+    assert!(
+        !json.contains(dir.path().to_str().expect("utf-8")),
+        "a path in the card"
+    );
     // The card is its evidence rescored: --rescore rewrites the same bytes.
     let before = std::fs::read(out.join("scorecard.md")).expect("md");
     std::fs::remove_file(out.join("scorecard.md")).expect("rm");
@@ -153,7 +156,10 @@ fn a_screen_runs_the_table_1_cases_and_a_later_scorecard_reuses_them() {
     )
     .expect("parse");
     let total = card["runs"].as_array().expect("runs").len();
-    assert!(text.contains(&format!(", {} run now,", total - 3)), "{text}");
+    assert!(
+        text.contains(&format!(", {} run now,", total - 3)),
+        "{text}"
+    );
 }
 
 /// Issue 20 item 3: the runs of a card read at t from longer runs give the card of runs that end at
@@ -164,10 +170,18 @@ fn a_reading_from_longer_runs_is_the_card_of_runs_that_end_there() {
     let arg = |p: &Path| p.to_str().expect("utf-8").to_string();
     // 20 µs runs, read at 10 µs.
     let long = dir.path().join("long.toml");
-    std::fs::write(&long, TINY.replace("run.end_time_s=1e-5", "run.end_time_s=2e-5")).expect("w");
+    std::fs::write(
+        &long,
+        TINY.replace("run.end_time_s=1e-5", "run.end_time_s=2e-5"),
+    )
+    .expect("w");
     let runs = dir.path().join("runs");
     let full = paper(&long, &dir.path().join("long-card"), &runs);
-    assert!(full.status.success(), "{}", String::from_utf8_lossy(&full.stderr));
+    assert!(
+        full.status.success(),
+        "{}",
+        String::from_utf8_lossy(&full.stderr)
+    );
     let read = |hyp: &Path, out: &Path, runs: &Path| {
         pdimpact(&[
             "paper",
@@ -190,7 +204,11 @@ fn a_reading_from_longer_runs_is_the_card_of_runs_that_end_there() {
     // 10 µs runs in a store of their own.
     let short = dir.path().join("short.toml");
     std::fs::write(&short, TINY).expect("w");
-    let b = read(&short, &dir.path().join("b"), &dir.path().join("runs-short"));
+    let b = read(
+        &short,
+        &dir.path().join("b"),
+        &dir.path().join("runs-short"),
+    );
     assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
     let json = |d: &str| -> serde_json::Value {
         serde_json::from_str(
@@ -204,13 +222,20 @@ fn a_reading_from_longer_runs_is_the_card_of_runs_that_end_there() {
         let role = r["role"].as_str().expect("role");
         if !role.contains("-v") {
             assert!(r["end_time_s"].as_f64().expect("end") > 1.5e-5, "{r}");
-            assert!((r["read_at_s"].as_f64().expect("t") - 1e-5).abs() < 1e-12, "{r}");
+            assert!(
+                (r["read_at_s"].as_f64().expect("t") - 1e-5).abs() < 1e-12,
+                "{r}"
+            );
         }
     }
     // The limit probes are other run folders (runs of another length have another digest); what they
     // measured must be the same.
     for e in [&mut ea, &mut eb] {
-        for l in e["evidence"]["limits"].as_object_mut().expect("limits").values_mut() {
+        for l in e["evidence"]["limits"]
+            .as_object_mut()
+            .expect("limits")
+            .values_mut()
+        {
             for p in l["probes"].as_array_mut().expect("probes") {
                 p.as_object_mut().expect("probe").remove("run");
             }
@@ -251,7 +276,11 @@ fn a_grid_scores_every_combination() {
         out.to_str().expect("utf-8"),
     ]);
     let text = String::from_utf8_lossy(&r.stdout).into_owned();
-    assert!(r.status.success(), "{text}\n{}", String::from_utf8_lossy(&r.stderr));
+    assert!(
+        r.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
     let csv = std::fs::read_to_string(out.join("grid.csv")).expect("csv");
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
@@ -268,7 +297,10 @@ fn a_grid_scores_every_combination() {
             &std::fs::read_to_string(card.join("scorecard.json")).expect("card"),
         )
         .expect("parse");
-        assert_eq!(c["score"].as_u64().map(|s| s.to_string()), Some(cols[2].to_string()));
+        assert_eq!(
+            c["score"].as_u64().map(|s| s.to_string()),
+            Some(cols[2].to_string())
+        );
         // χ = 1e-6 s needs Δt below 0.8 Δt_crit ≈ 9.9e-8 s on the epoxy plate (2e-7 s in its preset).
         let auto = c["notes"].as_array().is_some_and(|notes| {
             notes
@@ -294,7 +326,9 @@ fn a_grid_scores_every_combination() {
         jobs.to_str().expect("utf-8"),
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let n = std::fs::read_dir(jobs.join("points")).expect("points").count();
+    let n = std::fs::read_dir(jobs.join("points"))
+        .expect("points")
+        .count();
     assert_eq!(n, 6, "2 combinations × 3 Table 1 cases");
 }
 

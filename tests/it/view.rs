@@ -334,6 +334,8 @@ fn ballistic_limit_probes_and_fit() {
         "ballistic-limit",
         "-p",
         "small-plate",
+        "--set",
+        "run.end_time_s=2e-4",
         "--tol",
         "40",
         "-q",

@@ -210,7 +210,8 @@ pub fn markdown(c: &Scorecard) -> String {
     let h = &c.hypothesis;
     let depth = match c.depth.as_str() {
         "screen" => {
-            "SCREEN: the Table 1 cases (60 m/s) and statements 1–4 only, no ballistic limits".to_string()
+            "SCREEN: the Table 1 cases (60 m/s) and statements 1–4 only, no ballistic limits"
+                .to_string()
         }
         "quick" => format!(
             "QUICK scorecard: Fig. 9 at {:?} m/s only, ballistic limits to ±{} m/s",
@@ -282,8 +283,11 @@ pub fn markdown(c: &Scorecard) -> String {
             let f = l.lambert_jonas;
             md.push_str(&format!(
                 "| {name} | {}{} | {} | {} | {}{} | {} |\n",
-                l.bracket_m_s
-                    .map_or("–".into(), |[lo, hi]| format!("{} – {}", num(lo), num(hi))),
+                l.bracket_m_s.map_or("–".into(), |[lo, hi]| format!(
+                    "{} – {}",
+                    num(lo),
+                    num(hi)
+                )),
                 l.range_error
                     .as_ref()
                     .map_or(String::new(), |e| format!(" ({e})")),
@@ -398,8 +402,8 @@ mod tests {
                 "{name}: a scorecard without evidence.json cannot be rescored"
             );
             for (file, bytes) in rescored(dir).unwrap_or_else(|e| panic!("{name}: {e}")) {
-                let committed = std::fs::read(dir.join(file))
-                    .unwrap_or_else(|e| panic!("{name}/{file}: {e}"));
+                let committed =
+                    std::fs::read(dir.join(file)).unwrap_or_else(|e| panic!("{name}/{file}: {e}"));
                 assert!(
                     committed == bytes,
                     "{name}/{file} differs from its evidence rescored under the current rules: run `pdimpact paper --rescore docs/paper-study/{name}`"

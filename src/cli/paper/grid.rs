@@ -81,12 +81,20 @@ pub fn grid(args: &PaperArgs, h: &Hypothesis, store: &Store, out: &Path) -> Resu
             "  {label}: {}/{} ({})",
             c.score,
             c.of,
-            reproduced(&c).iter().map(u32::to_string).collect::<Vec<_>>().join(" ")
+            reproduced(&c)
+                .iter()
+                .map(u32::to_string)
+                .collect::<Vec<_>>()
+                .join(" ")
         );
         rows.push((
             index.clone(),
             Row {
-                values: vary.iter().zip(index).map(|(v, &i)| v.values[i].clone()).collect(),
+                values: vary
+                    .iter()
+                    .zip(index)
+                    .map(|(v, &i)| v.values[i].clone())
+                    .collect(),
                 folder: label.clone(),
                 score: c.score,
                 of: c.of,
@@ -107,8 +115,13 @@ pub fn grid(args: &PaperArgs, h: &Hypothesis, store: &Store, out: &Path) -> Resu
         .iter()
         .map(|(i, r)| (i.clone(), r.score as f64, format!("{}/{}", r.score, r.of)))
         .collect();
-    plot::write_grid_plot(out, &format!("{}: statements reproduced", h.name), &axes, &cells)
-        .map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot write the grid plot: {e}")))?;
+    plot::write_grid_plot(
+        out,
+        &format!("{}: statements reproduced", h.name),
+        &axes,
+        &cells,
+    )
+    .map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot write the grid plot: {e}")))?;
     let best = rows.iter().map(|(_, r)| r.score).max().unwrap_or(0);
     println!(
         "{}: {} combinations, best {best}/{} ({ran} runs run now) → {d}/grid.csv, {d}/grid.png",
@@ -132,7 +145,11 @@ fn reproduced(c: &card::Scorecard) -> Vec<u32> {
 /// `grid.csv`: the varied keys, the score, how many statements were decided, the reproduced ones
 /// (space-separated ids) and the card's folder.
 fn write_csv(out: &Path, vary: &[Vary], rows: &[(Vec<usize>, Row)]) -> Result<(), CliError> {
-    let mut text = vary.iter().map(|v| v.key.clone()).collect::<Vec<_>>().join(",");
+    let mut text = vary
+        .iter()
+        .map(|v| v.key.clone())
+        .collect::<Vec<_>>()
+        .join(",");
     text.push_str(",score,of,reproduced,card\n");
     for (_, r) in rows {
         text.push_str(&format!(
@@ -140,7 +157,11 @@ fn write_csv(out: &Path, vary: &[Vary], rows: &[(Vec<usize>, Row)]) -> Result<()
             r.values.join(","),
             r.score,
             r.of,
-            r.reproduced.iter().map(u32::to_string).collect::<Vec<_>>().join(" "),
+            r.reproduced
+                .iter()
+                .map(u32::to_string)
+                .collect::<Vec<_>>()
+                .join(" "),
             r.folder
         ));
     }

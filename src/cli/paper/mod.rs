@@ -221,7 +221,10 @@ fn load_case(h: &Hypothesis, case: Case, extra: &[String]) -> Result<config::Sce
         // The preset's own field failed: find the hypothesis's key that made it fail.
         let own: Vec<String> = overrides(h, case.plate, &[]);
         if config::load(preset, &[]).is_ok() {
-            if let Some(culprit) = own.iter().find(|set| config::load(preset, &[(*set).clone()]).is_err()) {
+            if let Some(culprit) = own
+                .iter()
+                .find(|set| config::load(preset, &[(*set).clone()]).is_err())
+            {
                 return CliError::Input(format!(
                     "{}: set {culprit}: with this value the preset {preset} is refused: {e}",
                     h.origin
@@ -241,7 +244,11 @@ fn stable_dt(scenario: &config::Scenario) -> Result<f64, CliError> {
     key.spec.projectile.velocity_m_s = 0.0;
     key.spec.run = config::RunSpec::default();
     let key = ballistic::digest(&key)?;
-    if let Some(&dt) = CACHE.lock().map_err(|_| CliError::Runtime(anyhow::anyhow!("cache")))?.get(&key) {
+    if let Some(&dt) = CACHE
+        .lock()
+        .map_err(|_| CliError::Runtime(anyhow::anyhow!("cache")))?
+        .get(&key)
+    {
         return Ok(dt);
     }
     let body = crate::model::Body::build(scenario)
@@ -277,7 +284,12 @@ fn end_time(s: &config::Scenario) -> f64 {
 /// The point a case is read from under `reading`: the case itself when it is to be read at its end,
 /// or when it is in the store and has a frame at the reading's step; else the case cut to the
 /// reading's run length (what a run that ends there would be, and cheaper to run).
-fn plan(store: &Store, label: &str, scenario: config::Scenario, reading: Reading) -> Result<Point, CliError> {
+fn plan(
+    store: &Store,
+    label: &str,
+    scenario: config::Scenario,
+    reading: Reading,
+) -> Result<Point, CliError> {
     let run = &scenario.spec.run;
     let every = run.sample_every_steps.max(1);
     // A Δt found when the run starts ("auto") cannot be planned for: such a case runs whole.
@@ -351,7 +363,12 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
     };
     let points = plan_cases(&job, &store)?;
     if let Some(dir) = &args.emit_jobs {
-        return emit(args, &h, dir, &points.iter().map(|(_, p)| p.clone()).collect::<Vec<_>>());
+        return emit(
+            args,
+            &h,
+            dir,
+            &points.iter().map(|(_, p)| p.clone()).collect::<Vec<_>>(),
+        );
     }
     let opts = args.pool.options(args.vtu);
     let (e, ran) = score(&job, &store, &points, &opts, Some(&out))?;
@@ -398,7 +415,17 @@ fn rescore(dir: &Path) -> Result<(), CliError> {
 fn plan_cases(job: &Job, store: &Store) -> Result<Vec<(Case, Point)>, CliError> {
     cases(job.depth)
         .into_iter()
-        .map(|c| Ok((c, plan(store, &c.label(), load_case(job.h, c, &job.extra)?, job.h.reading)?)))
+        .map(|c| {
+            Ok((
+                c,
+                plan(
+                    store,
+                    &c.label(),
+                    load_case(job.h, c, &job.extra)?,
+                    job.h.reading,
+                )?,
+            ))
+        })
         .collect()
 }
 
@@ -436,7 +463,12 @@ fn score(
     let mut measured: BTreeMap<Case, (Point, SummaryRecord, Outcome)> = BTreeMap::new();
     for ((case, point), result) in points.iter().zip(&report.results) {
         let Some(s) = result else { continue };
-        let o = measure::read(&point.dir, Geometry::of(&point.scenario), read_step(s, h.reading), phi_c)?;
+        let o = measure::read(
+            &point.dir,
+            Geometry::of(&point.scenario),
+            read_step(s, h.reading),
+            phi_c,
+        )?;
         add_run(&mut runs, point, s, &case.label(), o.time_s);
         ev.cases.insert(case.label(), o);
         measured.insert(*case, (point.clone(), s.clone(), o));
@@ -471,7 +503,11 @@ fn score(
     let auto: BTreeSet<String> = points
         .iter()
         .filter(|(_, p)| p.scenario.spec.run.dt_s.seconds().is_none())
-        .filter_map(|(c, _)| measured.get(c).map(|(_, s, _)| format!("{} Δt = {} s", c.label(), config::num(s.dt_s))))
+        .filter_map(|(c, _)| {
+            measured
+                .get(c)
+                .map(|(_, s, _)| format!("{} Δt = {} s", c.label(), config::num(s.dt_s)))
+        })
         .collect();
     if !auto.is_empty() {
         notes.push(format!(
@@ -511,8 +547,9 @@ fn score(
         notes,
     };
     if let Some(out) = out {
-        std::fs::create_dir_all(out)
-            .map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot create {}: {e}", out.display())))?;
+        std::fs::create_dir_all(out).map_err(|e| {
+            CliError::Runtime(anyhow::anyhow!("cannot create {}: {e}", out.display()))
+        })?;
         for (p, l) in &limit_files {
             ballistic::write_limit(&out.join("limits").join(p.name()), p.paper_name(), l)?;
         }
@@ -524,7 +561,13 @@ fn score(
 }
 
 /// Notes a run a card used, by its store folder.
-fn add_run(runs: &mut BTreeMap<String, RunInfo>, point: &Point, s: &SummaryRecord, role: &str, read_at_s: f64) {
+fn add_run(
+    runs: &mut BTreeMap<String, RunInfo>,
+    point: &Point,
+    s: &SummaryRecord,
+    role: &str,
+    read_at_s: f64,
+) {
     let folder = point
         .dir
         .file_name()
@@ -565,8 +608,19 @@ impl Prober for PaperProber<'_> {
         }
     }
 
-    fn record(&self, _: usize, v: f64, point: &Point, s: &SummaryRecord) -> Result<ProbeRecord, CliError> {
-        let o = measure::read(&point.dir, Geometry::of(&point.scenario), read_step(s, self.reading), self.phi_c)?;
+    fn record(
+        &self,
+        _: usize,
+        v: f64,
+        point: &Point,
+        s: &SummaryRecord,
+    ) -> Result<ProbeRecord, CliError> {
+        let o = measure::read(
+            &point.dir,
+            Geometry::of(&point.scenario),
+            read_step(s, self.reading),
+            self.phi_c,
+        )?;
         self.seen
             .borrow_mut()
             .insert(point.dir.clone(), (point.clone(), s.clone(), o));
@@ -587,6 +641,10 @@ fn probe_record(v: f64, point: &Point, s: &SummaryRecord, o: &Outcome) -> ProbeR
     }
 }
 
+/// One plate's search: as `limit.json` writes it, as the rules read it, and how many probes were
+/// extended.
+type PlateLimit = (ballistic::Limit, rules::Limit, usize);
+
 /// Probe runs of a job's limits: (point, summary, role, read at).
 type ProbeRuns = Vec<(Point, SummaryRecord, String, f64)>;
 
@@ -598,7 +656,7 @@ fn search_limits(
     measured: &BTreeMap<Case, (Point, SummaryRecord, Outcome)>,
     opts: &PoolOptions,
     phi_c: f64,
-) -> Result<(Vec<(ballistic::Limit, rules::Limit, usize)>, usize, ProbeRuns), CliError> {
+) -> Result<(Vec<PlateLimit>, usize, ProbeRuns), CliError> {
     let h = job.h;
     let tol = job.depth.limit_tol();
     let mut searches = Vec::new();
