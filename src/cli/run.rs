@@ -304,15 +304,21 @@ fn execute_case(
     if let Some(d) = out.dir {
         outdir::check(d, foreign).map_err(out_error)?;
     }
-    // The time step is the preset's `run.dt_s` (the setup only checks it): no need to wait for it.
-    let dt_s = scenario.spec.run.dt_s;
-    let every_steps = out
-        .export_every_us
-        .map(|t| interval_steps("--export-every-us", t, dt_s))
-        .transpose()?;
-    let ckpt_every = out
-        .checkpoint_every_us
-        .map(|t| interval_steps("--checkpoint-every-us", t, dt_s))
+    // The intervals in steps. With a numeric `run.dt_s` they are checked before the setup (which only
+    // checks Δt); with "auto" Δt is known after it.
+    let intervals = |dt_s: f64| -> Result<(Option<u64>, Option<u64>), CliError> {
+        let steps = |flag, t: Option<f64>| t.map(|t| interval_steps(flag, t, dt_s)).transpose();
+        Ok((
+            steps("--export-every-us", out.export_every_us)?,
+            steps("--checkpoint-every-us", out.checkpoint_every_us)?,
+        ))
+    };
+    let early = scenario
+        .spec
+        .run
+        .dt_s
+        .seconds()
+        .map(intervals)
         .transpose()?;
     let (ckpt_path, resumed) = open_checkpoint(out, scenario)?;
     let (mut sim, prior) = match resumed {
@@ -331,6 +337,10 @@ fn execute_case(
             Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?,
             None,
         ),
+    };
+    let (every_steps, ckpt_every) = match early {
+        Some(known) => known,
+        None => intervals(sim.dt_s())?,
     };
     let how = Prepare {
         foreign,

@@ -558,15 +558,7 @@ impl Frames {
             file: path.display().to_string(),
             source,
         };
-        let meta = std::fs::metadata(&path).map_err(io)?;
-        if !meta.is_file() {
-            return Err(FramesError::Format {
-                file: path.display().to_string(),
-                reason: "not a regular file (a frames file is never a FIFO, a device or a folder)"
-                    .into(),
-            });
-        }
-        let file = std::fs::File::open(&path).map_err(io)?;
+        let file = crate::input_file::open_regular(&path).map_err(io)?;
         Frames::from_source(&path, Source::File(Mutex::new(file)))
     }
 

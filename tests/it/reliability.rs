@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::Duration;
 
+use crate::tmux::Tmux;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_pdimpact"))
 }
@@ -379,58 +381,6 @@ fn a_failed_overwrite_on_a_full_disk_keeps_the_old_run_whole() {
         .collect();
     assert!(before == after, "the folder changed");
     assert_eq!(names(&disk.0), ["fill", "p"], "nothing left beside it");
-}
-
-/// Runs `tmux` on a private server, killed on drop.
-struct Tmux(String);
-
-impl Tmux {
-    fn start(command: &str) -> Option<Tmux> {
-        let t = Tmux(format!(
-            "pdimpact-test-{}-{}",
-            std::process::id(),
-            rand_tag()
-        ));
-        let ok = Command::new("tmux")
-            .args([
-                "-L",
-                &t.0,
-                "new-session",
-                "-d",
-                "-x",
-                "120",
-                "-y",
-                "40",
-                command,
-            ])
-            .args([";", "set-option", "-g", "remain-on-exit", "on"])
-            .status()
-            .is_ok_and(|s| s.success());
-        ok.then_some(t)
-    }
-
-    fn display(&self, format: &str) -> String {
-        let o = Command::new("tmux")
-            .args(["-L", &self.0, "display", "-p", format])
-            .output()
-            .expect("tmux display");
-        String::from_utf8_lossy(&o.stdout).trim().to_string()
-    }
-}
-
-impl Drop for Tmux {
-    fn drop(&mut self) {
-        let _ = Command::new("tmux")
-            .args(["-L", &self.0, "kill-server"])
-            .stderr(Stdio::null())
-            .status();
-    }
-}
-
-fn rand_tag() -> u128 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos())
 }
 
 /// Item 6: the explorer killed by SIGTERM, SIGHUP or SIGQUIT leaves the terminal as it found it: main

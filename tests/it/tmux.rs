@@ -76,7 +76,8 @@ impl Tmux {
             }
             assert!(
                 t0.elapsed() < limit,
-                "{what}: {format} is {got:?}, not {want:?}"
+                "{what}: {format} is {got:?}, not {want:?}; the pane shows:\n{}",
+                self.capture()
             );
             std::thread::sleep(Duration::from_millis(50));
         }

@@ -82,7 +82,9 @@ pub fn read(
             steps.len()
         ))
     })?;
-    let snap = frames.snapshot(index);
+    let snap = frames
+        .snapshot(index)
+        .map_err(|e| CliError::Runtime(e.into()))?;
     let a = geometry.spacing_m;
     let field = Field {
         spacing_m: a,
