@@ -199,14 +199,7 @@ impl Simulation {
         threads: Option<usize>,
         setup: &mut SetupHook,
     ) -> Result<Simulation, SimError> {
-        let body =
-            Body::build_with(scenario, &mut |f| setup(SetupStage::Bonds, f)).map_err(|e| {
-                if e.is_cancelled() {
-                    SimError::Cancelled
-                } else {
-                    e.into()
-                }
-            })?;
+        let body = build_body(scenario, setup)?;
         Self::with_body_setup(Arc::new(body), None, scenario, threads, setup, None)
     }
 
@@ -1051,6 +1044,18 @@ fn topology<'a>(body: &'a Body, table: &'a BondTable, state: &'a State) -> Topol
         intact: &state.intact,
         intact_count: &state.intact_count,
     }
+}
+
+/// The scenario's body, built with the setup hook seeing its progress; a cancel from the hook is
+/// [`SimError::Cancelled`]. Shared by a fresh start and a resume.
+pub(crate) fn build_body(scenario: &Scenario, setup: &mut SetupHook) -> Result<Body, SimError> {
+    Body::build_with(scenario, &mut |f| setup(SetupStage::Bonds, f)).map_err(|e| {
+        if e.is_cancelled() {
+            SimError::Cancelled
+        } else {
+            e.into()
+        }
+    })
 }
 
 #[cfg(test)]

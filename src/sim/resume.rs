@@ -23,7 +23,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use super::{SetupHook, SetupStage, SimError, Simulation};
+use super::{SetupHook, SimError, Simulation};
 use crate::config::Scenario;
 use crate::model::Body;
 use crate::sim::state::State;
@@ -115,14 +115,7 @@ impl Simulation {
         saved: SimState,
         setup: &mut SetupHook,
     ) -> Result<Simulation, SimError> {
-        let body =
-            Body::build_with(scenario, &mut |f| setup(SetupStage::Bonds, f)).map_err(|e| {
-                if e.is_cancelled() {
-                    SimError::Cancelled
-                } else {
-                    e.into()
-                }
-            })?;
+        let body = super::build_body(scenario, setup)?;
         let SimState {
             step,
             omega_max_rad_s,
