@@ -10,8 +10,8 @@ use crate::tui::{self, DEFAULT_PRESET};
 /// Arguments of `pdimpact tui`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct TuiArgs {
-    /// Embedded preset name (see `pdimpact presets`) or path to a TOML file [default: the paper's
-    /// first case].
+    /// Embedded preset name (see `pdimpact presets`) or path to a TOML file [default: lam45-100,
+    /// the (+45/-45/0)s laminate at 100 m/s].
     #[arg(long, short = 'p')]
     pub preset: Option<String>,
     /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
