@@ -26,6 +26,10 @@ pub enum PresetsAction {
         /// Also print the derived constants, stable time step, bond counts and effective stiffness.
         #[arg(long)]
         derived: bool,
+        /// Print the whole resolved case instead of the preset's text: every value a run uses,
+        /// defaults included, as a preset that `pdimpact run --preset FILE` runs unchanged.
+        #[arg(long)]
+        resolved: bool,
     },
 }
 
@@ -38,9 +42,17 @@ pub fn presets(args: &PresetsArgs) -> Result<(), CliError> {
             }
             Ok(())
         }
-        Some(PresetsAction::Show { name, derived }) => {
+        Some(PresetsAction::Show {
+            name,
+            derived,
+            resolved,
+        }) => {
             let scenario = config::load(name, &[])?;
-            print!("{}", scenario.source.text);
+            if *resolved {
+                print!("{}", resolved_text(&scenario)?);
+            } else {
+                print!("{}", scenario.source.text);
+            }
             if *derived {
                 print!("{}", super::bench::derived_text(&scenario)?);
                 print!("{}", stiffness_text(&scenario)?);
@@ -48,6 +60,17 @@ pub fn presets(args: &PresetsArgs) -> Result<(), CliError> {
             Ok(())
         }
     }
+}
+
+/// The resolved case as preset TOML, with a header saying what it is.
+fn resolved_text(scenario: &Scenario) -> Result<String, CliError> {
+    let toml = toml::to_string(&scenario.spec)
+        .map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot write the resolved case: {e}")))?;
+    Ok(format!(
+        "# {}, resolved: every value a run uses, defaults included (docs/MODEL.md §8 for the run lengths).\n\
+         # Save it and run it with: pdimpact run --preset FILE\n\n{toml}",
+        scenario.source.label
+    ))
 }
 
 /// The effective Voigt stiffness of the scenario's lattice (docs/MODEL.md §10 V2, V9), in GPa: the
@@ -124,5 +147,40 @@ mod tests {
             ["4.8071", "1.8467", "1.8467", "0.0000", "0.0000", "0.0000"]
         );
         assert!(text.contains("mean over its 6 layers"), "{text}");
+    }
+
+    /// `presets show --resolved` (issue 23 item 9): the resolved case, loaded again as a preset file,
+    /// resolves to the same case, and the material defaults a preset leaves out are written.
+    #[test]
+    fn the_resolved_case_is_a_preset_that_resolves_to_itself() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["small-plate", "lam45-100"] {
+            let s = config::load(name, &[]).unwrap();
+            let text = resolved_text(&s).unwrap();
+            let file = dir.path().join(format!("{name}.toml"));
+            std::fs::write(&file, &text).unwrap();
+            let again = config::load(file.to_str().unwrap(), &[]).unwrap();
+            assert_eq!(
+                toml::to_string(&again.spec).unwrap(),
+                toml::to_string(&s.spec).unwrap(),
+                "{name}"
+            );
+            assert!(
+                text.contains("sample_every_steps"),
+                "{name}: run defaults\n{text}"
+            );
+        }
+        // small-plate's [material] says only `kind = "isotropic"`: the resolved case has the epoxy's
+        // constants (docs/MODEL.md: ρ 1300 kg/m³, G0 2370 J/m²) and α.
+        let small = config::load("small-plate", &[]).unwrap();
+        assert!(!small.source.text.contains("density_kg_m3 = 1300"));
+        let text = resolved_text(&small).unwrap();
+        for line in [
+            "density_kg_m3 = 1300.0",
+            "fracture_energy_j_m2 = 2370.0",
+            "alpha = 0.25",
+        ] {
+            assert!(text.contains(line), "{line}:\n{text}");
+        }
     }
 }
