@@ -193,9 +193,9 @@ impl fmt::Display for Summary {
         )?;
         writeln!(
             f,
-            "  wall time {:.2} s on {} threads: {:.3e} bond updates/s ({:.3e} per thread)",
+            "  wall time {:.2} s on {}: {:.3e} bond updates/s ({:.3e} per thread)",
             self.wall_time_s,
-            self.threads,
+            crate::config::text::plural(self.threads, "thread", "threads"),
             self.bond_updates_per_s,
             self.bond_updates_per_s / self.threads as f64
         )?;

@@ -143,8 +143,8 @@ pub fn compare(args: &CompareArgs) -> Result<(), CliError> {
             .context("cannot write compare.md")?;
         print!("{md}");
         println!(
-            "\nwrote {d}/compare.csv, {d}/compare.md and {} sets of top/bottom/edge pictures",
-            pairs.len(),
+            "\nwrote {d}/compare.csv, {d}/compare.md and {} of top/bottom/edge pictures",
+            crate::config::text::plural(pairs.len(), "set", "sets"),
             d = args.out.display()
         );
     }

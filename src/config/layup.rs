@@ -23,6 +23,8 @@ use std::f64::consts::FRAC_1_SQRT_2;
 use std::fmt;
 use std::str::FromStr;
 
+use super::text::plural;
+
 /// Most plies a stacking sequence may expand to. A plate has one ply per lattice layer, so anything near
 /// this is already far beyond a buildable lattice; the cap keeps a typo such as `[0]6000000000` from
 /// trying to allocate the expansion.
@@ -249,11 +251,6 @@ impl fmt::Display for LayupError {
             self.message
         )
     }
-}
-
-/// `count` followed by the singular or plural noun.
-fn plural(count: usize, one: &str, many: &str) -> String {
-    format!("{count} {}", if count == 1 { one } else { many })
 }
 
 /// How a ply's angle was signed in the text.

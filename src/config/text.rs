@@ -1,6 +1,12 @@
 //! Numbers and values in messages, written as a person writes them: `0`, `-0.02`, `2e-7`, `1e-300`, never
 //! `0e0` or three hundred digits; and long values cut to a readable length.
 
+/// `count` and its noun, singular for one: `plural(1, "ply", "plies")` is "1 ply", `plural(3, …)`
+/// "3 plies" (messages never say "1 threads").
+pub fn plural(count: usize, one: &str, many: &str) -> String {
+    format!("{count} {}", if count == 1 { one } else { many })
+}
+
 /// A number as a person writes it: plain decimals from 0.0001 to 10⁷ (`0`, `-0.02`, `12.5`), scientific
 /// notation outside (`2e-7`, `1e-300`, `3.2e9`); `NaN`, `inf`, `-inf` as such. Shortest form that reads
 /// back to the same value.

@@ -19,6 +19,7 @@ use super::points::{run_points, status, Point, PoolOptions, Status};
 use super::{write_outputs, SweepInfo};
 use crate::cli::CliError;
 use crate::config;
+use crate::config::text::plural;
 use crate::export::manifest::preset_toml;
 use crate::export::tables::SummaryRecord;
 use crate::export::{write_atomic, Program};
@@ -184,9 +185,9 @@ pub fn emit(
     info.write(dir)?;
     println!(
         "wrote {} into {}/ ({}, time {} and memory {} per task)\n  Slurm:        sbatch {d}/sweep.slurm\n  GNU parallel: {d}/run-parallel.sh [JOBS]\n  binary:       {} ($PDIMPACT overrides it)\n  then:         pdimpact sweep --collect {d}",
-        plural(points.len(), "point preset"),
+        plural(points.len(), "point preset", "point presets"),
         points_dir.display(),
-        plural(threads, "thread"),
+        plural(threads, "thread", "threads"),
         jobs.time,
         jobs.mem,
         scripts::sh_quote(&binary),
@@ -317,15 +318,6 @@ fn write_script(path: &Path, text: &str) -> Result<(), CliError> {
             .with_context(|| format!("cannot make {} executable", path.display()))?;
     }
     Ok(())
-}
-
-/// "1 point", "3 points".
-fn plural(n: usize, what: &str) -> String {
-    if n == 1 {
-        format!("1 {what}")
-    } else {
-        format!("{n} {what}s")
-    }
 }
 
 /// The point `path` (`DIR/LABEL`, or `LABEL` inside DIR) of an emitted sweep, as a direct sweep would
@@ -493,7 +485,7 @@ pub fn collect(dir: &Path) -> Result<(), CliError> {
         write_outputs(dir, &info, &results)?;
         println!(
             "collected {found} of {} into {}/sweep.csv and sweep.png",
-            plural(total, "point"),
+            plural(total, "point", "points"),
             dir.display()
         );
     } else {
@@ -508,7 +500,7 @@ pub fn collect(dir: &Path) -> Result<(), CliError> {
         "--collect {}: {} of {} {} no finished results: {}\n{}",
         dir.display(),
         missing.len(),
-        plural(total, "point"),
+        plural(total, "point", "points"),
         if missing.len() == 1 { "has" } else { "have" },
         list.join(", "),
         rerun_hint(dir, &labels)
