@@ -632,7 +632,12 @@ impl Frames {
             .frames
             .checked_mul(row)
             .filter(|&n| (n as u64) <= size)
-            .ok_or_else(|| truncated(u64::MAX, size))?;
+            .ok_or_else(|| {
+                bad(format!(
+                    "the header is damaged (it claims {} frames, more than a file of {size} bytes holds)",
+                    header.frames
+                ))
+            })?;
         let table_end = (table + table_len) as u64;
         if table_end + END.len() as u64 > size {
             return Err(truncated(table_end + END.len() as u64, size));
