@@ -119,11 +119,7 @@ pub struct Summary {
 impl Summary {
     /// Summarise a run from its final state and batch result.
     pub fn new(sim: &Simulation, result: &BatchResult) -> Summary {
-        let last = result
-            .history
-            .last()
-            .copied()
-            .unwrap_or_else(|| observe::sample(sim));
+        let last = result.last_sample;
         let v0 = sim.scenario.spec.projectile.velocity_m_s;
         let (_, delamination_mm2) =
             observe::delamination_maps(sim, sim.scenario.spec.output.damage_threshold);
@@ -278,10 +274,20 @@ pub const TIMESERIES_HEADER: [&str; 14] = [
 
 /// Write `timeseries.csv` atomically.
 pub fn write_timeseries(path: &Path, history: &[Sample]) -> io::Result<()> {
+    write_timeseries_from(path, &mut history.iter().map(|s| Ok(*s)))
+}
+
+/// Write `timeseries.csv` atomically from samples read one at a time (a run's spool), so that they are
+/// never all in memory.
+pub fn write_timeseries_from(
+    path: &Path,
+    samples: &mut dyn Iterator<Item = io::Result<Sample>>,
+) -> io::Result<()> {
     write_atomic_with(path, |w: &mut dyn Write| {
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record(TIMESERIES_HEADER)?;
-        for s in history {
+        for s in samples {
+            let s = s?;
             let row = [
                 s.t_s,
                 s.projectile.z_m,

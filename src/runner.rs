@@ -449,7 +449,13 @@ impl Run {
 
     fn batch_result(&self) -> BatchResult {
         BatchResult {
-            history: self.history.samples().to_vec(),
+            last_sample: self
+                .history
+                .samples()
+                .last()
+                .copied()
+                .unwrap_or_else(|| observe::sample(&self.sim)),
+            samples: self.history.pushed(),
             wall_time_s: self.stats.stepping_s + self.stats.sampling_s,
             sampling_time_s: self.stats.sampling_s,
             interrupted: !self.sim.is_finished(),
@@ -847,6 +853,11 @@ impl Series {
         }
         self.tail = !n.is_multiple_of(self.stride);
         self.samples.push(sample);
+    }
+
+    /// Samples pushed so far (held or thinned out).
+    pub fn pushed(&self) -> u64 {
+        self.pushed
     }
 
     /// The samples held, oldest first.

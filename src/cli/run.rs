@@ -13,9 +13,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::batch::{self, BatchResult};
 use crate::config::Scenario;
-use crate::export::checkpoint::{self, CheckpointError, Payload, PayloadRef};
-use crate::export::frames::{self, FramesWriter};
+use crate::export::checkpoint::{self, CheckpointError, Payload};
+use crate::export::frames::{self, FramesState, FramesWriter};
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
+use crate::export::spool::{self, SampleLog, SampleLogState};
 use crate::export::{self, outdir, Foreign, OutDir, Prepare, VtuFormat, VtuSeries};
 use crate::report::{self, Summary};
 use crate::sim::{observe, SetupHook, SetupStage, SimError, Simulation};
@@ -325,13 +326,14 @@ fn execute_case(
         Some(p) => {
             let Payload {
                 sim: saved,
-                history,
+                last_sample,
+                samples,
                 frames,
                 wall_time_s,
             } = p;
             let sim = Simulation::resume(scenario, threads, saved, setup)
                 .map_err(|e| sim_error(scenario, e))?;
-            (sim, Some((history, frames, wall_time_s)))
+            (sim, Some((last_sample, samples, frames, wall_time_s)))
         }
         None => (
             Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?,
@@ -364,12 +366,16 @@ fn execute_case(
         );
     }
     let mut export_error = None;
-    let (history, prior_frames, prior_wall_s) = match prior {
-        Some((h, f, w)) => (Some(h), f, w),
-        None => (None, None, 0.0),
+    let prior_wall_s = prior.as_ref().map_or(0.0, |p| p.3);
+    // The samples and frame records go to the spool as they come (export::spool): beside the folder
+    // with the checkpoint that records their lengths, or inside the build folder.
+    let spool_dir = match (&folder, &ckpt_path, out.dir) {
+        (Some(_), Some(_), Some(dir)) => Some(spool::dir_beside(dir)),
+        (Some(f), ..) => Some(f.path().join(spool::IN_BUILD)),
+        _ => None,
     };
-    // The maps of every sample step (the steps `batch` samples), compressed as they come.
-    let mut frames = (folder.is_some() && out.frames).then(|| prior_frames.unwrap_or_default());
+    let (mut log, mut frames) = open_spool(spool_dir.as_deref(), &prior, out.frames, &ckpt_path)?;
+    let mut spool_error = None;
     let mut frames_error = None;
     let mut saver = ckpt_path
         .as_deref()
@@ -382,9 +388,16 @@ fn execute_case(
             start: Instant::now(),
             last_step: sim.step_count(),
         });
-    let mut on_step = |s: &Simulation, history: &[crate::snapshot::Sample]| {
-        if let Some(w) = frames.as_mut().filter(|_| batch::sample_due(s)) {
-            if let Err(e) = w.push_sim(s) {
+    // The last sample given to the hook (the one a checkpoint records).
+    let mut last_due = prior.as_ref().map(|p| p.0);
+    let mut on_step = |s: &Simulation, sample: Option<&crate::snapshot::Sample>| {
+        if let Some(sample) = sample {
+            last_due = Some(*sample);
+            if let Some(Err(e)) = log.as_mut().map(|l| l.push(sample)) {
+                spool_error = Some(e);
+                return ControlFlow::Break(());
+            }
+            if let Some(Err(e)) = frames.as_mut().map(|w| w.push_sim(s)) {
                 frames_error = Some(e);
                 return ControlFlow::Break(());
             }
@@ -393,38 +406,50 @@ fn execute_case(
             export_error = Some(e);
             return ControlFlow::Break(());
         }
-        if let Some(saver) = saver.as_mut() {
+        if let (Some(saver), Some(log), Some(last)) = (saver.as_mut(), log.as_mut(), last_due) {
             if s.step_count().is_multiple_of(saver.every) && !s.is_finished() {
-                saver.save(s, history, frames.as_ref());
+                saver.save(s, last, log, frames.as_mut());
             }
         }
         ControlFlow::Continue(())
     };
-    let mut result = match history {
-        Some(h) => batch::continue_to_end_with(&mut sim, h, stop, progress, &mut on_step),
+    let mut result = match &prior {
+        Some((last, samples, ..)) => batch::continue_to_end_with(
+            &mut sim,
+            (*last, samples.samples),
+            stop,
+            progress,
+            &mut on_step,
+        ),
         None => batch::run_to_end_with(&mut sim, stop, progress, &mut on_step),
     };
     result.wall_time_s += prior_wall_s;
     // A run stopped by a signal, or at its end before the results are written, leaves a checkpoint
     // of where it is (without the closing sample of an interruption, which a run never stopped
-    // does not have): a rerun resumes there. Not after a failure or a failed frame write.
-    if let Some(saver) = saver.as_mut() {
-        let clean = result.failure.is_none() && frames_error.is_none() && export_error.is_none();
+    // does not have): a rerun resumes there. Not after a failure or a failed write.
+    if let (Some(saver), Some(log), Some(last)) = (saver.as_mut(), log.as_mut(), last_due) {
+        let clean = result.failure.is_none()
+            && frames_error.is_none()
+            && export_error.is_none()
+            && spool_error.is_none();
         if clean && (sim.is_finished() || result.interrupted) {
-            let kept = result.history.len() - usize::from(result.closing_sample);
-            saver.save(&sim, &result.history[..kept], frames.as_ref());
+            saver.save(&sim, last, log, frames.as_mut());
         }
     }
-    // An interrupted or failed run ends with a sample of a step that was not due: add its maps too.
-    if let Some(w) = frames.as_mut() {
-        let last = result.history.last().map(|s| s.t_s.to_bits());
-        if frames_error.is_none() && last.is_some() && last != w.last_time_s().map(f64::to_bits) {
+    // An interrupted or failed run ends with a sample of a step that was not due: record it and its
+    // maps too.
+    if result.closing_sample && spool_error.is_none() && frames_error.is_none() {
+        if let Some(l) = log.as_mut() {
+            spool_error = l.push(&result.last_sample).err();
+        }
+        if let Some(w) = frames.as_mut() {
             frames_error = w.push_sim(&sim).err();
         }
     }
     let summary = Summary::new(&sim, &result);
     let mut write_error = export_error
         .map(|e| anyhow::Error::new(e).context("cannot write a VTU frame"))
+        .or_else(|| spool_error.map(|e| anyhow::anyhow!("cannot record the samples: {e}")))
         .or_else(|| {
             // A FramesError's message already holds its cause: keep the chain from saying it twice.
             frames_error.map(|e| anyhow::anyhow!("cannot record the frames: {e}"))
@@ -438,17 +463,22 @@ fn execute_case(
         }
     }
     let mut files = Vec::new();
-    if let (Some(folder), None) = (folder, &write_error) {
+    if let (Some(folder), Some(log), None) = (folder, log.as_mut(), &write_error) {
         let written = write_results(
             folder.path(),
             &sim,
             &result,
             &summary,
             out.vtu.then_some(out.vtu_format),
-            frames.as_ref(),
+            (log, frames.as_mut()),
             (started, started_unix_s),
         )
         .and_then(|f| {
+            // The spool of a run without checkpoints is not a result: it goes before the swap.
+            if ckpt_path.is_none() {
+                spool::remove(&folder.path().join(spool::IN_BUILD))
+                    .context("cannot remove the samples' spool")?;
+            }
             folder
                 .commit()
                 .context("cannot move the new results into place")?;
@@ -459,11 +489,11 @@ fn execute_case(
             Err(e) => write_error = Some(e),
         }
     }
-    // The results of a complete run are in place: its checkpoint has served.
-    if let Some(path) = &ckpt_path {
+    // The results of a complete run are in place: its checkpoint (and spool) has served.
+    if let (Some(path), Some(spool)) = (&ckpt_path, &spool_dir) {
         let complete = write_error.is_none() && !summary.interrupted && result.failure.is_none();
         if complete {
-            if let Err(e) = checkpoint::remove(path) {
+            if let Err(e) = checkpoint::remove(path, spool) {
                 eprintln!("warning: cannot remove {}: {e}", path.display());
             }
         } else if path.exists() && result.failure.is_none() {
@@ -472,6 +502,9 @@ fn execute_case(
                 path.display(),
                 sim.step_count()
             );
+        } else if !path.exists() {
+            // No checkpoint was written (e.g. a failure before the first): nothing to resume.
+            let _ = spool::remove(spool);
         }
     }
     Ok(CaseOutcome {
@@ -481,6 +514,63 @@ fn execute_case(
         failure: result.failure,
         write_error,
     })
+}
+
+/// What a resumed checkpoint brings: its last sample, its samples' and frames' spool lengths, and
+/// the wall time so far (s).
+type Prior = Option<(
+    crate::snapshot::Sample,
+    SampleLogState,
+    Option<FramesState>,
+    f64,
+)>;
+
+/// The run's sample log and frames writer in the spool folder `dir` (none without a result folder):
+/// created empty, or cut back to a resumed checkpoint's lengths. A spool that no longer holds what the
+/// checkpoint recorded is refused (exit status 2), naming both.
+fn open_spool(
+    dir: Option<&Path>,
+    prior: &Prior,
+    with_frames: bool,
+    ckpt_path: &Option<PathBuf>,
+) -> Result<(Option<SampleLog>, Option<FramesWriter>), CliError> {
+    let Some(dir) = dir else {
+        return Ok((None, None));
+    };
+    let cannot = |e: std::io::Error| {
+        CliError::Runtime(anyhow::anyhow!(
+            "cannot create the spool {}: {e}",
+            dir.display()
+        ))
+    };
+    match prior {
+        Some((_, samples, frames_state, _)) => {
+            let refused = |e: std::io::Error| {
+                CliError::Input(format!(
+                    "--checkpoint-every-us: {} does not hold what {} recorded ({e}); delete the checkpoint to start the run afresh",
+                    dir.display(),
+                    ckpt_path.as_deref().unwrap_or(dir).display()
+                ))
+            };
+            let log = SampleLog::reopen(dir, *samples).map_err(refused)?;
+            let frames = match (frames_state, with_frames) {
+                (Some(state), true) => {
+                    Some(FramesWriter::reopen(dir, state.clone()).map_err(refused)?)
+                }
+                _ => None,
+            };
+            Ok((Some(log), frames))
+        }
+        None => {
+            spool::create_dir(dir).map_err(cannot)?;
+            let log = SampleLog::create(dir).map_err(cannot)?;
+            let frames = with_frames
+                .then(|| FramesWriter::create(dir))
+                .transpose()
+                .map_err(cannot)?;
+            Ok((Some(log), frames))
+        }
+    }
 }
 
 /// The checkpoint file of a run with `--checkpoint-every-us`, and its contents when there is one to
@@ -555,24 +645,32 @@ struct Saver<'a> {
 }
 
 impl Saver<'_> {
-    /// Write a checkpoint of `sim` with these samples and frames, unless one of this step exists. A
-    /// failed write is reported and the run goes on (the previous checkpoint stays whole).
+    /// Write a checkpoint of `sim` with its last sample and the spool's lengths (after putting the
+    /// spool on the disk), unless one of this step exists. A failed write is reported and the run goes
+    /// on (the previous checkpoint stays whole).
     fn save(
         &mut self,
         sim: &Simulation,
-        history: &[crate::snapshot::Sample],
-        frames: Option<&FramesWriter>,
+        last_sample: crate::snapshot::Sample,
+        log: &mut SampleLog,
+        frames: Option<&mut FramesWriter>,
     ) {
         if sim.step_count() == self.last_step && self.path.exists() {
             return;
         }
-        let payload = PayloadRef {
-            sim: sim.capture(),
-            history,
-            frames,
-            wall_time_s: self.prior_wall_s + self.start.elapsed().as_secs_f64(),
-        };
-        match checkpoint::write(self.path, self.spec, &payload) {
+        let payload = log.checkpoint().and_then(|samples| {
+            Ok(Payload {
+                sim: sim.capture(),
+                last_sample,
+                samples,
+                frames: frames.map(FramesWriter::checkpoint).transpose()?,
+                wall_time_s: self.prior_wall_s + self.start.elapsed().as_secs_f64(),
+            })
+        });
+        let written = payload
+            .map_err(|e| e.to_string())
+            .and_then(|p| checkpoint::write(self.path, self.spec, &p).map_err(|e| e.to_string()));
+        match written {
             Ok(()) => self.last_step = sim.step_count(),
             Err(e) => eprintln!(
                 "warning: cannot write the checkpoint: {e}; the run goes on (a rerun resumes from the previous checkpoint, if any)"
@@ -602,17 +700,18 @@ fn write_results(
     result: &BatchResult,
     summary: &Summary,
     vtu: Option<VtuFormat>,
-    frames: Option<&FramesWriter>,
+    (log, frames): (&mut SampleLog, Option<&mut FramesWriter>),
     (started, started_unix_s): (Instant, u64),
 ) -> anyhow::Result<Vec<String>> {
     let mut files = Vec::new();
     let mut done = |name: &str| files.push(name.to_string());
-    report::write_timeseries(&dir.join("timeseries.csv"), &result.history)
+    report::write_timeseries_from(&dir.join("timeseries.csv"), &mut log.samples()?)
         .context("cannot write timeseries.csv")?;
     done("timeseries.csv");
     report::write_damage(&dir.join("damage.csv"), sim).context("cannot write damage.csv")?;
     done("damage.csv");
-    let snapshot = observe::snapshot(sim, 0, &result.history);
+    // The figures draw the final state; the time series is in timeseries.csv, not held here.
+    let snapshot = observe::snapshot(sim, 0, std::slice::from_ref(&result.last_sample));
     let label = format!(
         "{} at {} m/s",
         sim.scenario.name, sim.scenario.spec.projectile.velocity_m_s
@@ -638,10 +737,7 @@ fn write_results(
         done("final.vtu");
     }
     if let Some(w) = frames {
-        let bytes = w
-            .finish(&result.history, sim.end_time_s(), sim.dt_s())
-            .context("cannot assemble frames.bin")?;
-        frames::write_frames(dir, &bytes)
+        frames::write_frames_from(dir, w, log, sim.end_time_s(), sim.dt_s())
             .map_err(|e| anyhow::anyhow!("cannot write frames.bin: {e}"))?;
         done(frames::FRAMES_FILE);
     }

@@ -4,8 +4,10 @@
 //! and ends with the same bits as a run never stopped.
 //!
 //! What a checkpoint holds: the simulation's state ([`SimState`]: nodes, bonds, projectile, integrals;
-//! the contact list is rebuilt, see `sim::resume`), the time-series samples so far, the `frames.bin`
-//! records so far, and the wall time spent so far (added to the resumed run's `wall_time_s`).
+//! the contact list is rebuilt, see `sim::resume`), the last time-series sample, the lengths of the
+//! samples and `frames.bin` records the run has appended to its spool folder `.NAME.spool/` beside it
+//! (`export::spool`; a resumed run cuts them back to these lengths), and the wall time spent so far
+//! (added to the resumed run's `wall_time_s`). Its size does not grow with the run's length.
 //!
 //! The file (little-endian):
 //!
@@ -29,8 +31,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::frames::FramesWriter;
+use super::frames::FramesState;
 use super::manifest::{preset_toml, Program};
+use super::spool::SampleLogState;
 use crate::atomic::{process_is_gone, temporary_owner, write_atomic_with};
 use crate::config::PresetFile;
 use crate::sim::resume::SimState;
@@ -39,7 +42,7 @@ use crate::snapshot::Sample;
 /// First bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"PDIMCKPT";
 /// Version of the layout above and of the [`Payload`]; a change of either increments it.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 /// Suffix of the checkpoint beside a result folder `NAME`: `.NAME.checkpoint`.
 pub const SUFFIX: &str = ".checkpoint";
 
@@ -71,25 +74,13 @@ pub struct Header {
 pub struct Payload {
     /// The simulation between two steps.
     pub sim: SimState,
-    /// Time-series samples so far (the last one at the current step when it was due).
-    pub history: Vec<Sample>,
-    /// The `frames.bin` records so far, when the run writes frames.
-    pub frames: Option<FramesWriter>,
+    /// The last time-series sample taken (at the current step when it was due).
+    pub last_sample: Sample,
+    /// The samples in the spool folder.
+    pub samples: SampleLogState,
+    /// The `frames.bin` records in the spool folder, when the run writes frames.
+    pub frames: Option<FramesState>,
     /// Wall time of the time loop so far, over every earlier part of the run (s).
-    pub wall_time_s: f64,
-}
-
-/// [`Payload`] borrowing the samples and frames of the running case, for writing: the same encoding
-/// (a slice is written as a `Vec`, an `Option<&T>` as an `Option<T>`).
-#[derive(Debug, Serialize)]
-pub struct PayloadRef<'a> {
-    /// The simulation between two steps.
-    pub sim: SimState,
-    /// Time-series samples so far.
-    pub history: &'a [Sample],
-    /// The `frames.bin` records so far.
-    pub frames: Option<&'a FramesWriter>,
-    /// Wall time of the time loop so far (s).
     pub wall_time_s: f64,
 }
 
@@ -123,7 +114,7 @@ pub fn case_toml(spec: &PresetFile) -> io::Result<String> {
 
 /// Write `payload` of the run of `spec` as the checkpoint `path`, atomically (the previous
 /// checkpoint stays whole until the new one is complete on disk).
-pub fn write(path: &Path, spec: &PresetFile, payload: &PayloadRef) -> Result<(), CheckpointError> {
+pub fn write(path: &Path, spec: &PresetFile, payload: &Payload) -> Result<(), CheckpointError> {
     let io_err = |source: io::Error| CheckpointError::Io {
         file: path.display().to_string(),
         source,
@@ -132,7 +123,7 @@ pub fn write(path: &Path, spec: &PresetFile, payload: &PayloadRef) -> Result<(),
         program: Program::current(),
         preset_toml: case_toml(spec).map_err(io_err)?,
         step: payload.sim.step,
-        time_s: payload.history.last().map_or(0.0, |s| s.t_s),
+        time_s: payload.last_sample.t_s,
     };
     let json = serde_json::to_vec(&header).map_err(|e| io_err(io::Error::other(e)))?;
     remove_orphans(path);
@@ -230,12 +221,14 @@ pub fn read(path: &Path, spec: &PresetFile) -> Result<Option<(Header, Payload)>,
     Ok(Some((header, payload)))
 }
 
-/// Remove the checkpoint of a run that has ended (its results are in place). A missing one is fine.
-pub fn remove(path: &Path) -> io::Result<()> {
+/// Remove the checkpoint of a run that has ended (its results are in place) and its spool folder. A
+/// missing one is fine.
+pub fn remove(path: &Path, spool: &Path) -> io::Result<()> {
     match fs::remove_file(path) {
-        Err(e) if e.kind() != io::ErrorKind::NotFound => Err(e),
-        _ => Ok(()),
+        Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(e),
+        _ => {}
     }
+    super::spool::remove(spool)
 }
 
 /// The dotted keys of two preset TOML texts that differ (`section.key`), for the refusal message.

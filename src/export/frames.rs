@@ -14,8 +14,8 @@
 //!   unchanged; a damaged record (zlib's checksum) is reported here, naming the frame.
 //! - [`Frames::iter`]: every frame in order, each record inflated once.
 //! - Writing: [`FramesWriter::push_sim`] (headless runs, every sample step) or
-//!   [`FramesWriter::push_snapshot`], then [`FramesWriter::finish`] with the run's samples, and
-//!   [`write_frames`] (atomic).
+//!   [`FramesWriter::push_snapshot`], then [`FramesWriter::finish`] with the run's samples and
+//!   [`write_frames`] (atomic), or [`write_frames_from`] streaming from a run's spool folder.
 //!
 //! # Format, and why
 //!
@@ -38,6 +38,7 @@ use flate2::write::ZlibEncoder;
 use flate2::Compression;
 use serde::{Deserialize, Serialize};
 
+use super::spool::{Appender, SampleLog};
 use crate::sim::{observe, Simulation};
 use crate::snapshot::{DamageAreas, EnergyBudget, Grid, ProjectileSample, Sample, Snapshot};
 
@@ -175,7 +176,7 @@ struct Header {
 }
 
 /// The per-frame facts kept beside the compressed grids.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 struct FrameMeta {
     step: u64,
     time_s: f64,
@@ -183,41 +184,113 @@ struct FrameMeta {
     delamination_mm2: Vec<f64>,
 }
 
-/// Collects the frames of one run, compressing each as it comes (the grids are not kept). Serialisable
-/// whole, for checkpoints (`export::checkpoint`).
-#[derive(Debug, Default, Serialize, Deserialize)]
+/// Collects the frames of one run, compressing each as it comes (the grids are not kept): the frame
+/// table's rows and the compressed records are appended to two [`Appender`]s, in memory or in a run's
+/// spool folder (`export::spool`), so that a headless run's memory does not grow with its frames.
+#[derive(Debug)]
 pub struct FramesWriter {
     layouts: Vec<GridLayout>,
-    meta: Vec<FrameMeta>,
-    records: Vec<Vec<u8>>,
+    frames: usize,
+    last_time_s: Option<f64>,
+    /// Per frame: step (u64), time (f64), finished (u8), delaminated areas (D × f64), record length (u32).
+    rows: Appender,
+    /// The compressed records, concatenated.
+    records: Appender,
     /// Cell bits of the last frame, all grids concatenated in layout order.
     previous: Vec<u32>,
 }
 
+/// What a checkpoint records of a [`FramesWriter`] writing into a spool folder: everything but the
+/// appended bytes, and their lengths.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FramesState {
+    layouts: Vec<GridLayout>,
+    frames: usize,
+    last_time_s: Option<f64>,
+    rows_len: u64,
+    records_len: u64,
+    previous: Vec<u32>,
+}
+
+impl Default for FramesWriter {
+    fn default() -> Self {
+        FramesWriter::new()
+    }
+}
+
+/// The spool files of a [`FramesWriter`].
+const ROWS_FILE: &str = "frames.rows";
+const RECORDS_FILE: &str = "frames.records";
+
 impl FramesWriter {
-    /// An empty writer.
+    /// An empty writer that keeps its frames in memory.
     pub fn new() -> FramesWriter {
-        FramesWriter::default()
+        FramesWriter::with(Appender::Memory(Vec::new()), Appender::Memory(Vec::new()))
+    }
+
+    /// An empty writer that appends its frames to files in the spool folder `dir`.
+    pub fn create(dir: &Path) -> std::io::Result<FramesWriter> {
+        Ok(FramesWriter::with(
+            Appender::create(&dir.join(ROWS_FILE))?,
+            Appender::create(&dir.join(RECORDS_FILE))?,
+        ))
+    }
+
+    /// The writer of a checkpoint, its files in `dir` cut back to what the checkpoint recorded.
+    pub fn reopen(dir: &Path, state: FramesState) -> std::io::Result<FramesWriter> {
+        Ok(FramesWriter {
+            rows: Appender::reopen(&dir.join(ROWS_FILE), state.rows_len)?,
+            records: Appender::reopen(&dir.join(RECORDS_FILE), state.records_len)?,
+            layouts: state.layouts,
+            frames: state.frames,
+            last_time_s: state.last_time_s,
+            previous: state.previous,
+        })
+    }
+
+    fn with(rows: Appender, records: Appender) -> FramesWriter {
+        FramesWriter {
+            layouts: Vec::new(),
+            frames: 0,
+            last_time_s: None,
+            rows,
+            records,
+            previous: Vec::new(),
+        }
+    }
+
+    /// Everything so far on the disk, and what a checkpoint records.
+    pub fn checkpoint(&mut self) -> std::io::Result<FramesState> {
+        self.rows.sync()?;
+        self.records.sync()?;
+        Ok(FramesState {
+            layouts: self.layouts.clone(),
+            frames: self.frames,
+            last_time_s: self.last_time_s,
+            rows_len: self.rows.len(),
+            records_len: self.records.len(),
+            previous: self.previous.clone(),
+        })
     }
 
     /// Frames pushed so far.
     pub fn len(&self) -> usize {
-        self.meta.len()
+        self.frames
     }
 
     /// No frame pushed yet.
     pub fn is_empty(&self) -> bool {
-        self.meta.is_empty()
+        self.frames == 0
     }
 
     /// Simulated time of the last frame pushed (s).
     pub fn last_time_s(&self) -> Option<f64> {
-        self.meta.last().map(|m| m.time_s)
+        self.last_time_s
     }
 
-    /// Compressed bytes held so far.
-    pub fn compressed_bytes(&self) -> usize {
-        self.records.iter().map(Vec::len).sum()
+    /// Compressed bytes written so far.
+    pub fn compressed_bytes(&self) -> u64 {
+        self.records.len()
     }
 
     /// Add the maps of the simulation's current state, built exactly as `observe::snapshot` builds
@@ -272,7 +345,7 @@ impl FramesWriter {
                 file: FRAMES_FILE.into(),
                 reason: format!(
                     "frame {} has other grid sizes than frame 0 (a run's maps never change size)",
-                    self.meta.len()
+                    self.frames
                 ),
             });
         }
@@ -280,7 +353,7 @@ impl FramesWriter {
             .iter()
             .flat_map(|g| g.values.iter().map(|v| v.to_bits()))
             .collect();
-        let key = self.meta.len().is_multiple_of(KEY_EVERY);
+        let key = self.frames.is_multiple_of(KEY_EVERY);
         let coded: Vec<u32> = if key {
             bits.clone()
         } else {
@@ -289,45 +362,70 @@ impl FramesWriter {
                 .map(|(a, b)| a ^ b)
                 .collect()
         };
-        self.records.push(compress(&byte_planes(&coded)));
+        let record = compress(&byte_planes(&coded));
+        let mut row = Vec::with_capacity(ROW_FIXED);
+        row.extend_from_slice(&meta.step.to_le_bytes());
+        row.extend_from_slice(&meta.time_s.to_le_bytes());
+        row.push(u8::from(meta.finished));
+        for k in 0..self.delaminations() {
+            let v = meta.delamination_mm2.get(k).copied().unwrap_or(f64::NAN);
+            row.extend_from_slice(&v.to_le_bytes());
+        }
+        row.extend_from_slice(&(record.len() as u32).to_le_bytes());
+        let io = |source| FramesError::Io {
+            file: FRAMES_FILE.into(),
+            source,
+        };
+        self.records.append(&record).map_err(io)?;
+        self.rows.append(&row).map_err(io)?;
         self.previous = bits;
-        self.meta.push(meta);
+        self.frames += 1;
+        self.last_time_s = Some(meta.time_s);
         Ok(())
     }
 
-    /// The whole file: `samples` are the run's time-series rows, one per frame in the same order (same
-    /// times); `end_time_s` and `dt_s` the run's.
+    /// Delamination grids per frame (D).
+    fn delaminations(&self) -> usize {
+        self.layouts.len().saturating_sub(4)
+    }
+
+    /// The whole file in memory: `samples` are the run's time-series rows, one per frame in the same
+    /// order (same times); `end_time_s` and `dt_s` the run's.
     pub fn finish(
-        &self,
+        &mut self,
         samples: &[Sample],
         end_time_s: f64,
         dt_s: f64,
     ) -> Result<Vec<u8>, FramesError> {
+        let mut out = Vec::new();
+        let mut rows = samples.iter().map(|s| Ok(*s));
+        self.finish_into(&mut out, &mut rows, samples.len() as u64, end_time_s, dt_s)?;
+        Ok(out)
+    }
+
+    /// The whole file, streamed into `out`: `n` samples from `samples`, one per frame (as for
+    /// [`finish`](Self::finish)). Memory stays one row and one record, whatever the run's length.
+    pub fn finish_into(
+        &mut self,
+        out: &mut dyn Write,
+        samples: &mut dyn Iterator<Item = std::io::Result<Sample>>,
+        n: u64,
+        end_time_s: f64,
+        dt_s: f64,
+    ) -> Result<(), FramesError> {
         let mismatch = |reason: String| FramesError::Format {
             file: FRAMES_FILE.into(),
             reason,
         };
-        if samples.len() != self.meta.len() {
-            return Err(mismatch(format!(
-                "{} samples for {} frames",
-                samples.len(),
-                self.meta.len()
-            )));
-        }
-        if let Some((i, (m, s))) = self
-            .meta
-            .iter()
-            .zip(samples)
-            .enumerate()
-            .find(|(_, (m, s))| m.time_s.to_bits() != s.t_s.to_bits())
-        {
-            return Err(mismatch(format!(
-                "frame {i} is at t = {} s but its sample at t = {} s",
-                m.time_s, s.t_s
-            )));
+        let io = |source| FramesError::Io {
+            file: FRAMES_FILE.into(),
+            source,
+        };
+        if n != self.frames as u64 {
+            return Err(mismatch(format!("{n} samples for {} frames", self.frames)));
         }
         let header = Header {
-            frames: self.meta.len(),
+            frames: self.frames,
             key_every: KEY_EVERY,
             end_time_s,
             dt_s,
@@ -335,35 +433,44 @@ impl FramesWriter {
             sample_columns: SAMPLE_COLUMNS.iter().map(|s| s.to_string()).collect(),
         };
         let json = serde_json::to_vec(&header).map_err(|e| mismatch(e.to_string()))?;
-        let delams = self.layouts.len().saturating_sub(4);
+        let delams = self.delaminations();
         let row = ROW_FIXED + 8 * (delams + SAMPLE_COLUMNS.len());
-        let table_end = 16 + json.len() + row * self.meta.len();
-        let mut out = Vec::with_capacity(table_end + self.compressed_bytes() + END.len());
-        out.extend_from_slice(&MAGIC);
-        out.extend_from_slice(&VERSION.to_le_bytes());
-        out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-        out.extend_from_slice(&json);
+        let table_end = 16 + json.len() + row * self.frames;
+        out.write_all(&MAGIC).map_err(io)?;
+        out.write_all(&VERSION.to_le_bytes()).map_err(io)?;
+        out.write_all(&(json.len() as u32).to_le_bytes())
+            .map_err(io)?;
+        out.write_all(&json).map_err(io)?;
+        let stored = 8 + 8 + 1 + 8 * delams + 4;
+        let mut rows = self.rows.reader().map_err(io)?;
         let mut offset = table_end as u64;
-        for ((m, s), rec) in self.meta.iter().zip(samples).zip(&self.records) {
-            out.extend_from_slice(&m.step.to_le_bytes());
-            out.extend_from_slice(&m.time_s.to_le_bytes());
-            out.push(u8::from(m.finished));
-            for k in 0..delams {
-                let v = m.delamination_mm2.get(k).copied().unwrap_or(f64::NAN);
-                out.extend_from_slice(&v.to_le_bytes());
+        let mut stored_row = vec![0u8; stored];
+        for i in 0..self.frames {
+            rows.read_exact(&mut stored_row).map_err(io)?;
+            let s = samples
+                .next()
+                .ok_or_else(|| mismatch(format!("{n} samples for {} frames", self.frames)))?
+                .map_err(io)?;
+            let time = f64::from_le_bytes(slice8(&stored_row, 8));
+            if time.to_bits() != s.t_s.to_bits() {
+                return Err(mismatch(format!(
+                    "frame {i} is at t = {time} s but its sample at t = {} s",
+                    s.t_s
+                )));
             }
-            for v in sample_values(s) {
-                out.extend_from_slice(&v.to_le_bytes());
+            let (fixed, len) = stored_row.split_at(stored - 4);
+            // step, time, finished, delaminations; then the sample, the offset and the length.
+            out.write_all(fixed).map_err(io)?;
+            for v in sample_values(&s) {
+                out.write_all(&v.to_le_bytes()).map_err(io)?;
             }
-            out.extend_from_slice(&offset.to_le_bytes());
-            out.extend_from_slice(&(rec.len() as u32).to_le_bytes());
-            offset += rec.len() as u64;
+            out.write_all(&offset.to_le_bytes()).map_err(io)?;
+            out.write_all(len).map_err(io)?;
+            offset += u64::from(u32::from_le_bytes(slice4(len, 0)));
         }
-        for rec in &self.records {
-            out.extend_from_slice(rec);
-        }
-        out.extend_from_slice(&END);
-        Ok(out)
+        drop(rows);
+        std::io::copy(&mut self.records.reader().map_err(io)?, out).map_err(io)?;
+        out.write_all(&END).map_err(io)
     }
 }
 
@@ -374,6 +481,42 @@ pub fn write_frames(dir: &Path, bytes: &[u8]) -> Result<(), FramesError> {
         file: path.display().to_string(),
         source,
     })
+}
+
+/// Stream the frames of `writer` with the samples of `log` atomically into `dir/frames.bin`: neither
+/// is held in memory.
+pub fn write_frames_from(
+    dir: &Path,
+    writer: &mut FramesWriter,
+    log: &mut SampleLog,
+    end_time_s: f64,
+    dt_s: f64,
+) -> Result<(), FramesError> {
+    let path = dir.join(FRAMES_FILE);
+    let n = log.len();
+    let mut inner = None;
+    let written = crate::atomic::write_atomic_with(&path, |out| {
+        let mut samples = log.samples()?;
+        writer
+            .finish_into(out, &mut samples, n, end_time_s, dt_s)
+            .map_err(|e| {
+                let kind = match &e {
+                    FramesError::Io { source, .. } => source.kind(),
+                    FramesError::Format { .. } => std::io::ErrorKind::InvalidData,
+                };
+                let shown = std::io::Error::new(kind, e.to_string());
+                inner = Some(e);
+                shown
+            })
+    });
+    match (written, inner) {
+        (Ok(()), _) => Ok(()),
+        (Err(_), Some(e @ FramesError::Format { .. })) => Err(e),
+        (Err(source), _) => Err(FramesError::Io {
+            file: path.display().to_string(),
+            source,
+        }),
+    }
 }
 
 fn grid_name(k: usize) -> String {
@@ -414,7 +557,7 @@ fn compress(bytes: &[u8]) -> Vec<u8> {
 }
 
 /// The 26 values of a sample in [`SAMPLE_COLUMNS`] order.
-fn sample_values(s: &Sample) -> [f64; 26] {
+pub(crate) fn sample_values(s: &Sample) -> [f64; 26] {
     let p = &s.projectile;
     let d = &s.damage;
     let e = &s.energy;
@@ -450,7 +593,7 @@ fn sample_values(s: &Sample) -> [f64; 26] {
 }
 
 /// The inverse of [`sample_values`].
-fn sample_of(v: &[f64; 26]) -> Sample {
+pub(crate) fn sample_of(v: &[f64; 26]) -> Sample {
     Sample {
         t_s: v[0],
         projectile: ProjectileSample {

@@ -20,6 +20,7 @@
 //! - [`vtu`]: ASCII VTK UnstructuredGrid (`.vtu`) point clouds and `.pvd` time collections;
 //!   [`fields`] builds them from a simulation ([`write_vtu_for`]) and [`series`] writes a run's frames.
 //! - [`checkpoint`]: a run's whole state beside its folder, to resume it after a time limit.
+//! - [`spool`]: what a headless run records (samples, frame records), on disk as it comes.
 //! - [`manifest`]: `manifest.json`, which records a case so that `run --from` repeats it bit for bit.
 //! - [`tables`]: `sweep.csv`, `compare.csv`, `compare.md` from the runs' `summary.json`.
 //! - [`plot`]: the sweep plot (`sweep.svg`, `sweep.png`).
@@ -38,6 +39,7 @@ pub mod plot;
 pub mod png;
 pub mod raster;
 pub mod series;
+pub mod spool;
 pub mod svg;
 pub mod tables;
 pub mod vtu;

@@ -169,12 +169,14 @@ fn killed_and_resumed_runs_end_with_the_same_bytes() {
     assert!(text(&o.stderr).contains("resuming from"));
     same_results(&reference, &out);
     assert!(!ckpt.exists(), "a finished run removes its checkpoint");
-    // No temporaries of the killed writers are left beside the folder.
+    // No temporaries of the killed writers, and no spool of samples and frames, are left beside the
+    // folder or in it.
     let stray: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()
+        .chain(std::fs::read_dir(&out).unwrap())
         .flatten()
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains("checkpoint"))
+        .filter(|n| n.contains("checkpoint") || n.contains("spool"))
         .collect();
     assert!(stray.is_empty(), "{stray:?}");
 }
@@ -301,4 +303,34 @@ fn emitted_jobs_checkpoint_their_points_and_resume_them() {
         text(&o.stderr)
     );
     assert!(!ckpt.exists());
+}
+
+#[test]
+fn a_checkpoint_whose_spool_is_gone_is_refused_before_the_run() {
+    // The samples and frame records of a run with checkpoints live in `.NAME.spool/` beside the
+    // checkpoint, which records their lengths: without them the run cannot be resumed to the same
+    // bytes, and the rerun says so (exit status 2) instead of writing a shorter time series.
+    let dir = tmp();
+    let out = dir.path().join("run");
+    let ckpt = dir.path().join(".run.checkpoint");
+    let spool = dir.path().join(".run.spool");
+    let args = run_args(path_str(&out), "1", &["--checkpoint-every-us", "10"]);
+    let mut child = spawn(&args);
+    wait_for_step(&ckpt, 100, &mut child);
+    kill(&child, "KILL");
+    finish(child);
+    assert!(
+        spool.join("samples.f64").exists(),
+        "the spool is beside the checkpoint"
+    );
+    std::fs::remove_dir_all(&spool).unwrap();
+    let o = bin().args(&args).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains(".run.spool") && err.contains(".run.checkpoint"),
+        "{err}"
+    );
+    assert!(err.contains("delete the checkpoint"), "{err}");
+    assert!(!out.exists(), "nothing is written");
 }

@@ -80,7 +80,7 @@ fn same_snapshot(got: &Snapshot, want: &Snapshot, i: usize) {
 
 #[test]
 fn a_round_trip_gives_bit_identical_grids_and_the_same_samples() {
-    let (snaps, writer, sim) = run_with_frames(&laminate());
+    let (snaps, mut writer, sim) = run_with_frames(&laminate());
     assert!(snaps.len() > KEY_EVERY, "{} frames", snaps.len());
     let last = snaps.last().expect("frames");
     assert!(last.finished);
@@ -138,7 +138,7 @@ fn a_round_trip_gives_bit_identical_grids_and_the_same_samples() {
 
 #[test]
 fn a_sample_list_that_does_not_match_the_frames_is_refused() {
-    let (snaps, writer, sim) = run_with_frames(&laminate());
+    let (snaps, mut writer, sim) = run_with_frames(&laminate());
     let mut history = snaps.last().expect("frames").history.clone();
     history.pop();
     let e = writer

@@ -1274,3 +1274,68 @@ fn a_sweep_on_a_full_disk_accounts_for_every_point() {
         );
     }
 }
+
+/// Run `pdimpact ARGS` to its end and return its exit status and its peak resident memory (kB), from
+/// the kernel's accounting of that one child (`wait4`).
+fn peak_rss_kb(args: &[&str]) -> (i32, i64) {
+    #[expect(
+        clippy::zombie_processes,
+        reason = "reaped by wait4 below, which also gives its peak memory"
+    )]
+    let child = bin()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("binary runs");
+    let mut status = 0;
+    // SAFETY: `rusage` is plain data that wait4 fills in; the pid is our own child, not yet waited for.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = child.id() as libc::pid_t;
+    // SAFETY: as above; `status` and `usage` outlive the call.
+    let got = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    assert_eq!(got, pid, "wait4: {}", std::io::Error::last_os_error());
+    (libc::WEXITSTATUS(status), usage.ru_maxrss)
+}
+
+#[test]
+fn a_headless_run_keeps_its_samples_and_frames_on_disk_not_in_memory() {
+    // Issue 19 item 6: with a sample (and a frame) every step, a headless run grew by ~1.2 kB a sample on
+    // small-plate (244ff04: 18.3 MB peak at 1,000 samples, 22.0 MB at 4,000, i.e. +3.7 MB). Its samples and
+    // frame records now go to a spool file as they come: 3,000 more samples must not add 1 MB
+    // (measured after the fix: 16.5 MB at both lengths).
+    let dir = tempfile::tempdir().unwrap();
+    let peak = |end: &str, name: &str| {
+        let out = dir.path().join(name);
+        let (code, kb) = peak_rss_kb(&[
+            "run",
+            "-p",
+            "small-plate",
+            "--set",
+            "run.sample_every_steps=1",
+            "--set",
+            &format!("run.end_time_s={end}"),
+            "--threads",
+            "1",
+            "-q",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "the run into {name} failed");
+        let rows = std::fs::read_to_string(out.join("timeseries.csv"))
+            .unwrap()
+            .lines()
+            .count();
+        (kb, rows)
+    };
+    let (short_kb, short_rows) = peak("2e-4", "short");
+    let (long_kb, long_rows) = peak("8e-4", "long");
+    // 1,000 and 4,000 steps of 0.2 µs, a sample each, t = 0 included, and the header line.
+    assert_eq!((short_rows, long_rows), (1002, 4002));
+    assert!(
+        long_kb - short_kb < 1024,
+        "peak memory grew from {short_kb} kB to {long_kb} kB with 3,000 more samples"
+    );
+    // The spool is not a result: it is gone from the finished folder.
+    assert!(!dir.path().join("long").join(".spool").exists());
+}
