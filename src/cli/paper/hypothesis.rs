@@ -148,6 +148,10 @@ pub const HYPOTHESES: &[(&str, &str)] = &[
         "tough-x2",
         include_str!("../../../presets/hypotheses/tough-x2.toml"),
     ),
+    (
+        "tough-x2-ball-r2.5",
+        include_str!("../../../presets/hypotheses/tough-x2-ball-r2.5.toml"),
+    ),
 ];
 
 /// The fields of a hypothesis file, for messages that cannot point at a line.
