@@ -5,6 +5,10 @@
     python3 tools/paper_tables.py table1      DIR [DIR ...]        # 60 m/s areas and how each ball ended
     python3 tools/paper_tables.py sensitivity BASE DIR [DIR ...]   # statements each card flips against BASE
     python3 tools/paper_tables.py limits      DIR [DIR ...]        # ballistic-limit brackets
+    python3 tools/paper_tables.py readings    ROOT LEVER [LEVER ...]  # each lever's quick card at every reading
+
+For `readings`, the cards are ROOT/LEVER-quick and ROOT/LEVER-run-T-quick (T = 50us, 100us, 200us,
+1000steps); the lever `defaults` has ROOT/defaults-quick and ROOT/run-T-quick. A missing card is left blank.
 
 DIR is a card folder (evidence.json + scorecard.json, e.g. docs/paper-study/chi-x2-screen). Everything is
 read from the committed files: no run folder is needed.
@@ -111,6 +115,28 @@ def limits(folders):
         print(f"| `{name}` | " + " | ".join(cells) + f" | {'; '.join(notes) or '–'} |")
 
 
+READINGS = ("50us", "100us", "200us", "1000steps")
+
+
+def readings(root, levers):
+    print("| lever | preset run lengths | 50 µs | 100 µs | 200 µs | 1,000 steps |")
+    print("|---|---|---|---|---|---|")
+    for lever in levers:
+        names = [f"{lever}-quick"] + [
+            f"run-{r}-quick" if lever == "defaults" else f"{lever}-run-{r}-quick" for r in READINGS
+        ]
+        cells = []
+        for n in names:
+            try:
+                _, c, _ = load(f"{root}/{n}")
+            except FileNotFoundError:
+                cells.append("")
+                continue
+            won = ", ".join(str(s["id"]) for s in c["statements"] if s["reproduced"])
+            cells.append(f"**{c['score']}** ({won})")
+        print(f"| `{lever}` | " + " | ".join(cells) + " |")
+
+
 def main(argv):
     if len(argv) < 2:
         raise SystemExit(__doc__)
@@ -123,6 +149,8 @@ def main(argv):
         sensitivity(rest[0], rest[1:])
     elif what == "limits":
         limits(rest)
+    elif what == "readings":
+        readings(rest[0], rest[1:])
     else:
         raise SystemExit(__doc__)
 
