@@ -1,7 +1,9 @@
 //! Build script: records the git commit the binary was built from, for `manifest.json`.
 //!
-//! Sets `PDIMPACT_GIT_COMMIT` to `git rev-parse --short HEAD`, or to "unknown" when git is missing or the
-//! sources are not a git checkout (a release tarball, a vendored copy). A build never fails for that.
+//! Sets `PDIMPACT_GIT_COMMIT` to `git rev-parse --short HEAD`, with `-dirty` appended when tracked files
+//! differ from that commit (a build of uncommitted changes must not pass for the commit), or to "unknown"
+//! when git is missing or the sources are not a git checkout (a release tarball, a vendored copy). A build
+//! never fails for that.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -10,8 +12,21 @@ fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     let commit = git(&["rev-parse", "--short", "HEAD"])
         .filter(|c| !c.is_empty() && c.chars().all(|ch| ch.is_ascii_alphanumeric()))
+        .map(|c| {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|changes| !changes.is_empty());
+            if dirty {
+                format!("{c}-dirty")
+            } else {
+                c
+            }
+        })
         .unwrap_or_else(|| "unknown".to_string());
     println!("cargo:rustc-env=PDIMPACT_GIT_COMMIT={commit}");
+    // Rerun when the sources change too, so that the dirty mark follows them.
+    for dir in ["src", "presets", "Cargo.toml", "Cargo.lock"] {
+        println!("cargo:rerun-if-changed={dir}");
+    }
     // Rebuild when HEAD moves: the worktree's HEAD, the branch it points to, and packed refs. Only paths
     // that exist are watched (Cargo reruns the script on every build for a missing one).
     let mut watch = vec![git_path("HEAD"), git_path("packed-refs")];

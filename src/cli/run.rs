@@ -302,9 +302,13 @@ fn execute_case(
     }
     // A folder that cannot be used is refused before the setup (which can take minutes).
     let out_error = |e| CliError::Input(format!("--out {e}"));
-    if let Some(d) = out.dir {
-        outdir::check(d, foreign).map_err(out_error)?;
-    }
+    // The folder as resolved (a symlink followed): the checkpoint and the spool are named after it, as
+    // the lock and the build folder are, whichever path reaches it.
+    let resolved = out
+        .dir
+        .map(|d| outdir::check(d, foreign))
+        .transpose()
+        .map_err(out_error)?;
     // The intervals in steps. With a numeric `run.dt_s` they are checked before the setup (which only
     // checks Δt); with "auto" Δt is known after it.
     let intervals = |dt_s: f64| -> Result<(Option<u64>, Option<u64>), CliError> {
@@ -321,7 +325,7 @@ fn execute_case(
         .seconds()
         .map(intervals)
         .transpose()?;
-    let (ckpt_path, resumed) = open_checkpoint(out, scenario)?;
+    let (ckpt_path, resumed) = open_checkpoint(out, resolved.as_deref(), scenario)?;
     let (mut sim, prior) = match resumed {
         Some(p) => {
             let Payload {
@@ -369,7 +373,7 @@ fn execute_case(
     let prior_wall_s = prior.as_ref().map_or(0.0, |p| p.3);
     // The samples and frame records go to the spool as they come (export::spool): beside the folder
     // with the checkpoint that records their lengths, or inside the build folder.
-    let spool_dir = match (&folder, &ckpt_path, out.dir) {
+    let spool_dir = match (&folder, &ckpt_path, resolved.as_deref()) {
         (Some(_), Some(_), Some(dir)) => Some(spool::dir_beside(dir)),
         (Some(f), ..) => Some(f.path().join(spool::IN_BUILD)),
         _ => None,
@@ -497,10 +501,19 @@ fn execute_case(
                 eprintln!("warning: cannot remove {}: {e}", path.display());
             }
         } else if path.exists() && result.failure.is_none() {
+            // The step the checkpoint holds: the last one written (a failed write keeps the one before).
+            let held = saver.as_ref().map_or(0, |s| s.last_step);
             eprintln!(
-                "note: {} holds the run at step {}; the same command resumes it",
+                "note: {} holds the run at step {held}{}; the same command resumes it",
                 path.display(),
-                sim.step_count()
+                if held == sim.step_count() {
+                    String::new()
+                } else {
+                    format!(
+                        " (not {}: the later checkpoints could not be written)",
+                        sim.step_count()
+                    )
+                }
             );
         } else if !path.exists() {
             // No checkpoint was written (e.g. a failure before the first): nothing to resume.
@@ -579,9 +592,10 @@ fn open_spool(
 /// run is not part of a checkpoint).
 fn open_checkpoint(
     out: &Outputs,
+    resolved: Option<&Path>,
     scenario: &Scenario,
 ) -> Result<(Option<PathBuf>, Option<Payload>), CliError> {
-    let Some(dir) = out.dir else {
+    let Some(dir) = resolved else {
         return Ok((None, None));
     };
     if let Some(t) = out

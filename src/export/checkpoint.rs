@@ -46,13 +46,14 @@ pub const FORMAT: u32 = 2;
 /// Suffix of the checkpoint beside a result folder `NAME`: `.NAME.checkpoint`.
 pub const SUFFIX: &str = ".checkpoint";
 
-/// The checkpoint file of the result folder `out`: `.NAME.checkpoint` beside it.
+/// The checkpoint file of the result folder `out` (resolved, see `outdir::resolve`): `.NAME.checkpoint`
+/// beside it, NAME shortened as the lock's is when it is too long for the suffixes (`outdir::stem`).
 pub fn path_for(out: &Path) -> PathBuf {
     let name = out
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    out.with_file_name(format!(".{name}{SUFFIX}"))
+    out.with_file_name(format!(".{}{SUFFIX}", super::outdir::stem(&name)))
 }
 
 /// What identifies a checkpoint before its body is read.

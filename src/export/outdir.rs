@@ -56,9 +56,10 @@ pub const LIVE_TAG: &str = ".live";
 
 /// Longest file name on the usual file systems (`NAME_MAX`).
 const NAME_MAX: usize = 255;
-/// The most bytes the lock, build and retired names add to a folder's name:
-/// `.` + `.pdimpact-old-` + a 10-digit process id + `-` + a 20-digit counter.
-const SUFFIX_MAX: usize = 1 + BUILD_TAG.len() + 4 + 10 + 1 + 20;
+/// The most bytes the names beside a folder add to its name: a checkpoint's temporary,
+/// `..NAME.checkpoint.tmp-` + a 10-digit process id + `-` + a 20-digit counter (longer than the lock,
+/// the build and retired folders' `.NAME.pdimpact-old-PID-N` and the spool's `.NAME.spool`).
+const SUFFIX_MAX: usize = 2 + super::checkpoint::SUFFIX.len() + ".tmp-".len() + 10 + 1 + 20;
 
 /// Distinguishes build folders of one process.
 static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -361,6 +362,15 @@ pub fn check(given: &Path, foreign: Foreign) -> Result<PathBuf, OutDirError> {
             reason: "--out must name a folder (not `.`, `..` or `/`)".into(),
         });
     }
+    let name_len = given.file_name().map_or(0, |n| n.len());
+    if name_len > NAME_MAX {
+        return Err(OutDirError::Unusable {
+            dir: given.display().to_string(),
+            reason: format!(
+                "the folder's name is {name_len} bytes long, and a file name holds at most {NAME_MAX}: choose a shorter --out"
+            ),
+        });
+    }
     let target = resolve(given)?;
     // While another command holds the folder its contents are in flux: the lock, taken next, names
     // the holder; the folder is checked again under the lock.
@@ -442,10 +452,11 @@ fn remove_stale_live(live: &Path) -> Result<(), String> {
         .flatten()
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
-    if let Some(other) = names
-        .iter()
-        .find(|n| !RUN_FILES.contains(&n.as_str()) && temporary_owner(n).is_none())
-    {
+    if let Some(other) = names.iter().find(|n| {
+        !RUN_FILES.contains(&n.as_str())
+            && n.as_str() != super::spool::IN_BUILD
+            && temporary_owner(n).is_none()
+    }) {
         return Err(format!(
             "is the live folder of this --out, but holds {other}, which pdimpact did not write: move it away"
         ));

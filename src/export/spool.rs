@@ -22,13 +22,14 @@ pub const SUFFIX: &str = ".spool";
 /// The spool folder's name inside a build folder.
 pub const IN_BUILD: &str = ".spool";
 
-/// The spool folder of the result folder `out` when the run keeps checkpoints: `.NAME.spool` beside it.
+/// The spool folder of the result folder `out` (resolved) when the run keeps checkpoints: `.NAME.spool`
+/// beside it, NAME shortened as the checkpoint's is (`outdir::stem`).
 pub fn dir_beside(out: &Path) -> PathBuf {
     let name = out
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    out.with_file_name(format!(".{name}{SUFFIX}"))
+    out.with_file_name(format!(".{}{SUFFIX}", super::outdir::stem(&name)))
 }
 
 /// Remove a spool folder (a missing one is fine).
@@ -75,6 +76,21 @@ impl Appender {
     /// The file `path` cut back to `len` bytes, to append from there (a resumed run). A file shorter
     /// than `len` is an error: what the checkpoint recorded is gone.
     pub fn reopen(path: &Path, len: u64) -> io::Result<Appender> {
+        // Never cut or write through a link: the spool holds only the files a run made there.
+        let meta = fs::symlink_metadata(path).map_err(|e| with_path(path, e))?;
+        let parent_is_link = path
+            .parent()
+            .and_then(|d| fs::symlink_metadata(d).ok())
+            .is_some_and(|m| m.file_type().is_symlink());
+        if !meta.is_file() || parent_is_link {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidData,
+                format!(
+                    "{}: is not a regular file in a folder of its own (a spool holds only the files a run wrote)",
+                    path.display()
+                ),
+            ));
+        }
         let mut file = OpenOptions::new()
             .read(true)
             .write(true)

@@ -334,3 +334,110 @@ fn a_checkpoint_whose_spool_is_gone_is_refused_before_the_run() {
     assert!(err.contains("delete the checkpoint"), "{err}");
     assert!(!out.exists(), "nothing is written");
 }
+
+#[test]
+fn the_checkpoint_follows_the_folder_not_the_path_that_names_it() {
+    // `--out link` (a symlink to `real`) and `--out real` are one folder: one lock, one checkpoint.
+    let dir = tmp();
+    let real = dir.path().join("real");
+    std::fs::create_dir(&real).unwrap();
+    let link = dir.path().join("link");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    let via_link = run_args(path_str(&link), "1", &["--checkpoint-every-us", "10"]);
+    let mut child = spawn(&via_link);
+    wait_for_step(&dir.path().join(".real.checkpoint"), 100, &mut child);
+    kill(&child, "KILL");
+    finish(child);
+    assert!(!dir.path().join(".link.checkpoint").exists());
+    let via_real = run_args(path_str(&real), "1", &["--checkpoint-every-us", "10"]);
+    let o = bin().args(&via_real).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("resuming from"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!dir.path().join(".real.spool").exists());
+}
+
+#[test]
+fn a_spool_file_replaced_by_a_link_is_refused_and_its_target_left_alone() {
+    let dir = tmp();
+    let out = dir.path().join("run");
+    let args = run_args(path_str(&out), "1", &["--checkpoint-every-us", "10"]);
+    let mut child = spawn(&args);
+    wait_for_step(&dir.path().join(".run.checkpoint"), 100, &mut child);
+    kill(&child, "KILL");
+    finish(child);
+    let samples = dir.path().join(".run.spool").join("samples.f64");
+    let victim = dir.path().join("victim.bin");
+    std::fs::write(&victim, vec![7u8; 100_000]).unwrap();
+    std::fs::remove_file(&samples).unwrap();
+    std::os::unix::fs::symlink(&victim, &samples).unwrap();
+    let o = bin().args(&args).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("not a regular file"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert_eq!(std::fs::read(&victim).unwrap(), vec![7u8; 100_000]);
+}
+
+#[test]
+fn a_live_folder_left_by_a_killed_run_with_its_spool_is_replaced() {
+    // A run with --export-every-us builds OUT.live, its spool inside: after a SIGKILL the next run must
+    // take the stale live folder back (the spool is pdimpact's), not refuse it as foreign.
+    let dir = tmp();
+    let out = dir.path().join("run");
+    let args = run_args(path_str(&out), "1", &["--export-every-us", "50"]);
+    let child = spawn(&args);
+    let spool = dir
+        .path()
+        .join("run.live")
+        .join(".spool")
+        .join("samples.f64");
+    let t0 = Instant::now();
+    while !spool.exists() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no live spool");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    kill(&child, "KILL");
+    finish(child);
+    let o = bin().args(&args).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(out.join("summary.json").exists());
+    assert!(!dir.path().join("run.live").exists());
+}
+
+#[test]
+fn a_folder_name_longer_than_a_file_name_can_be_is_refused_before_the_run() {
+    let dir = tmp();
+    let out = dir.path().join("n".repeat(256));
+    let o = bin()
+        .args(run_args(
+            path_str(&out),
+            "1",
+            &["--checkpoint-every-us", "10"],
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("at most 255"),
+        "{}",
+        text(&o.stderr)
+    );
+    // A long name that fits works with checkpoints: its checkpoint and spool carry a hashed stem.
+    let out = dir.path().join("n".repeat(240));
+    let o = bin()
+        .args(run_args(
+            path_str(&out),
+            "1",
+            &["--checkpoint-every-us", "10"],
+        ))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!text(&o.stderr).contains("warning"), "{}", text(&o.stderr));
+}

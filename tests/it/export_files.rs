@@ -427,7 +427,11 @@ fn run_writes_damage_png_and_a_complete_manifest() {
     assert_eq!(m["program"]["version"], env!("CARGO_PKG_VERSION"));
     let commit = m["program"]["git_commit"].as_str().expect("commit");
     assert!(
-        commit == "unknown" || commit.chars().all(|c| c.is_ascii_hexdigit()),
+        commit == "unknown"
+            || commit
+                .trim_end_matches("-dirty")
+                .chars()
+                .all(|c| c.is_ascii_hexdigit()),
         "{commit}"
     );
     assert_eq!(m["case"]["name"], "small-plate");
