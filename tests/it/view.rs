@@ -190,7 +190,35 @@ fn sweep_table_chart_and_two_points_side_by_side() {
 
     let mut b = Browser::new(theme(), l.clone());
     insta::assert_snapshot!("sweep_80x24", screen(&b, 80, 24));
+    insta::assert_snapshot!("sweep_120x40", screen(&b, 120, 40));
     insta::assert_snapshot!("sweep_200x60", screen(&b, 200, 60));
+    // Every column keeps its whole heading at the usual widths (at 120 the chart takes 45 %, and
+    // the headings go on two rows: name over unit), and none is dropped.
+    for (width, height) in [(80, 24), (120, 40), (200, 60)] {
+        let text = screen(&b, width, height);
+        let heading: String = text.lines().skip(3).take(2).collect::<Vec<_>>().join("\n");
+        for name in [
+            "point",
+            "v0",
+            "top",
+            "bottom",
+            "edge",
+            "v_res",
+            "perforated",
+            "state",
+        ] {
+            assert!(
+                heading
+                    .split(|c: char| !c.is_alphanumeric() && c != '_')
+                    .any(|w| w == name),
+                "{width}×{height}: no whole {name:?} heading in\n{heading}"
+            );
+        }
+        assert!(
+            !text.contains("hidden (too narrow)"),
+            "{width}×{height}:\n{text}"
+        );
+    }
     let mono = Browser::new(
         Theme::new(ColorDepth::NoColor).with_glyphs(Glyphs::Ascii),
         l,

@@ -5,11 +5,11 @@
 use std::path::{Path, PathBuf};
 
 use super::folder::is_run;
-use super::sweep::{point_state, result_cells, PointState, RESULT_COLUMNS};
+use super::sweep::{point_state, result_cells, result_columns, PointState};
 use crate::cli::sweep::velocity_label;
 use crate::cli::CliError;
 use crate::export::tables::{open_csv, CsvError};
-use crate::tui::browse::{Chart, Entry, Listing, Open, Series, SeriesKind};
+use crate::tui::browse::{Chart, Column, Entry, Listing, Open, Series, SeriesKind};
 use crate::tui::style::palette;
 
 /// One run of `compare.csv`.
@@ -66,9 +66,12 @@ pub fn listing(dir: &Path) -> Result<Listing, CliError> {
         v
     };
     let several = velocities.len() > 1;
-    let mut columns: Vec<String> = ["run", "case", "v0 m/s"].map(String::from).to_vec();
-    columns.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
-    let numeric = vec![false, false, true, true, true, true, true, false, false];
+    let mut columns = vec![
+        Column::text("run"),
+        Column::text("case").keep(9),
+        Column::number("v0", "m/s").keep(9),
+    ];
+    columns.extend(result_columns());
     let mut entries = Vec::new();
     let mut totals: Vec<(String, f64, Option<f64>)> = Vec::new();
     for row in &rows {
@@ -160,7 +163,6 @@ pub fn listing(dir: &Path) -> Result<Listing, CliError> {
         folder: dir.to_path_buf(),
         notes,
         columns,
-        numeric,
         entries,
         chart,
         start_pair,

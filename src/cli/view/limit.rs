@@ -7,7 +7,7 @@ use super::folder::{find_run, not_found};
 use super::{read_json, with_overrides};
 use crate::cli::ballistic::Limit;
 use crate::cli::CliError;
-use crate::tui::browse::{Chart, Entry, Listing, Open, Series, SeriesKind};
+use crate::tui::browse::{Chart, Column, Entry, Listing, Open, Series, SeriesKind};
 use crate::tui::style::palette;
 
 /// Points of the drawn fit curve.
@@ -126,10 +126,14 @@ pub fn listing(dir: &Path, runs: Option<&Path>) -> Result<Listing, CliError> {
         ),
         folder: dir.to_path_buf(),
         notes,
-        columns: ["probe", "v0 m/s", "perforated", "v_res m/s", "fit m/s", ""]
-            .map(String::from)
-            .to_vec(),
-        numeric: vec![false, true, false, true, true, false],
+        columns: vec![
+            Column::text("probe"),
+            Column::number("v0", "m/s").keep(9),
+            Column::text("perforated").short("perf.").keep(8),
+            Column::number("v_res", "m/s").keep(7),
+            Column::number("fit", "m/s").keep(4),
+            Column::text("").keep(3),
+        ],
         chart: Some(Chart {
             title: "Residual velocity".into(),
             x_label: "v0 m/s".into(),

@@ -14,7 +14,7 @@ use super::folder::{find_run, not_found};
 use super::limit;
 use super::read_json;
 use crate::cli::CliError;
-use crate::tui::browse::{Entry, Listing, Open};
+use crate::tui::browse::{Column, Entry, Listing, Open};
 
 /// A run of the scorecard: its store folder and what it was for (a case label or a limit probe).
 #[derive(Debug, Deserialize)]
@@ -138,8 +138,11 @@ fn statement_listing(
         title: format!("statement {} of {}", s.id, card.hypothesis.name),
         folder: dir.to_path_buf(),
         notes,
-        columns: ["case", "opens", "numbers"].map(String::from).to_vec(),
-        numeric: vec![false, false, false],
+        columns: vec![
+            Column::text("case"),
+            Column::text("opens").keep(3),
+            Column::text("numbers").keep(8),
+        ],
         entries,
         chart: None,
         start_pair: None,
@@ -206,10 +209,12 @@ pub fn listing(dir: &Path, runs: Option<&Path>) -> Result<Listing, CliError> {
         ),
         folder: dir.to_path_buf(),
         notes,
-        columns: ["#", "reproduced", "cases", "statement"]
-            .map(String::from)
-            .to_vec(),
-        numeric: vec![true, false, true, false],
+        columns: vec![
+            Column::number("#", ""),
+            Column::text("reproduced").short("ok").keep(8),
+            Column::number("cases", "").keep(3),
+            Column::text("statement").keep(9),
+        ],
         entries,
         chart: None,
         start_pair: None,

@@ -9,7 +9,7 @@ use super::{read_json, with_overrides};
 use crate::cli::sweep::{SweepInfo, SWEEP_INFO};
 use crate::cli::CliError;
 use crate::export::tables::SummaryRecord;
-use crate::tui::browse::{Chart, Entry, Listing, Open, Series, SeriesKind};
+use crate::tui::browse::{Chart, Column, Entry, Listing, Open, Series, SeriesKind};
 use crate::tui::style::palette;
 
 /// The key of the impact velocity (its column is written `v0 m/s`).
@@ -23,13 +23,25 @@ pub fn read_info(dir: &Path) -> Result<SweepInfo, CliError> {
     read_json(dir, SWEEP_INFO, "a pdimpact sweep description")
 }
 
-/// The column heading of a varied key.
+/// The heading of a varied key (`v0 m/s`, `damping_s`), for the chart.
 fn key_heading(key: &str) -> String {
-    if key == VELOCITY_KEY {
-        "v0 m/s".into()
+    let c = key_column(key);
+    if c.unit.is_empty() {
+        c.name
     } else {
-        key.rsplit('.').next().unwrap_or(key).to_string()
+        format!("{} {}", c.name, c.unit)
     }
+}
+
+/// The column of a varied key: `v0 m/s` for the velocity, else the key's last part
+/// (`damping_s`), kept long (they are what the sweep varies).
+fn key_column(key: &str) -> Column {
+    let column = if key == VELOCITY_KEY {
+        Column::number("v0", "m/s")
+    } else {
+        Column::number(key.rsplit('.').next().unwrap_or(key), "")
+    };
+    column.keep(9)
 }
 
 /// How a point stands: its summary, or why there is none.
@@ -75,15 +87,19 @@ pub fn result_cells(s: &SummaryRecord) -> (Vec<String>, bool) {
     )
 }
 
-/// The headings of [`result_cells`].
-pub const RESULT_COLUMNS: [&str; 6] = [
-    "top mm²",
-    "bottom mm²",
-    "edge mm²",
-    "v_res m/s",
-    "perforated",
-    "state",
-];
+/// The columns of [`result_cells`]. In a narrow table the edge area goes first, then whether the
+/// ball perforated (the residual velocity says as much), then the residual velocity; the state
+/// (done, interrupted, failed) stays longest.
+pub fn result_columns() -> Vec<Column> {
+    vec![
+        Column::number("top", "mm²").keep(7),
+        Column::number("bottom", "mm²").short("bot").keep(7),
+        Column::number("edge", "mm²").keep(2),
+        Column::number("v_res", "m/s").keep(4),
+        Column::text("perforated").short("perf.").keep(3),
+        Column::text("state").keep(8),
+    ]
+}
 
 /// The table of a sweep folder.
 pub fn listing(dir: &Path) -> Result<Listing, CliError> {
@@ -93,12 +109,9 @@ pub fn listing(dir: &Path) -> Result<Listing, CliError> {
     } else {
         info.vary.iter().map(|v| v.key.as_str()).collect()
     };
-    let mut columns = vec!["point".to_string()];
-    columns.extend(keys.iter().map(|k| key_heading(k)));
-    columns.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
-    let mut numeric = vec![false];
-    numeric.extend(keys.iter().map(|_| true));
-    numeric.extend([true, true, true, true, false, false]);
+    let mut columns = vec![Column::text("point")];
+    columns.extend(keys.iter().map(|k| key_column(k)));
+    columns.extend(result_columns());
     let mut entries = Vec::new();
     let mut results = Vec::new();
     let mut missing = Vec::new();
@@ -183,7 +196,6 @@ pub fn listing(dir: &Path) -> Result<Listing, CliError> {
         folder: dir.to_path_buf(),
         notes,
         columns,
-        numeric,
         entries,
         chart: Some(chart),
         start_pair: None,

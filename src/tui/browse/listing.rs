@@ -78,6 +78,57 @@ pub struct Chart {
     pub entry_x: Vec<Option<f64>>,
 }
 
+/// A column of a table: its heading (a name and a unit), a shorter name for narrow tables, and how
+/// long it stays when the table is too narrow for all its columns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// Its name, e.g. `bottom`.
+    pub name: String,
+    /// Its unit, e.g. `mm²`, or empty: the heading is `bottom mm²`, or `bottom` over `mm²`.
+    pub unit: String,
+    /// The name in a narrow table, e.g. `bot`.
+    pub short: String,
+    /// A column of numbers (right-aligned).
+    pub numeric: bool,
+    /// When the table is too narrow, the columns with the lowest `keep` are hidden first (the first
+    /// column never is).
+    pub keep: u8,
+}
+
+impl Column {
+    /// A text column `name` with no unit, kept as long as most ([`Column::keep`] 5).
+    pub fn text(name: &str) -> Column {
+        Column {
+            name: name.to_string(),
+            unit: String::new(),
+            short: name.to_string(),
+            numeric: false,
+            keep: 5,
+        }
+    }
+
+    /// A column of numbers `name` in `unit`.
+    pub fn number(name: &str, unit: &str) -> Column {
+        Column {
+            unit: unit.to_string(),
+            numeric: true,
+            ..Column::text(name)
+        }
+    }
+
+    /// The same column with a shorter name for narrow tables.
+    pub fn short(mut self, short: &str) -> Column {
+        self.short = short.to_string();
+        self
+    }
+
+    /// The same column with another [`Column::keep`].
+    pub fn keep(mut self, keep: u8) -> Column {
+        self.keep = keep;
+        self
+    }
+}
+
 /// A table with its heading, notes and chart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Listing {
@@ -87,10 +138,8 @@ pub struct Listing {
     pub folder: PathBuf,
     /// Lines under the title: the case, the interruption, what is missing. `(text, warn)`.
     pub notes: Vec<(String, bool)>,
-    /// Column headings.
-    pub columns: Vec<String>,
-    /// Which columns are numbers (right-aligned).
-    pub numeric: Vec<bool>,
+    /// The columns, one per cell of an entry.
+    pub columns: Vec<Column>,
     /// The rows.
     pub entries: Vec<Entry>,
     /// The chart, if the table has one.

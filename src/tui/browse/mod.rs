@@ -18,5 +18,5 @@ pub mod render;
 pub mod state;
 
 pub use event_loop::{load_pair, run, Hooks};
-pub use listing::{Chart, Entry, Listing, Open, Series, SeriesKind};
+pub use listing::{Chart, Column, Entry, Listing, Open, Series, SeriesKind};
 pub use state::{Browser, Effect, PairView, Screen};

@@ -14,7 +14,7 @@ use ratatui::widgets::{
 use ratatui::Frame;
 
 use super::keys::{self, BINDINGS};
-use super::listing::{Chart as ChartSpec, SeriesKind};
+use super::listing::{Chart as ChartSpec, Column, SeriesKind};
 use super::state::{Browser, PairView, Screen, Table};
 use crate::snapshot::Snapshot;
 use crate::tui::app::Hitboxes;
@@ -170,49 +170,158 @@ fn mark_glyph(theme: &Theme) -> &'static str {
     }
 }
 
-/// The table, the selected row highlighted and kept in view, marked rows flagged.
+/// How a table's columns fit a width: the headings on one row (`name unit`) or two (`name` over
+/// `unit`), and the columns shown with their widths.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Fitted {
+    /// Headings on two rows: names over units.
+    pub two_rows: bool,
+    /// The columns shown: index into the listing's columns, width, and heading rows.
+    pub shown: Vec<(usize, u16, Vec<String>)>,
+}
+
+/// Columns between two table columns.
+const COLUMN_SPACING: u16 = 2;
+
+/// Fit `columns` (with `content` widths: the widest cell of each) into `room` columns of table,
+/// `spacing` between columns. The steps, each tried only when the one before does not fit: headings
+/// `name unit` on one row; name over unit on two rows; short names over units; then the columns
+/// with the lowest [`Column::keep`] hidden one at a time (the rightmost first among equals; the first
+/// column never). A text column last in the table counts at most [`LAST_TEXT_MIN`] wide: it takes
+/// what is left and its long texts are cut.
+pub fn fit_columns(columns: &[Column], content: &[u16], room: u16, spacing: u16) -> Fitted {
+    let heading = |c: &Column, two_rows: bool, short: bool| -> Vec<String> {
+        let name = if short { &c.short } else { &c.name };
+        match (two_rows, c.unit.is_empty()) {
+            (_, true) => vec![name.clone()],
+            (false, false) => vec![format!("{name} {}", c.unit)],
+            (true, false) => vec![name.clone(), c.unit.clone()],
+        }
+    };
+    let width = |k: usize, rows: &[String]| {
+        let head = rows.iter().map(|r| r.chars().count()).max().unwrap_or(0) as u16;
+        head.max(content.get(k).copied().unwrap_or(0))
+            .min(MAX_COLUMN)
+    };
+    let build = |shown: &[usize], two_rows: bool, short: bool| -> (Fitted, u16) {
+        let cols: Vec<(usize, u16, Vec<String>)> = shown
+            .iter()
+            .map(|&k| {
+                let rows = heading(&columns[k], two_rows, short);
+                (k, width(k, &rows), rows)
+            })
+            .collect();
+        let last_text = cols.last().is_some_and(|(k, _, _)| !columns[*k].numeric);
+        let needed: u16 = cols
+            .iter()
+            .enumerate()
+            .map(|(i, (_, w, _))| {
+                if last_text && i + 1 == cols.len() {
+                    (*w).min(LAST_TEXT_MIN)
+                } else {
+                    *w
+                }
+            })
+            .sum::<u16>()
+            + spacing * cols.len().saturating_sub(1) as u16;
+        (
+            Fitted {
+                two_rows,
+                shown: cols,
+            },
+            needed,
+        )
+    };
+    let mut shown: Vec<usize> = (0..columns.len()).collect();
+    let mut best = None;
+    loop {
+        for (two_rows, short) in [(false, false), (true, false), (true, true)] {
+            let (fitted, needed) = build(&shown, two_rows, short);
+            if needed <= room {
+                return fitted;
+            }
+            best = Some(fitted);
+        }
+        // Hide the least useful column (the first stays).
+        let Some(pos) = shown
+            .iter()
+            .enumerate()
+            .skip(1)
+            .min_by_key(|&(i, &k)| (columns[k].keep, usize::MAX - i))
+            .map(|(i, _)| i)
+        else {
+            return best.unwrap_or(Fitted {
+                two_rows: false,
+                shown: Vec::new(),
+            });
+        };
+        shown.remove(pos);
+    }
+}
+
+/// Width a last text column counts with when the columns are fitted (it is cut beyond).
+const LAST_TEXT_MIN: u16 = 12;
+
+/// The table, the selected row highlighted and kept in view, marked rows flagged. Its columns are
+/// fitted to the width ([`fit_columns`]); the bottom border says how many are hidden.
 fn render_table(frame: &mut Frame, area: Rect, theme: &Theme, t: &Table) {
     let l = &t.listing;
-    let count = format!(
+    let content: Vec<u16> = (0..l.columns.len())
+        .map(|k| {
+            l.entries
+                .iter()
+                .filter_map(|e| e.cells.get(k))
+                .map(|c| c.chars().count() as u16)
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    // Inside the borders: the highlight symbol, the mark column and the spacing after it.
+    let room = area.width.saturating_sub(2 + 1 + 1 + COLUMN_SPACING);
+    let fitted = fit_columns(&l.columns, &content, room, COLUMN_SPACING);
+    let hidden: Vec<&str> = l
+        .columns
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !fitted.shown.iter().any(|(s, _, _)| s == k))
+        .map(|(_, c)| c.name.as_str())
+        .collect();
+    let mut count = format!(
         " {} of {} ",
         (t.selected + 1).min(l.entries.len()),
         l.entries.len()
     );
+    if !hidden.is_empty() {
+        count = format!(" hidden (too narrow): {} ·{count}", hidden.join(", "));
+    }
     let panel =
         block(theme, " Entries ").title_bottom(Line::styled(count, theme.dim).right_aligned());
-    let mut widths: Vec<u16> = l.columns.iter().map(|c| c.chars().count() as u16).collect();
-    for e in &l.entries {
-        for (w, c) in widths.iter_mut().zip(&e.cells) {
-            *w = (*w).max(c.chars().count() as u16).min(MAX_COLUMN);
-        }
-    }
     // The last column takes what is left (it is the long text of a scorecard or a state).
-    let last = widths.len().saturating_sub(1);
+    let last = fitted.shown.len().saturating_sub(1);
     let constraints: Vec<Constraint> = std::iter::once(Constraint::Length(1))
-        .chain(widths.iter().enumerate().map(|(k, &w)| {
-            if k == last {
+        .chain(fitted.shown.iter().enumerate().map(|(i, &(_, w, _))| {
+            if i == last {
                 Constraint::Fill(1)
             } else {
                 Constraint::Length(w)
             }
         }))
         .collect();
-    let align = |k: usize, text: String| {
-        let line = Line::from(text);
-        if l.numeric.get(k).copied().unwrap_or(false) {
-            line.right_aligned()
+    let align = |k: usize, text: ratatui::text::Text<'static>| {
+        if l.columns.get(k).is_some_and(|c| c.numeric) {
+            text.right_aligned()
         } else {
-            line
+            text
         }
     };
+    let header_rows = if fitted.two_rows { 2 } else { 1 };
     let header = Row::new(
-        std::iter::once(Cell::from("")).chain(
-            l.columns
-                .iter()
-                .enumerate()
-                .map(|(k, c)| Cell::from(align(k, c.clone()))),
-        ),
+        std::iter::once(Cell::from("")).chain(fitted.shown.iter().map(|(k, _, rows)| {
+            let lines: Vec<Line> = rows.iter().map(|r| Line::from(r.clone())).collect();
+            Cell::from(align(*k, ratatui::text::Text::from(lines)))
+        })),
     )
+    .height(header_rows)
     .style(theme.title);
     let rows = l.entries.iter().enumerate().map(|(i, e)| {
         let mark = if t.marked.contains(&i) {
@@ -223,17 +332,17 @@ fn render_table(frame: &mut Frame, area: Rect, theme: &Theme, t: &Table) {
         let style = if e.warn { theme.warn } else { Style::new() };
         Row::new(
             std::iter::once(Cell::from(Span::styled(mark, theme.accent))).chain(
-                e.cells
-                    .iter()
-                    .enumerate()
-                    .map(|(k, c)| Cell::from(align(k, c.clone()))),
+                fitted.shown.iter().map(|(k, _, _)| {
+                    let text = e.cells.get(*k).cloned().unwrap_or_default();
+                    Cell::from(align(*k, ratatui::text::Text::from(text)))
+                }),
             ),
         )
         .style(style)
     });
     let table = TableWidget::new(rows, constraints)
         .header(header)
-        .column_spacing(2)
+        .column_spacing(COLUMN_SPACING)
         .block(panel)
         .row_highlight_style(theme.accent.add_modifier(Modifier::REVERSED))
         .highlight_symbol(if theme.glyphs == Glyphs::Ascii {
@@ -502,4 +611,77 @@ fn render_help(frame: &mut Frame, area: Rect, theme: &Theme) {
         .collect();
     lines.push(Line::styled(" any key closes this", theme.dim));
     frame.render_widget(Paragraph::new(lines).block(panel), r);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sweep's columns, as `cli::view::sweep` makes them.
+    fn sweep_columns() -> Vec<Column> {
+        vec![
+            Column::text("point"),
+            Column::number("v0", "m/s").keep(9),
+            Column::number("top", "mm²").keep(7),
+            Column::number("bottom", "mm²").short("bot").keep(7),
+            Column::number("edge", "mm²").keep(2),
+            Column::number("v_res", "m/s").keep(4),
+            Column::text("perforated").short("perf.").keep(3),
+            Column::text("state").keep(8),
+        ]
+    }
+
+    /// The widest cells of a sweep of four points (`v100`, `100`, `31.25`, …, `done`).
+    const CONTENT: [u16; 8] = [4, 3, 5, 5, 5, 4, 3, 4];
+
+    fn names(f: &Fitted) -> Vec<String> {
+        f.shown.iter().map(|(_, _, rows)| rows.join("/")).collect()
+    }
+
+    #[test]
+    fn wide_tables_have_one_row_headings_with_units() {
+        // 200 columns: the table gets 55 % (110), 104 inside its borders, mark and highlight.
+        let f = fit_columns(&sweep_columns(), &CONTENT, 104, COLUMN_SPACING);
+        assert!(!f.two_rows);
+        assert_eq!(names(&f)[3], "bottom mm²");
+        assert_eq!(f.shown.len(), 8);
+    }
+
+    #[test]
+    fn at_120_columns_the_units_go_under_the_names() {
+        // 120 columns: the table is 66 wide beside the chart, 60 inside. One row needs
+        // 5+6+7+10+8+9+10+5 = 60 plus 7 spacings of 2 = 74; two rows 44 + 14 = 58.
+        let f = fit_columns(&sweep_columns(), &CONTENT, 60, COLUMN_SPACING);
+        assert!(f.two_rows);
+        assert_eq!(names(&f)[3], "bottom/mm²");
+        assert_eq!(names(&f)[6], "perforated");
+        assert_eq!(f.shown.len(), 8, "nothing hidden");
+    }
+
+    #[test]
+    fn at_80_columns_the_full_width_table_keeps_one_row() {
+        // 80 columns: the table is the whole width (the chart goes under it), 74 inside.
+        let f = fit_columns(&sweep_columns(), &CONTENT, 74, COLUMN_SPACING);
+        assert!(!f.two_rows);
+        assert_eq!(f.shown.len(), 8);
+    }
+
+    #[test]
+    fn narrower_tables_shorten_names_then_hide_the_least_useful_first() {
+        // Short names over units: 5+3+5+5+5+5+5+5 = 38 plus 14 = 52.
+        let f = fit_columns(&sweep_columns(), &CONTENT, 52, COLUMN_SPACING);
+        assert_eq!(names(&f)[3], "bot/mm²");
+        assert_eq!(names(&f)[6], "perf.");
+        assert_eq!(f.shown.len(), 8);
+        // Two columns less room: the edge area goes first, then perforation, and the state stays.
+        let f = fit_columns(&sweep_columns(), &CONTENT, 50, COLUMN_SPACING);
+        let shown: Vec<usize> = f.shown.iter().map(|(k, _, _)| *k).collect();
+        assert_eq!(shown, [0, 1, 2, 3, 5, 6, 7]);
+        let f = fit_columns(&sweep_columns(), &CONTENT, 40, COLUMN_SPACING);
+        let shown: Vec<usize> = f.shown.iter().map(|(k, _, _)| *k).collect();
+        assert_eq!(shown, [0, 1, 2, 3, 5, 7]);
+        // However narrow, the first column stays.
+        let f = fit_columns(&sweep_columns(), &CONTENT, 3, COLUMN_SPACING);
+        assert_eq!(f.shown.first().map(|s| s.0), Some(0));
+    }
 }
