@@ -143,9 +143,10 @@ pub fn compare(args: &CompareArgs) -> Result<(), CliError> {
             .context("cannot write compare.md")?;
         print!("{md}");
         println!(
-            "\nwrote {d}/compare.csv, {d}/compare.md and {} of top/bottom/edge pictures",
+            "\nwrote {}, {} and {} of top/bottom/edge pictures",
+            args.out.join("compare.csv").display(),
+            args.out.join("compare.md").display(),
             crate::config::text::plural(pairs.len(), "set", "sets"),
-            d = args.out.display()
         );
     }
     if report.interrupted {

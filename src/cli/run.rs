@@ -153,13 +153,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         ))));
     }
     if let Some(dir) = &args.out {
-        println!("  wrote {}/{{{}}}", dir.display(), outcome.files.join(", "));
+        // Joined as paths, so that `--out out/` does not print `out//{…}`.
+        let files = format!("{{{}}}", outcome.files.join(", "));
+        println!("  wrote {}", dir.join(files).display());
         if let Some((frames, every)) = outcome.frames {
             println!(
-                "  wrote {frames} VTU frames every {every} steps ({:.3} µs) into {}/{}, listed in {}",
+                "  wrote {frames} VTU frames every {every} steps ({:.3} µs) into {}, listed in {}",
                 every as f64 * outcome.summary.dt_s * 1e6,
-                dir.display(),
-                export::series::FRAMES_DIR,
+                dir.join(export::series::FRAMES_DIR).display(),
                 dir.join(export::series::COLLECTION).display()
             );
         }
