@@ -28,7 +28,7 @@ use crate::export::write_atomic;
 use crate::runner::{step_sampled, RunInfo, RunState, RunStats, Update};
 use crate::sim::{observe, Simulation};
 use crate::snapshot::{Sample, Snapshot};
-use crate::tui::app::{export_stem, App, Layer, MapId, Source, Target, View};
+use crate::tui::app::{App, Layer, MapId, Source, Target, View};
 use crate::tui::browse::keys::Action as BrowseAction;
 use crate::tui::browse::{self, Browser, Effect as BrowseEffect, Listing};
 use crate::tui::keymap::{Action, ScrubMove};
@@ -288,7 +288,7 @@ pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
         .other
         .clone()
         .unwrap_or_else(|| if laminate { "iso-100" } else { "lam45-100" }.to_string());
-    let name = format!("{}.png", export_stem(&other));
+    let name = format!("{}.png", crate::tui::export::name_stem(&other));
     match config::load(&other, &overrides) {
         Ok(case) => match ShotRun::new(&case, args.threads) {
             Ok(mut run) => {

@@ -1,6 +1,7 @@
 //! `pdimpact tui` (and `pdimpact` with no arguments): the terminal explorer.
 
 use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 
 use super::CliError;
 use crate::config;
@@ -35,6 +36,9 @@ pub struct TuiArgs {
     #[arg(long, value_name = "MB", default_value_t = crate::tui::history::DEFAULT_CAP_MB,
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_048_576))]
     pub history_mb: usize,
+    /// Where the `e` key writes its export folders ([`EXPORTS_HELP`]).
+    #[arg(long, value_name = "DIR", help = EXPORTS_HELP)]
+    pub exports: Option<PathBuf>,
 }
 
 impl Default for TuiArgs {
@@ -47,8 +51,34 @@ impl Default for TuiArgs {
             glyphs: GlyphChoice::Auto,
             fps: 15,
             history_mb: crate::tui::history::DEFAULT_CAP_MB,
+            exports: None,
         }
     }
+}
+
+/// The help of `--exports` (of `tui` and `view`).
+pub const EXPORTS_HELP: &str = "Folder the `e` key writes its export folders into, created when \
+    needed [default: $XDG_DATA_HOME/pdimpact/exports, else ~/.local/share/pdimpact/exports: a \
+    per-user data folder, so that exports never land in the working folder, which is the \
+    repository when pdimpact is run from a clone]. The notice after an export names the folder.";
+
+/// The folder the `e` key exports into: `--exports DIR`, else [`tui::export::default_root`]; made
+/// absolute, so that the explorer's notice names it whole. Without `--exports`, `HOME` or
+/// `XDG_DATA_HOME` it is an input error (there is no place to default to).
+pub fn exports_dir(given: Option<&Path>) -> Result<PathBuf, CliError> {
+    let env = |key: &str| std::env::var(key).ok();
+    let dir = match given {
+        Some(d) => d.to_path_buf(),
+        None => tui::export::default_root(&env).ok_or_else(|| {
+            CliError::Input(
+                "--exports DIR is needed: neither HOME nor XDG_DATA_HOME is set to an absolute \
+                 path, so there is no default folder for the explorer's exports"
+                    .to_string(),
+            )
+        })?,
+    };
+    std::path::absolute(&dir)
+        .map_err(|e| CliError::Input(format!("--exports {}: {e}", dir.display())))
 }
 
 /// Open the explorer. The preset is checked before the terminal is taken over, so bad input is
@@ -81,6 +111,7 @@ pub fn tui(args: &TuiArgs) -> Result<(), CliError> {
         glyphs: args.glyphs.resolve(&env),
         fps: args.fps,
         history_mb: args.history_mb,
+        exports: exports_dir(args.exports.as_deref())?,
     };
     tui::run(options, scenario).map_err(CliError::Runtime)
 }

@@ -29,7 +29,9 @@ pub use folder::Kind;
 #[derive(Debug, Clone, clap::Args)]
 pub struct ViewArgs {
     /// A folder a pdimpact command wrote: a run (`run --out`, a sweep point, an explorer export), a
-    /// sweep, a compare, a ballistic limit or a paper scorecard.
+    /// sweep, a compare, a ballistic limit or a paper scorecard. A run opens in the explorer's
+    /// layout at its last sample (← → scrub); its parameters can be edited (Enter), and `r` runs
+    /// the edited case live (the recorded run is then no longer shown).
     pub dir: PathBuf,
     /// Where a scorecard's runs are (`paper --runs DIR`) [default: the paths it recorded, then
     /// DIR/runs].
@@ -42,6 +44,9 @@ pub struct ViewArgs {
     /// terminals, unicode elsewhere.
     #[arg(long, value_enum, default_value_t = GlyphChoice::Auto)]
     pub glyphs: GlyphChoice,
+    /// Where the `e` key of a run writes its export folders ([`super::tui::EXPORTS_HELP`]).
+    #[arg(long, value_name = "DIR", help = super::tui::EXPORTS_HELP)]
+    pub exports: Option<PathBuf>,
 }
 
 /// What `view` opens.
@@ -111,7 +116,7 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
             args.dir.display()
         )));
     }
-    let options = run_options(&theme);
+    let options = run_options(&theme, super::tui::exports_dir(args.exports.as_deref())?);
     match (opened, run_app) {
         (_, Some(app)) => drive(&options, app).map_err(CliError::Runtime),
         (Opened::Browse(listing), None) => {
@@ -126,8 +131,8 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
 }
 
 /// How the explorer's loop runs a recorded run: no case of its own (the run folder has it), the
-/// theme's colours and glyphs.
-fn run_options(theme: &Theme) -> tui::Options {
+/// theme's colours and glyphs, exports into `exports`.
+fn run_options(theme: &Theme, exports: PathBuf) -> tui::Options {
     tui::Options {
         preset: String::new(),
         overrides: Vec::new(),
@@ -136,6 +141,7 @@ fn run_options(theme: &Theme) -> tui::Options {
         glyphs: theme.glyphs,
         fps: 15,
         history_mb: history::DEFAULT_CAP_MB,
+        exports,
     }
 }
 

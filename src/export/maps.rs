@@ -45,7 +45,7 @@ pub fn thin_stretch(rows: usize, scale: u32) -> u32 {
 }
 
 /// `{case}: t = 20.0 µs (step 100 of 100)`: the first caption line of every run picture.
-fn time_caption(case_label: &str, s: &Snapshot) -> String {
+pub fn time_caption(case_label: &str, s: &Snapshot) -> String {
     let total = crate::sim::total_steps(s.end_time_s, s.dt_s);
     format!(
         "{case_label}: t = {:.1} µs (step {} of {total})",

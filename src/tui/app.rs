@@ -36,6 +36,8 @@ pub enum Overlay {
         /// Index into [`presets::PRESETS`].
         selected: usize,
     },
+    /// A failed run's message whole, what was edited, and the fix ([`super::failure`]).
+    Failure(Target),
 }
 
 /// Which simulation thread a command or update concerns.
@@ -343,8 +345,10 @@ pub struct App {
     pub timeline: Timeline,
     /// The past frame shown, when scrubbed away from the present.
     pub scrub: Option<Scrub>,
-    /// A recorded run's folder: the app only views it (no runner).
+    /// A recorded run's folder: the app only views it (no runner) until `r` runs its case live.
     pub recorded: Option<Recorded>,
+    /// Memory cap of the live ring of past frames (bytes).
+    history_cap: usize,
     next_run_id: u64,
     pending_export: Option<PendingExport>,
     /// Simulated time (µs) of the export being written, for the notice when it is done.
@@ -389,6 +393,7 @@ impl App {
             timeline: Timeline::Live(FrameRing::new(DEFAULT_CAP_MB << 20)),
             scrub: None,
             recorded: None,
+            history_cap: DEFAULT_CAP_MB << 20,
             next_run_id: 2,
             pending_export: None,
             export_time_us: None,
@@ -400,7 +405,8 @@ impl App {
 
     /// The same app with a live frame ring of at most `mb` MB (default [`DEFAULT_CAP_MB`]).
     pub fn with_history_cap_mb(mut self, mb: usize) -> App {
-        self.timeline = Timeline::Live(FrameRing::new(mb << 20));
+        self.history_cap = mb << 20;
+        self.timeline = Timeline::Live(FrameRing::new(self.history_cap));
         self
     }
 
@@ -455,6 +461,7 @@ impl App {
             match self.overlay {
                 Overlay::Help => Context::Help,
                 Overlay::Presets { .. } => Context::Picker,
+                Overlay::Failure(_) => Context::Failure,
                 Overlay::None => Context::Main,
             }
         }
@@ -573,7 +580,9 @@ impl App {
             .as_ref()
             .map_or(String::new(), |r| r.dir.display().to_string());
         self.say(
-            format!("a recorded run: to run it again, pdimpact run --from {dir} (or pdimpact tui)"),
+            format!(
+                "a recorded run: r runs its case live with the edits (or pdimpact run --from {dir})"
+            ),
             false,
         );
         Vec::new()
@@ -585,11 +594,19 @@ impl App {
         match action {
             Action::Quit => self.request_quit(),
             Action::Suspend => vec![Effect::Suspend],
-            Action::TogglePause | Action::Step | Action::Restart | Action::ToggleCompare
+            Action::TogglePause | Action::Step | Action::ToggleCompare
                 if self.recorded.is_some() =>
             {
                 self.recorded_only()
             }
+            Action::ShowFailure => {
+                match super::failure::failed_target(self) {
+                    Some(t) => self.overlay = Overlay::Failure(t),
+                    None => self.say("no run has failed", false),
+                }
+                Vec::new()
+            }
+            Action::AutoTimeStep => self.auto_time_step(),
             Action::TogglePause => self.toggle_pause(),
             Action::Step => self.step(),
             Action::Restart => self.restart(),
@@ -844,6 +861,35 @@ impl App {
         effects
     }
 
+    /// The failure window's `a`: `run.dt_s = "auto"` and run again, when the failure shown is a time
+    /// step too large for the case.
+    fn auto_time_step(&mut self) -> Vec<Effect> {
+        let target = match self.overlay {
+            Overlay::Failure(t) => Some(t),
+            _ => super::failure::failed_target(self),
+        };
+        self.overlay = Overlay::None;
+        let fixable = target
+            .and_then(|t| super::failure::explain(self, t))
+            .is_some_and(|e| e.fix == Some(super::failure::Fix::AutoTimeStep));
+        if !fixable {
+            self.say(
+                "this failure is not about the time step: a does nothing here",
+                false,
+            );
+            return Vec::new();
+        }
+        self.form.set_extra("run.dt_s", "auto");
+        let effects = self.restart();
+        if !effects.is_empty() {
+            self.say(
+                "run.dt_s = \"auto\": 0.8 × Δt_crit of the case (the status line shows the Δt chosen)",
+                false,
+            );
+        }
+        effects
+    }
+
     /// The notice for a form problem that blocks a restart or compare.
     fn refuse(&mut self, what: &str, problem: &Problem) {
         if let Some(field) = problem.field() {
@@ -854,6 +900,9 @@ impl App {
     }
 
     fn restart(&mut self) -> Vec<Effect> {
+        if matches!(self.overlay, Overlay::Failure(_)) {
+            self.overlay = Overlay::None;
+        }
         let scenario = match self.form.scenario() {
             Ok(s) => s,
             Err(p) => {
@@ -864,6 +913,19 @@ impl App {
         self.form.set_applied(&scenario);
         self.applied = scenario.clone();
         self.hover = None;
+        if self.recorded.take().is_some() {
+            // The recorded run's case, with the edits, runs live from here: its frames give way to
+            // the live ring.
+            self.timeline = Timeline::Live(FrameRing::new(self.history_cap));
+            self.say(
+                format!(
+                    "running {} live with the edits (the preset as this pdimpact has it); the \
+                     recorded run is no longer shown",
+                    scenario.name
+                ),
+                false,
+            );
+        }
         if let Some(resume) = self.compare.as_ref().map(|c| c.resume_main) {
             return match self.compare_scenarios() {
                 Ok((pmb, rate)) => self.start_compare(pmb, rate, resume),
@@ -1024,7 +1086,7 @@ impl App {
             );
             self.writing_export = true;
             return vec![Effect::WriteExport(ExportJob {
-                name: export_stem(self.form.applied_value(FieldId::Preset)),
+                name: super::export::folder_name(&self.main.scenario),
                 parts: Vec::new(),
                 past: Some(PastFrame {
                     scenario: Box::new(self.main.scenario.clone()),
@@ -1092,11 +1154,11 @@ impl App {
         };
         self.export_time_us = done.parts.first().map(|(_, r)| r.snapshot.time_s * 1e6);
         self.export_past = false;
-        let name = export_stem(self.form.applied_value(FieldId::Preset));
+        // Named after the case actually run: the preset and the values that differ from it.
         let name = if done.parts.len() > 1 {
-            format!("{name}-compare")
+            format!("{}-compare", super::export::folder_name(&self.applied))
         } else {
-            name
+            super::export::folder_name(&self.main.scenario)
         };
         self.writing_export = true;
         vec![Effect::WriteExport(ExportJob {
@@ -1133,10 +1195,17 @@ impl App {
         let Some(run) = self.run_mut(target) else {
             return Vec::new();
         };
+        let had_failed = run.failure().is_some();
         if !run.accept(update, now) {
             return Vec::new();
         }
+        let failed_now = !had_failed && run.failure().is_some();
         self.dirty = true;
+        // A failure is shown whole at once, unless the user is typing or reading another window
+        // (the hint line then says that `!` shows it).
+        if failed_now && self.context() == Context::Main {
+            self.overlay = Overlay::Failure(target);
+        }
         if target == Target::Main {
             Vec::new()
         } else {
@@ -1265,28 +1334,5 @@ pub fn layer_grid(s: &Snapshot, layer: Layer) -> Option<&Grid> {
         Layer::Edge => Some(&s.edge),
         Layer::Cross => Some(&s.cross_section),
         Layer::Delamination(k) => s.delamination.get(k),
-    }
-}
-
-/// A folder-name-safe stem of a preset name or path.
-pub fn export_stem(preset: &str) -> String {
-    let stem = std::path::Path::new(preset)
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("run");
-    let clean: String = stem
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if clean.is_empty() {
-        "run".to_string()
-    } else {
-        clean
     }
 }

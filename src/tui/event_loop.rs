@@ -3,7 +3,7 @@
 //! most `fps` times per second. Input is polled with a timeout tied to the frame rate, so the loop
 //! never waits on the simulation.
 
-use std::path::Path;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
@@ -12,7 +12,7 @@ use crossbeam_channel::{unbounded, Receiver, Sender};
 use ratatui::crossterm::event::{self, Event};
 
 use super::app::{App, Effect, Target};
-use super::export::{write_export, EXPORT_ROOT};
+use super::export::write_export;
 use super::term::TerminalGuard;
 use super::theme::{ColorDepth, Theme};
 use super::{log, ui};
@@ -36,6 +36,9 @@ pub struct Options {
     pub fps: u32,
     /// Memory cap of the live run's ring of past frames (MB).
     pub history_mb: usize,
+    /// The folder export folders are written in (`--exports`, made absolute so that the notice
+    /// names it whole).
+    pub exports: PathBuf,
 }
 
 /// How often the speed goes to the log.
@@ -53,7 +56,8 @@ fn series_cap_bytes(mb: usize) -> usize {
 
 /// The export writers: where their results go, and the flag that abandons the one being written.
 struct Exports {
-    done: Sender<Result<std::path::PathBuf, String>>,
+    root: PathBuf,
+    done: Sender<Result<PathBuf, String>>,
     abandon: Arc<AtomicBool>,
 }
 
@@ -127,13 +131,13 @@ fn execute(effects: Vec<Effect>, runners: &mut Runners, exports: &Exports) -> st
             Effect::WriteExport(job) => {
                 let tx = exports.done.clone();
                 let abandon = exports.abandon.clone();
+                let root = exports.root.clone();
                 abandon.store(false, Ordering::SeqCst);
                 std::thread::Builder::new()
                     .name("pdimpact-export".into())
                     .spawn(move || {
-                        let result =
-                            write_export(Path::new(EXPORT_ROOT), &job, SystemTime::now(), &abandon)
-                                .map_err(|e| e.to_string());
+                        let result = write_export(&root, &job, SystemTime::now(), &abandon)
+                            .map_err(|e| format!("{}: {e}", root.display()));
                         log::line(&format!("export: {result:?}"));
                         let _ = tx.send(result);
                     })?;
@@ -233,8 +237,9 @@ pub fn drive(options: &Options, mut app: App) -> anyhow::Result<()> {
         threads: options.threads,
         series_cap,
     };
-    let (done, export_rx): (_, Receiver<Result<std::path::PathBuf, String>>) = unbounded();
+    let (done, export_rx): (_, Receiver<Result<PathBuf, String>>) = unbounded();
     let exports = Exports {
+        root: options.exports.clone(),
         done,
         abandon: Arc::new(AtomicBool::new(false)),
     };
@@ -263,7 +268,7 @@ fn event_loop(
     app: &mut App,
     runners: &mut Runners,
     exports: &Exports,
-    export_rx: &Receiver<Result<std::path::PathBuf, String>>,
+    export_rx: &Receiver<Result<PathBuf, String>>,
     fps: u32,
 ) -> anyhow::Result<()> {
     let frame_time = Duration::from_secs_f64(1.0 / f64::from(fps.max(1)));

@@ -1,9 +1,14 @@
 //! Writing an export folder from the explorer: heat maps as PNG with colour bars, `summary.json`,
 //! `timeseries.csv` and a `preset.toml` that reproduces the run (`pdimpact run --preset …/preset.toml`).
 //!
+//! Export folders go under `--exports DIR`, by default [`default_root`] (the XDG data folder, never
+//! the working folder, which is the repository when the explorer is run from a clone). Each is named
+//! after the case actually run ([`folder_name`]: the preset and the values that differ from it) and a
+//! timestamp, and its `preset.toml` describes that case ([`describe`]), not the preset it came from.
+//!
 //! The folder is assembled under a hidden temporary name next to its final place and renamed when
-//! complete, so `exports/<preset>-<timestamp>/` appears whole or not at all; each file inside is also
-//! written atomically. In compare mode the two runs go to `pmb/` and `rate/` with a `difference.png`.
+//! complete, so `<name>-<timestamp>/` appears whole or not at all; each file inside is also written
+//! atomically. In compare mode the two runs go to `pmb/` and `rate/` with a `difference.png`.
 //!
 //! At the live run's present the folder also holds `state.vtu`, the full node state (the runner's
 //! capture, [`crate::runner::Command::ReportState`]). A past frame (scrubbed back, or a recorded run)
@@ -17,18 +22,136 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use super::app::{ExportJob, PastFrame};
-use crate::config::Scenario;
+use crate::config::{self, Constitutive, MaterialSpec, Scenario};
 use crate::export::labels;
 use crate::export::maps::{
     cell_scale, delamination_figure, difference, edge_panel, face_panels, thin_stretch,
+    time_caption,
 };
 use crate::export::{write_atomic, Axes, ColorMap, Figure, MapPanel};
 use crate::report;
 use crate::runner::Report;
 use crate::snapshot::Snapshot;
 
-/// Default folder that export folders are created in (relative to the working directory).
-pub const EXPORT_ROOT: &str = "exports";
+/// The folder export folders go in when `--exports` is not given: `$XDG_DATA_HOME/pdimpact/exports`,
+/// or `$HOME/.local/share/pdimpact/exports` (the XDG default). Not the working folder: run from a
+/// clone, that is the repository. `None` when neither variable is set to an absolute path. `env`
+/// reads a variable (tests pass their own).
+pub fn default_root(env: &dyn Fn(&str) -> Option<String>) -> Option<PathBuf> {
+    let absolute = |key: &str| env(key).map(PathBuf::from).filter(|p| p.is_absolute());
+    absolute("XDG_DATA_HOME")
+        .or_else(|| absolute("HOME").map(|h| h.join(".local").join("share")))
+        .map(|d| d.join("pdimpact").join("exports"))
+}
+
+/// The `--set` overrides of a scenario as `(key, value)`, the last of each key only (a later one
+/// replaces an earlier), in the order they were given.
+fn overridden(scenario: &Scenario) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    for o in &scenario.source.overrides {
+        let (key, value) = o.split_once('=').unwrap_or((o.as_str(), ""));
+        let (key, value) = (key.trim().to_string(), value.trim().to_string());
+        out.retain(|(k, _)| *k != key);
+        out.push((key, value));
+    }
+    out
+}
+
+/// Characters kept in folder names; the others become `_` (runs of them one `_`).
+fn clean(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars() {
+        let keep = c.is_ascii_alphanumeric() || matches!(c, '-' | '+' | '.');
+        if keep {
+            out.push(c);
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    out.trim_matches('_').to_string()
+}
+
+/// A file-name-safe stem of a preset name or path: `lam45-100`, `my_case` for `cases/my case.toml`.
+pub fn name_stem(preset: &str) -> String {
+    Path::new(preset)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .map(clean)
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "run".to_string())
+}
+
+/// Longest folder name stem (the timestamp comes on top), in characters.
+const NAME_CHARS: usize = 96;
+
+/// The name stem of an export folder: the preset's name, then one tag per value that differs from
+/// the preset (`--set` overrides and the explorer's edits), e.g. `lam45-100-layup_0_90_3-v60-pmb` for
+/// `[0/90]3` at 60 m/s with PMB bonds. Long names are cut ([`NAME_CHARS`]); `preset.toml` has it all.
+pub fn folder_name(scenario: &Scenario) -> String {
+    let mut name = name_stem(&scenario.name);
+    for (key, value) in overridden(scenario) {
+        let v = value.trim_matches('"');
+        let tag = match key.as_str() {
+            "projectile.velocity_m_s" => format!("v{v}"),
+            "model.constitutive" => v.to_string(),
+            "model.damping_s" => format!("chi{v}"),
+            "material.layup" => format!("layup{v}"),
+            "output.damage_threshold" => format!("phi{v}"),
+            "run.end_time_s" => format!("end{v}s"),
+            "run.dt_s" => format!("dt{v}"),
+            other => format!("{}{v}", other.rsplit('.').next().unwrap_or(other)),
+        };
+        let tag = clean(&tag);
+        if !tag.is_empty() {
+            name.push('-');
+            name.push_str(&tag);
+        }
+    }
+    if name.chars().count() > NAME_CHARS {
+        name = name.chars().take(NAME_CHARS).collect();
+        name = name.trim_end_matches(['_', '-', '.']).to_string();
+    }
+    name
+}
+
+/// One line that says what was run: plate, material, ball, bonds, and where it came from, e.g.
+/// `laminate [0/90]3 plate, radius 20 mm, 3 mm thick; ball 5 mm at 60 m/s; PMB bonds (preset
+/// lam45-100 with material.layup="[0/90]3" …)`.
+pub fn describe(scenario: &Scenario) -> String {
+    let overrides = &scenario.source.overrides;
+    let origin = if overrides.is_empty() {
+        format!("{} as it is", scenario.source.label)
+    } else {
+        format!("{} with {}", scenario.source.label, overrides.join(" "))
+    };
+    format!("{} ({origin})", case_line(scenario))
+}
+
+/// The plate, material, ball and bonds of a case, e.g. `laminate [0/90]3 plate, radius 20 mm, 3 mm
+/// thick; ball 5 mm at 60 m/s; PMB bonds`.
+fn case_line(scenario: &Scenario) -> String {
+    let spec = &scenario.spec;
+    let g = &spec.geometry;
+    let material = match &spec.material {
+        MaterialSpec::Laminate(m) => format!("laminate {}", m.layup),
+        MaterialSpec::Isotropic(_) => "isotropic".to_string(),
+    };
+    let ball = &spec.projectile;
+    let bonds = match spec.model.constitutive {
+        Constitutive::Pmb => "PMB bonds".to_string(),
+        Constitutive::Rate => format!(
+            "rate-dependent bonds, χ = {} s",
+            config::num(spec.model.damping_s)
+        ),
+    };
+    format!(
+        "{material} plate, radius {} mm, {} mm thick; ball {} mm at {} m/s; {bonds}",
+        config::num(g.radius_m * 1e3),
+        config::num(g.thickness_m * 1e3),
+        config::num(ball.radius_m * 1e3),
+        config::num(ball.velocity_m_s),
+    )
+}
 
 /// `YYYYMMDD-HHMMSS` (UTC) of a time, for folder names.
 pub fn timestamp(now: SystemTime) -> String {
@@ -95,7 +218,28 @@ fn write_maps(dir: &Path, s: &Snapshot, scenario: &Scenario) -> io::Result<Vec<S
     let laminate = !plies.is_empty();
     let mut files = Vec::new();
     let scale = cell_scale(s.top.width.max(s.bottom.width));
-    Figure::new()
+    let d = &s.current.damage;
+    let mut faces = Figure::new()
+        .caption(time_caption(&scenario.source.label, s))
+        .caption(case_line(scenario));
+    if !scenario.source.overrides.is_empty() {
+        faces = faces.caption(format!(
+            "values that differ from the preset: {}",
+            scenario.source.overrides.join(" ")
+        ));
+    }
+    faces = faces.caption(format!(
+        "damaged area (φ ≥ {}), both faces seen from above",
+        d.threshold
+    ));
+    if laminate {
+        faces = faces.caption(format!(
+            "plies bottom (1) to top ({}): {}; fibre angles from +x towards +y",
+            plies.len(),
+            labels::stack(&plies)
+        ));
+    }
+    faces
         .row(face_panels(s, laminate, true), scale)
         .render()
         .write_png(&dir.join("faces.png"))?;
@@ -134,10 +278,21 @@ fn write_series_and_preset(
     let mut files = Vec::new();
     report::write_timeseries(&dir.join("timeseries.csv"), &s.history)?;
     files.push("timeseries.csv".to_string());
-    let toml = toml::to_string(&scenario.spec).map_err(io::Error::other)?;
+    // The description is of the case run, not of the preset it was edited from.
+    let mut spec = scenario.spec.clone();
+    spec.description = describe(scenario);
+    let toml = toml::to_string(&spec).map_err(io::Error::other)?;
+    let edits = if scenario.source.overrides.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "# with the values that differ from it: {}\n",
+            scenario.source.overrides.join(" ")
+        )
+    };
     let header = format!(
-        "# Exported by the pdimpact explorer from {} at t = {:.2} µs (step {}).\n\
-         # Reproduce with: pdimpact run --preset preset.toml\n\n",
+        "# Exported by the pdimpact explorer from {} at t = {:.2} µs (step {}),\n\
+         {edits}# every value below as run. Reproduce with: pdimpact run --preset preset.toml\n\n",
         scenario.source.label,
         s.time_s * 1e6,
         s.step
@@ -267,6 +422,102 @@ pub fn write_export(
 mod tests {
     use super::*;
     use std::time::Duration;
+
+    /// The issue's case: lam45-100 edited to `[0/90]3`, 60 m/s, PMB bonds.
+    fn edited_lam45() -> Scenario {
+        config::load(
+            "lam45-100",
+            &[
+                "material.layup=\"[0/90]3\"".to_string(),
+                "projectile.velocity_m_s=60".to_string(),
+                "model.constitutive=pmb".to_string(),
+            ],
+        )
+        .expect("the edited case loads")
+    }
+
+    #[test]
+    fn folders_are_named_after_the_case_run() {
+        assert_eq!(
+            folder_name(&edited_lam45()),
+            "lam45-100-layup_0_90_3-v60-pmb"
+        );
+        let plain = config::load("lam45-100", &[]).unwrap();
+        assert_eq!(folder_name(&plain), "lam45-100");
+        // A later value of a key replaces the earlier (the form's edit after a --set).
+        let twice = config::load(
+            "small-plate",
+            &[
+                "projectile.velocity_m_s=60".to_string(),
+                "model.damping_s=2e-7".to_string(),
+                "projectile.velocity_m_s=80".to_string(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(folder_name(&twice), "small-plate-chi2e-7-v80");
+    }
+
+    #[test]
+    fn the_description_is_of_the_case_run_not_of_its_preset() {
+        let d = describe(&edited_lam45());
+        assert!(
+            d.starts_with("laminate [0/90]3 plate, radius 20 mm, 3 mm thick"),
+            "{d}"
+        );
+        assert!(d.contains("ball 5 mm at 60 m/s; PMB bonds"), "{d}");
+        assert!(d.contains("preset lam45-100 with material.layup"), "{d}");
+        assert!(
+            !d.contains("100 m/s") && !d.contains("rate-dependent"),
+            "{d}"
+        );
+        let rate = describe(&config::load("small-plate", &[]).unwrap());
+        assert!(rate.contains("rate-dependent bonds, χ = 1e-7 s"), "{rate}");
+    }
+
+    #[test]
+    fn the_exported_preset_describes_and_reruns_the_edited_case() {
+        let scenario = edited_lam45();
+        let small = config::load("small-plate", &[]).unwrap();
+        let snapshot = crate::runner::snapshot_after(&small, Some(1), 2, 1).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        write_series_and_preset(dir.path(), &snapshot, &scenario).unwrap();
+        let path = dir.path().join("preset.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.contains("# with the values that differ from it: material.layup"),
+            "{text}"
+        );
+        let back = config::load(&path.to_string_lossy(), &[]).unwrap();
+        assert_eq!(back.spec.description, describe(&scenario));
+        let mut expected = scenario.spec.clone();
+        expected.description = describe(&scenario);
+        assert_eq!(back.spec, expected, "the preset runs the case exported");
+    }
+
+    #[test]
+    fn the_default_root_is_the_xdg_data_folder_never_the_working_folder() {
+        let env = |vars: &'static [(&'static str, &'static str)]| {
+            move |k: &str| {
+                vars.iter()
+                    .find(|(n, _)| *n == k)
+                    .map(|(_, v)| v.to_string())
+            }
+        };
+        assert_eq!(
+            default_root(&env(&[("HOME", "/home/ada")])),
+            Some(PathBuf::from("/home/ada/.local/share/pdimpact/exports"))
+        );
+        assert_eq!(
+            default_root(&env(&[("HOME", "/home/ada"), ("XDG_DATA_HOME", "/data")])),
+            Some(PathBuf::from("/data/pdimpact/exports"))
+        );
+        // A relative XDG_DATA_HOME is ignored, as the XDG specification says.
+        assert_eq!(
+            default_root(&env(&[("HOME", "/home/ada"), ("XDG_DATA_HOME", "rel")])),
+            Some(PathBuf::from("/home/ada/.local/share/pdimpact/exports"))
+        );
+        assert_eq!(default_root(&env(&[])), None);
+    }
 
     #[test]
     fn timestamps_are_utc_civil_dates() {

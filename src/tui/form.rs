@@ -185,6 +185,9 @@ pub struct Form {
     pub editing: Option<Input>,
     /// The scenario the edited values give, or what is wrong with them.
     candidate: Result<Scenario, Problem>,
+    /// Overrides of keys the form has no field for, set by a fix the explorer offers (e.g.
+    /// `run.dt_s=auto`), applied after the fields'; a new preset drops them.
+    extra: Vec<String>,
 }
 
 /// `v` formatted compactly with up to 6 significant digits: `100`, `0.3`, `1e-7`, `2.5e-8`.
@@ -277,6 +280,7 @@ impl Form {
             focus: FieldId::Velocity,
             editing: None,
             candidate: Ok(applied.clone()),
+            extra: Vec::new(),
         };
         form.revalidate();
         form
@@ -306,6 +310,22 @@ impl Form {
             Some(input) if self.focus == field => input.value(),
             _ => &self.values[field.index()],
         }
+    }
+
+    /// The value of the preset (with the command line's overrides), as shown; `None` when it does
+    /// not load.
+    pub fn preset_value(&self, field: FieldId) -> Option<String> {
+        let base = self.base.as_ref().ok()?;
+        Some(values_of(base)[field.index()].clone())
+    }
+
+    /// Set a key the form has no field for (`key=value`, replacing an earlier one of the key), as the
+    /// explorer's fixes do; applied after the fields' overrides.
+    pub fn set_extra(&mut self, key: &str, value: &str) {
+        self.extra
+            .retain(|o| o.split('=').next().map(str::trim) != Some(key));
+        self.extra.push(format!("{key}={value}"));
+        self.revalidate();
     }
 
     /// The value of the running scenario.
@@ -355,7 +375,7 @@ impl Form {
     }
 
     /// The `--set` overrides the edited values amount to: the command line's, then one per field that
-    /// differs from the preset.
+    /// differs from the preset, then the fixes ([`Form::set_extra`]).
     pub fn overrides(&self) -> Vec<String> {
         let mut out = self.cli_overrides.clone();
         let Ok(base) = &self.base else {
@@ -377,6 +397,7 @@ impl Form {
             };
             out.push(format!("{}={raw}", field.key()));
         }
+        out.extend(self.extra.iter().cloned());
         out
     }
 
@@ -410,6 +431,7 @@ impl Form {
     /// Load another preset's values into the form (applied by a restart).
     pub fn choose_preset(&mut self, preset: &str) {
         self.preset = preset.to_string();
+        self.extra.clear();
         self.base = config::load(preset, &self.cli_overrides).map_err(Problem::from_config);
         if let Ok(base) = &self.base {
             self.values = values_of(base);

@@ -61,6 +61,8 @@ pub enum Context {
     Picker,
     /// The help overlay is open.
     Help,
+    /// A run's failure is shown whole in its window.
+    Failure,
 }
 
 impl Context {
@@ -72,6 +74,7 @@ impl Context {
             Context::Editing => "Typing a value",
             Context::Picker => "Preset list",
             Context::Help => "This help",
+            Context::Failure => "A failed run's window",
         }
     }
 }
@@ -117,6 +120,11 @@ pub enum Action {
     Revert,
     /// Close the open overlay.
     CloseOverlay,
+    /// Show the failure of the run (or of a compare run) whole, with its fix.
+    ShowFailure,
+    /// Set `run.dt_s = "auto"` (0.8 × Δt_crit of the case) and run again: the fix of a time step
+    /// too large for the edited case.
+    AutoTimeStep,
     /// Move the preset list selection up.
     PickerUp,
     /// Move the preset list selection down.
@@ -269,7 +277,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[shift(KeyCode::Left), code(KeyCode::PageUp)],
         label: "S-← PgUp",
         action: Action::Scrub(ScrubMove::Back(10)),
-        help: "ten samples back / forward",
+        help: "ten samples back",
         hint: None,
     },
     Binding {
@@ -277,7 +285,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[shift(KeyCode::Right), code(KeyCode::PageDown)],
         label: "S-→ PgDn",
         action: Action::Scrub(ScrubMove::Forward(10)),
-        help: "",
+        help: "ten samples forward",
         hint: None,
     },
     Binding {
@@ -323,9 +331,9 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         context: Context::Main,
         keys: &[ch('1')],
-        label: "1",
+        label: "1 2 3",
         action: Action::ShowView(View::Faces),
-        help: "faces and edge slice",
+        help: "faces / section / delam.",
         hint: None,
     },
     Binding {
@@ -333,7 +341,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[ch('2')],
         label: "2",
         action: Action::ShowView(View::CrossSection),
-        help: "diametral cross-section",
+        help: "",
         hint: None,
     },
     Binding {
@@ -341,7 +349,7 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[ch('3')],
         label: "3",
         action: Action::ShowView(View::Delamination),
-        help: "delamination per interface",
+        help: "",
         hint: None,
     },
     Binding {
@@ -398,6 +406,22 @@ pub const KEYMAP: &[Binding] = &[
         label: "u",
         action: Action::Revert,
         help: "undo unapplied edits",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('!')],
+        label: "! a",
+        action: Action::ShowFailure,
+        help: "why a run failed / Δt auto",
+        hint: None,
+    },
+    Binding {
+        context: Context::Main,
+        keys: &[ch('a')],
+        label: "a",
+        action: Action::AutoTimeStep,
+        help: "",
         hint: None,
     },
     Binding {
@@ -536,6 +560,30 @@ pub const KEYMAP: &[Binding] = &[
         help: "close the help",
         hint: Some("close"),
     },
+    Binding {
+        context: Context::Failure,
+        keys: &[ch('a')],
+        label: "a",
+        action: Action::AutoTimeStep,
+        help: "run.dt_s = \"auto\" and run again",
+        hint: Some("Δt auto"),
+    },
+    Binding {
+        context: Context::Failure,
+        keys: &[ch('r')],
+        label: "r",
+        action: Action::Restart,
+        help: "run again with the edits",
+        hint: Some("restart"),
+    },
+    Binding {
+        context: Context::Failure,
+        keys: &[code(KeyCode::Esc), ch('q'), code(KeyCode::Enter), ch('!')],
+        label: "Esc q",
+        action: Action::CloseOverlay,
+        help: "close the window",
+        hint: Some("close"),
+    },
 ];
 
 /// Whether `key` is one of `binding`'s keys.
@@ -572,8 +620,8 @@ pub fn lookup(context: Context, key: &KeyEvent) -> Option<Action> {
 /// The bindings shown in the help overlay, grouped by context in table order: `(heading, rows)` with
 /// rows of `(keys, description)`; bindings with an empty description continue the previous row.
 pub fn help_sections() -> Vec<(&'static str, Vec<(&'static str, &'static str)>)> {
-    // The help's own keys are in its title (see `overlay::render_help`), so that the whole map fits
-    // an 80×24 terminal.
+    // The help's own keys are in its title (see `overlay::render_help`), and a failed run's window
+    // names its own keys, so that the whole map fits an 80×24 terminal.
     let order = [
         Context::Main,
         Context::Editing,

@@ -549,14 +549,17 @@ pub fn render_delamination(frame: &mut Frame, area: Rect, app: &App, hits: &mut 
     );
 }
 
-/// The interface's name as in every picture ([`labels::interface_label`]), or just its ply numbers
-/// when the panel is too narrow for it.
+/// The interface's name as in every picture ([`labels::interface_label`], `−45|0 (plies 2|3)`), or in
+/// a narrower panel its ply angles (`−45|0`; `plies 2|3` when the angles are not known).
 fn interface_name(plies: &[FibreDirection], k: usize, width: u16) -> String {
     let full = labels::interface_label(plies, k);
+    // The title also holds the damaged area (`12.3 mm² `) and the borders.
     if full.chars().count() + 12 <= usize::from(width) {
-        full
-    } else {
-        labels::interface_plies(k)
+        return full;
+    }
+    match (plies.get(k), plies.get(k + 1)) {
+        (Some(&a), Some(&b)) => format!("{}|{}", labels::angle(a), labels::angle(b)),
+        _ => format!("plies {}", labels::interface_plies(k)),
     }
 }
 

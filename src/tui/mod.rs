@@ -14,7 +14,8 @@
 //!   [`panels`] and [`overlay`]; [`style`] is what they share (size tier, palette, styled blocks).
 //! - [`event_loop`]: terminal, runners ([`crate::runner`]) and app wired together; [`term`] restores
 //!   the terminal on every way out; [`log`] keeps diagnostics off the screen.
-//! - [`export`]: the `e` key's export folder.
+//! - [`failure`]: a failed run explained (message whole, the edits, the fix) for its window.
+//! - [`export`]: the `e` key's export folder, named and described after the case run.
 //! - [`browse`]: `pdimpact view`'s browser of finished sweeps, compares, ballistic limits and scorecards.
 //! - [`screenshot`]: a rendered [`ratatui::buffer::Buffer`] to SVG and PNG, with an embedded font, for the
 //!   README screenshots and for visual checks in tests.
@@ -23,6 +24,7 @@ pub mod app;
 pub mod browse;
 pub mod event_loop;
 pub mod export;
+pub mod failure;
 pub mod form;
 pub mod heatmap;
 pub mod history;

@@ -1,13 +1,14 @@
-//! Windows over the main screen: the help (generated from [`super::keymap::KEYMAP`]) and the preset
-//! list.
+//! Windows over the main screen: the help (generated from [`super::keymap::KEYMAP`]), the preset
+//! list, and a failed run's window ([`super::failure`]).
 
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Clear, Paragraph};
+use ratatui::widgets::{Clear, Paragraph, Wrap};
 use ratatui::Frame;
 
-use super::app::{App, Hitboxes};
+use super::app::{App, Hitboxes, Target};
+use super::failure::{self, Explanation, Fix};
 use super::keymap;
 use super::style::block;
 use super::theme::Theme;
@@ -168,4 +169,78 @@ pub fn render_presets(
         theme.dim,
     ));
     frame.render_widget(Paragraph::new(lines), inner);
+}
+
+/// The text of a failure: the message whole, the values that differ from the preset, what to do, and
+/// the fix key. Shared by the failure window and the panel of a run that could not start.
+pub fn failure_lines(theme: &Theme, e: &Explanation) -> Vec<Line<'static>> {
+    let mut lines: Vec<Line> = e
+        .message
+        .lines()
+        .map(|l| Line::styled(l.to_string(), theme.warn))
+        .collect();
+    lines.push(Line::raw(""));
+    if !e.edits.is_empty() {
+        lines.push(Line::styled(
+            "Values that differ from the preset:",
+            theme.title,
+        ));
+        for edit in &e.edits {
+            lines.push(Line::raw(format!("  {edit}")));
+        }
+        lines.push(Line::raw(""));
+    }
+    lines.push(Line::styled(e.advice.clone(), theme.dim));
+    let key = |k: &str, what: &str| {
+        Line::from(vec![
+            Span::styled(
+                format!(" {k:<6}"),
+                theme.accent.add_modifier(Modifier::BOLD),
+            ),
+            Span::raw(what.to_string()),
+        ])
+    };
+    lines.push(Line::raw(""));
+    if e.fix == Some(Fix::AutoTimeStep) {
+        lines.push(key(
+            "a",
+            "set run.dt_s = \"auto\" (0.8 × Δt_crit) and run again",
+        ));
+    }
+    lines.push(key("r", "run again with the edited parameters"));
+    lines
+}
+
+/// A failed run's window: [`failure_lines`] wrapped to the window, which closes with Esc (and `!`
+/// opens again).
+pub fn render_failure(frame: &mut Frame, area: Rect, app: &App, target: Target) {
+    let theme = &app.theme;
+    let Some(e) = failure::explain(app, target) else {
+        return;
+    };
+    let mut lines = failure_lines(theme, &e);
+    lines.push(Line::from(vec![
+        Span::styled(
+            format!(" {:<6}", "Esc q"),
+            theme.accent.add_modifier(Modifier::BOLD),
+        ),
+        Span::raw("close (! opens this again)"),
+    ]));
+    let width = area.width.saturating_sub(4).min(100);
+    // Rows the wrapped text takes (the paragraph wraps at word boundaries as `wrap` does).
+    let inner_width = usize::from(width.saturating_sub(2));
+    let rows: usize = lines
+        .iter()
+        .map(|l| {
+            let text: String = l.spans.iter().map(|s| s.content.as_ref()).collect();
+            super::panels::wrap(&text, inner_width).len()
+        })
+        .sum();
+    let window = centred(area, width, rows as u16 + 3);
+    frame.render_widget(Clear, window);
+    let panel = block(theme, format!(" ✗ {} ", e.title))
+        .title(Line::styled(" Esc closes ", theme.dim).right_aligned());
+    let inner = panel.inner(window);
+    frame.render_widget(panel, window);
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), inner);
 }

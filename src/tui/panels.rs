@@ -11,15 +11,31 @@ use ratatui::Frame;
 use super::app::{App, Hitboxes, RunView};
 use super::form::{format_number, FieldId, Problem};
 use super::history::Timeline;
-use super::style::{block, edited_style, fg, palette, Tier};
+use super::style::{block, edited_style, fg, fixed, palette, Tier};
 use super::theme::Theme;
 use crate::snapshot::{Sample, Snapshot};
 
 /// Rows the parameters panel needs at `width` columns: one per field, the problem lines, the focused
-/// field's description, and the border.
+/// field's help (wrapped), and the border.
 pub fn params_height(app: &App, width: u16) -> u16 {
-    let problem_lines = problem_lines(app, width.saturating_sub(2)).len() as u16;
-    FieldId::ALL.len() as u16 + problem_lines + 1 + 2
+    let inner = width.saturating_sub(2);
+    let problem_lines = problem_lines(app, inner).len() as u16;
+    let help_lines = wrap(&field_help(app), usize::from(inner)).len() as u16;
+    FieldId::ALL.len() as u16 + problem_lines + help_lines + 2
+}
+
+/// The line under the parameters: the focused field, and the keys that change it.
+fn field_help(app: &App) -> String {
+    let form = &app.form;
+    if form.editing.is_some() {
+        return "Enter accepts · Esc cancels".to_string();
+    }
+    match form.focus {
+        FieldId::Preset => "Enter/p: list · h l cycle".to_string(),
+        FieldId::Model => "Enter/h/l toggles".to_string(),
+        FieldId::Layup => "Enter types, e.g. [0/90]3".to_string(),
+        f => format!("{} · Enter/h/l", f.description()),
+    }
 }
 
 /// Greedy word wrap of `text` to `width` columns (words longer than a line are cut).
@@ -155,17 +171,10 @@ pub fn render_params(frame: &mut Frame, area: Rect, app: &App, hits: &mut Hitbox
     for (_, text) in problems.iter().filter(|(f, _)| f.is_none()) {
         lines.push(Line::styled(text.clone(), theme.warn));
     }
-    let help = if form.editing.is_some() {
-        "Enter accepts · Esc cancels".to_string()
-    } else {
-        match form.focus {
-            FieldId::Preset => "Enter/p: list · h l cycle".to_string(),
-            FieldId::Model => "Enter/h/l toggles".to_string(),
-            FieldId::Layup => "Enter types, e.g. [0/90]3".to_string(),
-            f => format!("{} · Enter/h/l", f.description()),
-        }
-    };
-    lines.push(Line::styled(help, theme.dim));
+    // Wrapped, so that a long description keeps its keys ("· Enter/h/l") in a narrow column.
+    for l in wrap(&field_help(app), usize::from(inner.width)) {
+        lines.push(Line::styled(l, theme.dim));
+    }
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
@@ -523,9 +532,10 @@ pub fn render_compare_side(
     for (label, f, decimals) in rows {
         let a = get(&compare.pmb, f);
         let b = get(&compare.rate, f);
-        let cell = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.decimals$}"));
+        let cell = |v: Option<f64>| v.map_or("–".to_string(), |v| fixed(v, decimals));
         let delta = match (a, b) {
-            (Some(a), Some(b)) => format!("{:+.decimals$}", b - a),
+            (Some(a), Some(b)) if fixed(b - a, decimals).starts_with('-') => fixed(b - a, decimals),
+            (Some(a), Some(b)) => format!("+{}", fixed(b - a, decimals)),
             _ => "–".to_string(),
         };
         lines.push(Line::from(vec![
@@ -547,8 +557,13 @@ pub fn render_compare_side(
             ));
         }
     }
-    if let Some(f) = compare.pmb.failure().or(compare.rate.failure()) {
-        lines.push(Line::styled(f.message.clone(), theme.warn));
+    for (name, run) in [("PMB", &compare.pmb), ("rate", &compare.rate)] {
+        if run.failure().is_some() {
+            lines.push(Line::styled(
+                format!("✗ {name} failed: ! shows why"),
+                theme.warn,
+            ));
+        }
     }
     frame.render_widget(Paragraph::new(lines), inner);
 }

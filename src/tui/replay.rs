@@ -10,8 +10,9 @@
 //! - [`run`]`(options, dir)`: [`open_run`], then the explorer's event loop
 //!   ([`super::event_loop::drive`]) until the user quits. A command that must exit with status 2 on a
 //!   bad folder calls [`open_run`] itself (before the terminal is taken over), maps the
-//!   [`ReplayError`] to its input error, and then [`super::event_loop::drive`]s the app. The run keys (space, `.`, `r`, `c`) say how
-//!   to run the case again; `e` exports the maps of the frame shown into `exports/`.
+//!   [`ReplayError`] to its input error, and then [`super::event_loop::drive`]s the app. The run keys (space, `.`, `c`) say how
+//!   to run the case again, and `r` runs it live with the form's edits (the recorded run is then no
+//!   longer shown); `e` exports the maps of the frame shown into the `--exports` folder.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -79,9 +80,12 @@ pub fn open_run(dir: &Path, theme: Theme) -> Result<App, ReplayError> {
     }
     let stored = read_manifest(dir).map_err(|e| ReplayError::Unreadable(e.to_string()))?;
     let label = dir.join(MANIFEST).display().to_string();
-    let scenario = stored
+    let mut scenario = stored
         .scenario(&label, &[])
         .map_err(|e| ReplayError::Unreadable(e.to_string()))?;
+    // The stored preset has the run's overrides applied; they are kept as its source's, so that an
+    // export of the recorded run is named and described after them (`tui::export::folder_name`).
+    scenario.source.overrides = stored.case.overrides.clone();
     let summary_path = dir.join(SUMMARY);
     let summary: serde_json::Value =
         crate::input_file::read_text(&summary_path, crate::input_file::DOCUMENT_CAP)
@@ -140,7 +144,10 @@ pub fn open_run(dir: &Path, theme: Theme) -> Result<App, ReplayError> {
         _ => "",
     };
     app.notice = Some(super::app::Notice {
-        text: format!("recorded run {shown}{how}: ← → Home End step through its {n} samples"),
+        text: format!(
+            "recorded run {shown}{how}: ← → Home End step through its {n} samples; Enter edits a \
+             value, r runs the case live with the edits"
+        ),
         error: false,
     });
     app.recorded = Some(Recorded {

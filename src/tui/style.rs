@@ -79,3 +79,27 @@ pub fn block<'a>(theme: &Theme, title: impl Into<Line<'a>>) -> Block<'a> {
         .border_style(theme.border)
         .title(title.into().style(theme.title))
 }
+
+/// `v` with `decimals` decimals, never `-0.00`: a value that rounds to zero is written without a
+/// sign (a contact force of −0.4 N in kN is `0.00`, not `-0.00`).
+pub fn fixed(v: f64, decimals: usize) -> String {
+    let text = format!("{v:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixed;
+
+    #[test]
+    fn values_that_round_to_zero_have_no_sign() {
+        assert_eq!(fixed(-0.0004, 2), "0.00");
+        assert_eq!(fixed(-0.0, 1), "0.0");
+        assert_eq!(fixed(-0.006, 2), "-0.01");
+        assert_eq!(fixed(12.345, 1), "12.3");
+        assert_eq!(fixed(-3.0, 0), "-3");
+    }
+}

@@ -13,11 +13,12 @@ use ratatui::widgets::{Paragraph, Wrap};
 use ratatui::Frame;
 
 use super::app::{App, Compare, Hitboxes, Overlay, RunView, View};
-use super::form::FieldId;
+use super::form::{format_number, FieldId};
 use super::keymap::{self, Context};
-use super::style::{block, edited_style, fg, palette, Tier};
+use super::style::{block, edited_style, fg, fixed, palette, Tier};
 use super::theme::Theme;
 use super::{maps, overlay, panels};
+use crate::config::TimeStep;
 use crate::runner::RunState;
 use crate::snapshot::Snapshot;
 
@@ -35,10 +36,16 @@ pub fn draw(frame: &mut Frame, app: &App) -> Hitboxes {
         return hits;
     }
     let tier = Tier::of(area);
+    // A notice longer than the width (an export's path, a refusal) wraps onto up to three rows.
+    let notice_rows = app.notice.as_ref().map_or(1, |n| {
+        panels::wrap(&n.text, usize::from(area.width))
+            .len()
+            .clamp(1, 3) as u16
+    });
     let [status, body, hints] = Layout::vertical([
         Constraint::Length(1),
         Constraint::Fill(1),
-        Constraint::Length(1),
+        Constraint::Length(notice_rows),
     ])
     .areas(area);
     render_status(frame, status, app);
@@ -62,6 +69,7 @@ pub fn draw(frame: &mut Frame, app: &App) -> Hitboxes {
         Overlay::Presets { selected } => {
             overlay::render_presets(frame, area, app, selected, &mut hits)
         }
+        Overlay::Failure(target) => overlay::render_failure(frame, area, app, target),
         Overlay::None => {}
     }
     hits
@@ -76,8 +84,8 @@ fn render_main_left(frame: &mut Frame, area: Rect, app: &App, tier: Tier, hits: 
     };
     let [maps_area, chart] =
         Layout::vertical([Constraint::Fill(1), Constraint::Length(chart_height)]).areas(area);
-    if let (None, Some(failure)) = (&app.main.snapshot, app.main.failure()) {
-        render_failure(frame, area, &app.theme, &failure.message);
+    if let (None, Some(_)) = (&app.main.snapshot, app.main.failure()) {
+        render_failure(frame, area, app);
         return;
     }
     match app.view {
@@ -115,20 +123,16 @@ fn render_main_right(frame: &mut Frame, area: Rect, app: &App, tier: Tier, hits:
     panels::render_info(frame, info, app);
 }
 
-/// Why the run could not start, in full, where the maps would be.
-fn render_failure(frame: &mut Frame, area: Rect, theme: &Theme, message: &str) {
-    let panel = block(theme, " The run could not start ");
+/// Why the run could not start, in full, where the maps would be: the failure window's text
+/// ([`overlay::failure_lines`]).
+fn render_failure(frame: &mut Frame, area: Rect, app: &App) {
+    let Some(explained) = super::failure::explain(app, super::app::Target::Main) else {
+        return;
+    };
+    let panel = block(&app.theme, format!(" {} ", explained.title));
     let inner = panel.inner(area);
     frame.render_widget(panel, area);
-    let mut lines: Vec<Line> = message
-        .lines()
-        .map(|l| Line::styled(l.to_string(), theme.warn))
-        .collect();
-    lines.push(Line::raw(""));
-    lines.push(Line::styled(
-        "Edit the parameters on the right (or pick a preset with p) and press r.",
-        theme.dim,
-    ));
+    let lines = overlay::failure_lines(&app.theme, &explained);
     frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), inner);
 }
 
@@ -175,7 +179,7 @@ pub fn state_label(state: &RunState) -> StateLabel {
 fn render_status(frame: &mut Frame, area: Rect, app: &App) {
     let wide = area.width >= 110;
     let line = match &app.compare {
-        Some(compare) => Line::from(compare_status(&app.theme, compare, wide)),
+        Some(compare) => Line::from(compare_status(&app.theme, compare, wide, area.width >= 140)),
         None => fit(main_status(app, wide), area.width),
     };
     frame.render_widget(Paragraph::new(line), area);
@@ -196,8 +200,8 @@ fn badge_span(theme: &Theme, state: &RunState) -> Span<'static> {
     Span::styled(badge, style)
 }
 
-/// The status of the two compare runs, PMB first.
-fn compare_status(theme: &Theme, compare: &Compare, wide: bool) -> Vec<Span<'static>> {
+/// The status of the two compare runs, PMB first; with `dt`, the Δt of each when it is "auto".
+fn compare_status(theme: &Theme, compare: &Compare, wide: bool, dt: bool) -> Vec<Span<'static>> {
     let mut spans: Vec<Span> = Vec::new();
     for (label, run) in [("PMB", &compare.pmb), ("rate", &compare.rate)] {
         if !spans.is_empty() {
@@ -206,12 +210,18 @@ fn compare_status(theme: &Theme, compare: &Compare, wide: bool) -> Vec<Span<'sta
         spans.push(compare_badge(theme, run, wide));
         spans.push(Span::styled(format!(" {label} "), theme.title));
         if let Some(s) = &run.snapshot {
+            let auto = dt && run.scenario.spec.run.dt_s == TimeStep::Auto;
             spans.push(Span::raw(if wide {
                 format!(
-                    "t {:.1}/{:.0} µs  v {:.1} m/s  ",
+                    "t {:.1}/{:.0} µs  v {:.1} m/s  {}",
                     s.time_s * 1e6,
                     s.end_time_s * 1e6,
-                    -s.current.projectile.vz_m_s
+                    -s.current.projectile.vz_m_s,
+                    if auto {
+                        format!("Δt {:.3} µs auto  ", s.dt_s * 1e6)
+                    } else {
+                        String::new()
+                    }
                 )
             } else {
                 format!(
@@ -277,9 +287,14 @@ fn main_status(app: &App, wide: bool) -> Vec<(u8, Vec<Span<'static>>)> {
                 .into_iter()
                 .map(|(priority, span)| (priority, vec![sep.clone(), span])),
         );
-    } else if let RunState::Failed(f) = &run.state {
-        let first = f.message.lines().next().unwrap_or_default().to_string();
-        items.push((10, vec![Span::styled(format!(" {first}"), theme.warn)]));
+    } else if let RunState::Failed(_) = &run.state {
+        items.push((
+            10,
+            vec![Span::styled(
+                " the run could not start: its message is below (! shows it in a window)",
+                theme.warn,
+            )],
+        ));
     } else {
         items.push((
             9,
@@ -300,6 +315,7 @@ fn progress_items(
     computed_s: Option<f64>,
 ) -> Vec<(u8, Span<'static>)> {
     let p = &s.current.projectile;
+    let force_kn = fixed(p.contact_force_n * 1e-3, 2);
     let time = match computed_s {
         Some(c) if wide => Span::styled(
             format!(
@@ -340,15 +356,33 @@ fn progress_items(
         (
             5,
             Span::styled(
-                format!("F {:.2} kN", p.contact_force_n * 1e-3),
+                format!("F {force_kn} kN"),
                 fg(theme, palette::FORCE, Modifier::empty()),
             ),
         ),
     ];
+    // Δt as run: "auto" is 0.8 × Δt_crit of the case, found when the run started.
+    if run.scenario.spec.run.dt_s == TimeStep::Auto {
+        let dt = format!("{:.3}", s.dt_s * 1e6);
+        let text = if wide {
+            format!("Δt {dt} µs = 0.8 Δt_crit (auto)")
+        } else {
+            format!("Δt {dt} µs auto")
+        };
+        items.push((4, Span::styled(text, theme.accent)));
+    } else if wide {
+        let dt = format_number(s.dt_s * 1e6);
+        items.push((1, Span::styled(format!("Δt {dt} µs"), theme.dim)));
+    }
+    // What is true of the ball: its centre below the bottom face (perforated), moving up out of
+    // contact (rebounded), or touched by nodes; touched with no force to speak of (nodes of a plug
+    // or debris moving with it) is said as such.
     if p.perforated {
         items.push((4, Span::styled("PERFORATED", theme.warn)));
     } else if p.rebounded {
         items.push((2, Span::styled("rebounded", theme.dim)));
+    } else if p.in_contact && force_kn == "0.00" {
+        items.push((1, Span::styled("touched, F ≈ 0", theme.dim)));
     } else if p.in_contact {
         items.push((1, Span::styled("in contact", theme.dim)));
     }
@@ -392,18 +426,47 @@ fn render_hints(frame: &mut Frame, area: Rect, app: &App) {
         } else {
             theme.accent
         };
-        frame.render_widget(
-            Paragraph::new(Line::from(Span::styled(notice.text.clone(), style))),
-            area,
-        );
+        let lines: Vec<Line> = panels::wrap(&notice.text, usize::from(area.width))
+            .into_iter()
+            .map(|l| Line::styled(l, style))
+            .collect();
+        frame.render_widget(Paragraph::new(lines), area);
         return;
     }
-    if let Some(f) = app.main.failure().filter(|_| app.compare.is_none()) {
-        let text = f.message.lines().next().unwrap_or_default().to_string();
-        frame.render_widget(
-            Paragraph::new(Line::from(Span::styled(text, theme.warn))),
-            area,
-        );
+    if let (Some(target), Context::Main) = (super::failure::failed_target(app), app.context()) {
+        let which = match target {
+            super::app::Target::Main => "the run",
+            super::app::Target::Pmb => "the PMB run",
+            super::app::Target::Rate => "the rate run",
+        };
+        let items = vec![
+            (
+                10,
+                vec![Span::styled(format!("✗ {which} failed  "), theme.warn)],
+            ),
+            (
+                9,
+                vec![
+                    Span::styled("!", theme.accent.add_modifier(Modifier::BOLD)),
+                    Span::styled(" why and the fix  ", theme.dim),
+                ],
+            ),
+            (
+                8,
+                vec![
+                    Span::styled("r", theme.accent.add_modifier(Modifier::BOLD)),
+                    Span::styled(" restart  ", theme.dim),
+                ],
+            ),
+            (
+                7,
+                vec![
+                    Span::styled("?", theme.accent.add_modifier(Modifier::BOLD)),
+                    Span::styled(" help  ", theme.dim),
+                ],
+            ),
+        ];
+        frame.render_widget(Paragraph::new(fit(items, area.width)), area);
         return;
     }
     let context = app.context();
@@ -415,8 +478,8 @@ fn render_hints(frame: &mut Frame, area: Rect, app: &App) {
         ));
     }
     for (key, word) in keymap::hints(context) {
-        // A recorded run has no run to pause, step, restart or compare.
-        if app.recorded.is_some() && matches!(word, "pause" | "step" | "restart" | "compare") {
+        // A recorded run has no run to pause, step or compare (r runs its case live).
+        if app.recorded.is_some() && matches!(word, "pause" | "step" | "compare") {
             continue;
         }
         // Compare mode shows the present only.

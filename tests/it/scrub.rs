@@ -464,8 +464,8 @@ fn run_view_opens_at_the_last_sample_and_scrubs_to_every_one() {
     );
     press(&mut app, &[key(KeyCode::End)]);
     assert!(app.scrub.is_none());
-    // The run keys say how to run it again instead of acting.
-    for c in [' ', '.', 'r', 'c'] {
+    // The run keys say how to run it again instead of acting (r runs it live: tests/it/tui_app.rs).
+    for c in [' ', '.', 'c'] {
         let effects = press(
             &mut app,
             &[KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)],
@@ -474,15 +474,19 @@ fn run_view_opens_at_the_last_sample_and_scrubs_to_every_one() {
         let notice = app.notice.as_ref().expect("notice").text.clone();
         assert!(notice.contains("run --from"), "{notice}");
     }
-    // Its export is of a frame of the past.
+    // Its export is of a frame of the past, named after the case run.
     let effects = press(
         &mut app,
         &[KeyEvent::new(KeyCode::Char('e'), KeyModifiers::NONE)],
     );
-    assert!(matches!(
-        effects.as_slice(),
-        [Effect::WriteExport(ExportJob { past: Some(_), .. })]
-    ));
+    assert!(
+        matches!(
+            effects.as_slice(),
+            [Effect::WriteExport(ExportJob { past: Some(_), name, .. })]
+                if name.starts_with("lam45-100-radius_m0.004-")
+        ),
+        "{effects:?}"
+    );
 }
 
 #[test]

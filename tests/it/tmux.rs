@@ -84,6 +84,25 @@ impl Tmux {
     }
 }
 
+impl Tmux {
+    /// Wait until the pane shows `needle` (lines joined, so that a wrapped message counts), at most
+    /// `limit`; returns the pane's text, or panics with `what` and the pane.
+    pub fn wait_for_text(&self, needle: &str, limit: Duration, what: &str) -> String {
+        let t0 = Instant::now();
+        loop {
+            let text = self.capture();
+            if text.contains(needle) || text.replace('\n', "").contains(needle) {
+                return text;
+            }
+            assert!(
+                t0.elapsed() < limit,
+                "{what}: {needle:?} never shown; the pane shows:\n{text}"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
 impl Drop for Tmux {
     fn drop(&mut self) {
         let _ = Command::new("tmux")
@@ -91,4 +110,78 @@ impl Drop for Tmux {
             .stderr(Stdio::null())
             .status();
     }
+}
+
+/// The explorer as a person meets a run that cannot start (issue 23, items 3 and 4): a damping χ the
+/// preset's Δt is too large for, given on the command line. The failure opens in a window with the
+/// whole message and the value that differs from the preset; `a` sets Δt = "auto" and the run goes,
+/// its status line saying the Δt chosen; an export after an edit (v₀ 110 m/s) is named after the case
+/// run, goes into `--exports DIR` and the notice names the folder whole.
+#[test]
+fn a_failed_run_shows_why_a_fixes_dt_and_exports_are_named_after_the_case() {
+    if !Tmux::available() {
+        eprintln!("skipped: needs tmux");
+        return;
+    }
+    let exports = tempfile::tempdir().expect("tempdir");
+    let command = format!(
+        "{} tui --preset small-plate --set model.damping_s=1e-6 --threads 1 --exports {}",
+        env!("CARGO_BIN_EXE_pdimpact"),
+        exports.path().display()
+    );
+    let tmux = Tmux::start(&command).expect("tmux starts");
+    let long = Duration::from_secs(60);
+    let shown = tmux.wait_for_text("The run could not start", long, "the failure window");
+    for piece in [
+        "or set run.allow_unstable_dt = true",
+        "model.damping_s = 1e-6 (--set on the command line)",
+        "set run.dt_s = \"auto\"",
+    ] {
+        assert!(
+            shown.replace('\n', "").contains(piece) || shown.contains(piece),
+            "{piece:?} not in the window:\n{shown}"
+        );
+    }
+    tmux.send_keys(&["a"]);
+    tmux.wait_for_text("= 0.8 Δt_crit (auto)", long, "the status line after a");
+    // v₀ up one step (110 m/s): marked as edited until r runs it; once that run is done, e exports.
+    tmux.send_keys(&["l"]);
+    tmux.wait_for_text("110 m/s* was 100", long, "the edit is marked");
+    tmux.send_keys(&["r"]);
+    let t0 = Instant::now();
+    loop {
+        let text = tmux.capture();
+        if !text.contains("was 100") && text.contains("DONE") {
+            break;
+        }
+        assert!(t0.elapsed() < long, "the edited run never ended:\n{text}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    tmux.send_keys(&["e"]);
+    let notice = tmux.wait_for_text("exported", long, "the export notice");
+    let folders: Vec<_> = std::fs::read_dir(exports.path())
+        .expect("the exports folder")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(folders.len(), 1, "{folders:?}");
+    assert!(
+        folders[0].starts_with("small-plate-chi1e-6-v110-dtauto-"),
+        "{folders:?}"
+    );
+    let full = exports.path().join(&folders[0]);
+    assert!(
+        notice
+            .replace('\n', "")
+            .contains(&full.display().to_string()),
+        "the notice names {}:\n{notice}",
+        full.display()
+    );
+    let preset = std::fs::read_to_string(full.join("preset.toml")).expect("preset.toml");
+    assert!(
+        preset.contains("ball 2 mm at 110 m/s"),
+        "the description is of the case run:\n{preset}"
+    );
+    tmux.send_keys(&["q"]);
+    tmux.wait_for("#{pane_dead}", "1", long, "q quits");
 }

@@ -8,7 +8,7 @@ use ratatui::crossterm::event::{
 };
 
 use pdimpact::config::{self, Constitutive};
-use pdimpact::runner::{Command, RunState, RunStats, Update};
+use pdimpact::runner::{Command, RunFailure, RunState, RunStats, Update};
 use pdimpact::snapshot::{Grid, Sample, Snapshot};
 use pdimpact::tui::app::{App, Effect, Overlay, Target, View};
 use pdimpact::tui::form::FieldId;
@@ -513,4 +513,102 @@ fn compare_paused_by_the_user_steps_the_run_behind_up_to_the_other() {
     ));
     let effects = app.on_update(Target::Rate, update(rate, 12, RunState::Paused), now);
     assert!(commands(&effects).is_empty(), "in step now");
+}
+
+/// The issue's case on the small plate: χ raised to 1e-6 s (the preset's Δt = 2e-7 s is then above
+/// 0.8 × Δt_crit for rate bonds) with PMB bonds, which ignore χ, so the main run is fine; compare
+/// mode's rate run fails. Its failure opens a window naming the edit, and `a` sets Δt = "auto".
+#[test]
+fn a_failed_compare_run_shows_its_message_whole_names_the_edit_and_offers_auto_dt() {
+    let mut app = app();
+    // Velocity → (plies) → χ: type 1e-6; then the model: pmb; r applies.
+    press(&mut app, &[key(KeyCode::Down), key(KeyCode::Down)]);
+    assert_eq!(app.form.focus, FieldId::Damping);
+    press(&mut app, &[key(KeyCode::Enter), ctrl('u')]);
+    press(&mut app, &"1e-6".chars().map(ch).collect::<Vec<_>>());
+    press(
+        &mut app,
+        &[key(KeyCode::Enter), key(KeyCode::Down), key(KeyCode::Enter)],
+    );
+    assert_eq!(app.form.value(FieldId::Model), "pmb");
+    press(&mut app, &[ch('r'), ch('c')]);
+    let rate = app.compare.as_ref().expect("compare mode").rate.clone();
+    // The message as the runner words it (tests/it/tui_runner.rs checks the runner's own).
+    let message = "preset small-plate:20:1: run.dt_s: dt_s = 2e-7 s exceeds 0.8 × the critical \
+                   step: Δt_crit = 1.2e-7 s (ω_max = 4.1e6 rad/s, ζ = 2.05), Eq. 14 estimate \
+                   1.3e-7 s; allowed dt_s ≤ 9.6e-8 s, or set run.allow_unstable_dt = true";
+    let failed = Update {
+        run_id: rate.run_id,
+        state: RunState::Failed(RunFailure {
+            field: Some("run.dt_s".into()),
+            message: message.into(),
+        }),
+        snapshot: None,
+        info: None,
+        stats: RunStats::default(),
+    };
+    app.on_update(Target::Rate, failed, Instant::now());
+    assert_eq!(
+        app.overlay,
+        Overlay::Failure(Target::Rate),
+        "opened at once"
+    );
+    let e = pdimpact::tui::failure::explain(&app, Target::Rate).expect("explained");
+    assert_eq!(e.message, message, "whole");
+    // The form's pmb is replaced by compare mode's rate, which is the preset's own: not listed.
+    assert_eq!(
+        e.edits,
+        ["model.damping_s = 1e-6 (edited in the explorer; the preset has χ = 1e-7 s)"]
+    );
+    assert_eq!(e.fix, Some(pdimpact::tui::failure::Fix::AutoTimeStep));
+    // Esc closes the window; ! opens it again.
+    press(&mut app, &[key(KeyCode::Esc)]);
+    assert_eq!(app.overlay, Overlay::None);
+    press(&mut app, &[ch('!')]);
+    assert_eq!(app.overlay, Overlay::Failure(Target::Rate));
+    // a: both compare runs start again with Δt = "auto".
+    let effects = press(&mut app, &[ch('a')]);
+    assert_eq!(app.overlay, Overlay::None);
+    let restarted: Vec<(Target, config::TimeStep)> = commands(&effects)
+        .iter()
+        .filter_map(|(t, c)| match c {
+            Command::Restart(s, _) => Some((*t, s.spec.run.dt_s)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        restarted,
+        [
+            (Target::Pmb, config::TimeStep::Auto),
+            (Target::Rate, config::TimeStep::Auto)
+        ]
+    );
+    assert!(app.form.overrides().contains(&"run.dt_s=auto".to_string()));
+}
+
+/// A recorded run's `r` runs its case live with the form's edits (it does not refuse).
+#[test]
+fn r_in_a_recorded_run_runs_the_edited_case_live() {
+    let mut app = app();
+    app.recorded = Some(pdimpact::tui::app::Recorded {
+        dir: "run".into(),
+        frames_bytes: 0,
+        interrupted: false,
+        failure: None,
+    });
+    assert!(app.start().is_empty(), "a recorded run starts nothing");
+    press(&mut app, &[ch('l')]);
+    let effects = press(&mut app, &[ch('r')]);
+    let sent = commands(&effects);
+    assert!(
+        matches!(sent.as_slice(), [(Target::Main, Command::Restart(s, _))] if s.spec.projectile.velocity_m_s == 110.0),
+        "{sent:?}"
+    );
+    assert!(app.recorded.is_none());
+    // Now live: space pauses it.
+    let effects = press(&mut app, &[ch(' ')]);
+    assert!(matches!(
+        commands(&effects).as_slice(),
+        [(Target::Main, Command::Pause)]
+    ));
 }

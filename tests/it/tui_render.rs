@@ -291,3 +291,84 @@ proptest! {
         draw(&mut app, width, height);
     }
 }
+
+/// `run.dt_s = "auto"`: the status line says the Δt chosen and that it is 0.8 Δt_crit.
+#[test]
+fn the_status_line_shows_the_auto_time_step() {
+    let (_, snapshot) = case();
+    let scenario =
+        config::load("small-plate", &["run.dt_s=auto".to_string()]).expect("auto Δt loads");
+    let mut app = App::new(
+        Theme::new(ColorDepth::TrueColor),
+        "small-plate",
+        &["run.dt_s=auto".to_string()],
+        scenario,
+    );
+    let u = update(
+        &app,
+        Target::Main,
+        snapshot,
+        snapshot.step,
+        RunState::Running,
+    );
+    app.on_update(Target::Main, u, Instant::now());
+    let screen = text(&draw(&mut app, 120, 40));
+    let status = screen.lines().next().unwrap_or_default();
+    // The snapshot was computed with the preset's 2e-7 s: the line shows the snapshot's Δt.
+    assert!(
+        status.contains("Δt 0.200 µs = 0.8 Δt_crit (auto)"),
+        "{status}"
+    );
+}
+
+/// A compare run's failure: a window with the message whole (wrapped), the edit, the fix keys.
+#[test]
+fn failure_window_80x24() {
+    let mut app = running_app(ColorDepth::TrueColor);
+    app.form.focus = pdimpact::tui::form::FieldId::Damping;
+    app.apply(Action::Activate);
+    app.form.editing = Some(Input::from("1e-6"));
+    app.apply(Action::EditCommit);
+    app.apply(Action::Restart);
+    app.apply(Action::ToggleCompare);
+    let rate = app.compare.as_ref().expect("compare").rate.run_id;
+    let message = "preset small-plate:20:1: run.dt_s: dt_s = 2e-7 s exceeds 0.8 × the critical \
+                   step: Δt_crit = 1.2e-7 s (ω_max = 4.1e6 rad/s, ζ = 2.05), Eq. 14 estimate \
+                   1.3e-7 s; allowed dt_s ≤ 9.6e-8 s, or set run.allow_unstable_dt = true";
+    let failed = Update {
+        run_id: rate,
+        state: RunState::Failed(pdimpact::runner::RunFailure {
+            field: Some("run.dt_s".into()),
+            message: message.into(),
+        }),
+        snapshot: None,
+        info: None,
+        stats: RunStats::default(),
+    };
+    app.on_update(Target::Rate, failed, Instant::now());
+    app.notice = None;
+    let screen = text(&draw(&mut app, 80, 24));
+    // The window is 76 wide, centred: its text is in columns 3 to 76.
+    let inside: Vec<String> = screen
+        .lines()
+        .map(|l| l.chars().skip(3).take(74).collect())
+        .collect();
+    let flat: String = inside
+        .join(" ")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    for piece in [
+        "The rate run of compare mode failed",
+        "or set",
+        "run.allow_unstable_dt = true",
+        "model.damping_s = 1e-6 (edited in the explorer",
+        "a set run.dt_s = \"auto\"",
+    ] {
+        assert!(
+            flat.contains(piece),
+            "{piece:?} is not on screen:\n{screen}"
+        );
+    }
+    insta::assert_snapshot!(screen);
+}
