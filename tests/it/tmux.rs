@@ -158,7 +158,7 @@ fn a_failed_run_shows_why_a_fixes_dt_and_exports_are_named_after_the_case() {
         std::thread::sleep(Duration::from_millis(100));
     }
     tmux.send_keys(&["e"]);
-    let notice = tmux.wait_for_text("exported", long, "the export notice");
+    let notice = tmux.wait_for_text("with state.vtu to", long, "the export notice");
     let folders: Vec<_> = std::fs::read_dir(exports.path())
         .expect("the exports folder")
         .flatten()
@@ -182,6 +182,63 @@ fn a_failed_run_shows_why_a_fixes_dt_and_exports_are_named_after_the_case() {
         preset.contains("ball 2 mm at 110 m/s"),
         "the description is of the case run:\n{preset}"
     );
+    tmux.send_keys(&["q"]);
+    tmux.wait_for("#{pane_dead}", "1", long, "q quits");
+}
+
+/// `pdimpact view RUN --exports DIR`: `e` on the recorded run writes its maps into DIR, in a folder
+/// named after the run's case (its --set values included), and the notice names it whole.
+#[test]
+fn view_exports_a_recorded_run_into_the_exports_folder() {
+    if !Tmux::available() {
+        eprintln!("skipped: needs tmux");
+        return;
+    }
+    let root = tempfile::tempdir().expect("tempdir");
+    let run = root.path().join("run");
+    let exports = root.path().join("exports");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_pdimpact"))
+        .args([
+            "run",
+            "--preset",
+            "small-plate",
+            "--threads",
+            "1",
+            "--quiet",
+        ])
+        .args(["--set", "projectile.velocity_m_s=60", "--out"])
+        .arg(&run)
+        .status()
+        .expect("pdimpact run");
+    assert!(status.success());
+    let command = format!(
+        "{} view {} --exports {}",
+        env!("CARGO_BIN_EXE_pdimpact"),
+        run.display(),
+        exports.display()
+    );
+    let tmux = Tmux::start(&command).expect("tmux starts");
+    let long = Duration::from_secs(60);
+    tmux.wait_for_text("recorded", long, "the run view");
+    tmux.send_keys(&["e"]);
+    // Not the notice at the key ("… can be exported"): the one when the folder is complete.
+    let notice = tmux.wait_for_text("a past frame) to", long, "the export notice");
+    let folders: Vec<String> = std::fs::read_dir(&exports)
+        .expect("the exports folder")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(folders.len(), 1, "{folders:?}");
+    assert!(folders[0].starts_with("small-plate-v60-"), "{folders:?}");
+    let full = exports.join(&folders[0]);
+    assert!(
+        notice
+            .replace('\n', "")
+            .contains(&full.display().to_string()),
+        "the notice names {}:\n{notice}",
+        full.display()
+    );
+    assert!(full.join("faces.png").is_file());
     tmux.send_keys(&["q"]);
     tmux.wait_for("#{pane_dead}", "1", long, "q quits");
 }
