@@ -11,6 +11,8 @@ mod ballistic_cli;
 mod checkpoint;
 mod cli;
 mod damage_table;
+mod doc_commands;
+mod doc_paths;
 mod engine;
 mod export_files;
 mod frames;
