@@ -117,6 +117,13 @@ const RULES: &[Rule] = &[
         ),
     ),
     Rule(
+        "python3 tools/results_table.py",
+        How::NotRun(
+            "it runs the fourteen paper cases, an hour; tools/test_results_table.py (pytest, .ci/run) \
+             tests it on small-plate",
+        ),
+    ),
+    Rule(
         "sbatch",
         How::NotRun("needs Slurm; the script it submits is checked to exist"),
     ),
