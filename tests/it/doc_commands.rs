@@ -1,5 +1,5 @@
-//! Every shell command of README.md and docs/REPRODUCING.md runs as written (issue 23 item 2), so the
-//! documents cannot drift from the program.
+//! Every shell command of README.md, docs/REPRODUCING.md, docs/CHOOSING-PARAMETERS.md and
+//! docs/PARAVIEW.md runs as written (issue 23 item 2), so the documents cannot drift from the program.
 //!
 //! The fenced `sh` blocks are read from the documents themselves, in order, and run in one temporary
 //! folder per document (holding a copy of the repository's `docs/` and `presets/`, which some commands
@@ -72,6 +72,11 @@ const RULES: &[Rule] = &[
         How::Shortened(&[], SHORT_RUN),
     ),
     Rule("pdimpact compare", How::Shortened(&[], SHORT_RUN)),
+    Rule("pdimpact presets show", How::AsWritten),
+    Rule(
+        "pdimpact bench",
+        How::Shortened(&[("--steps 50", "--steps 5")], ""),
+    ),
     // A bisection needs runs that end perforated or stopped: the small plate at 100 µs decides in a few
     // probes where the paper plate needs minutes each.
     Rule(
@@ -130,7 +135,7 @@ const RULES: &[Rule] = &[
 ];
 
 /// Shell words a block may use around the commands (loops, copies): run as written.
-const SHELL: &[&str] = &["for", "do", "done", "cp"];
+const SHELL: &[&str] = &["for", "do", "done", "cp", "mkdir"];
 
 /// A documented command: the text as written (continuation lines joined), its document and line.
 #[derive(Debug, Clone)]
@@ -425,6 +430,12 @@ fn readme_commands_run_as_written() {
 #[test]
 fn reproducing_commands_run_as_written() {
     run_document("docs/REPRODUCING.md");
+}
+
+#[test]
+fn choosing_parameters_and_paraview_commands_run_as_written() {
+    run_document("docs/CHOOSING-PARAMETERS.md");
+    run_document("docs/PARAVIEW.md");
 }
 
 /// The README's examples write into folders of their own: no `--out` is used twice or lies inside

@@ -17,6 +17,7 @@ mod engine;
 mod export_files;
 mod frames;
 mod paper_cli;
+mod paraview_script;
 mod reliability;
 mod scale_out;
 mod scrub;
