@@ -75,7 +75,10 @@ const RULES: &[Rule] = &[
     Rule("pdimpact presets show", How::AsWritten),
     Rule(
         "pdimpact bench",
-        How::Shortened(&[("--steps 50", "--steps 5")], ""),
+        How::Shortened(
+            &[("--steps 50", "--steps 5 --warmup 1")],
+            "--set geometry.radius_m=0.006",
+        ),
     ),
     // A bisection needs runs that end perforated or stopped: the small plate at 100 µs decides in a few
     // probes where the paper plate needs minutes each.
