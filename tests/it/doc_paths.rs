@@ -132,6 +132,55 @@ fn every_cited_repository_path_exists() {
     );
 }
 
+/// Every file below `dir` (the repository without its build and output folders): its path.
+fn files_below(dir: &Path, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).expect("read_dir") {
+        let path = entry.expect("entry").path();
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if path.is_dir() {
+            if !["target", "out", ".git"].contains(&name) && !name.contains("venv") {
+                files_below(&path, out);
+            }
+        } else {
+            out.push(path);
+        }
+    }
+}
+
+/// A script named without its folder (`measure2.sh`, as the README once did) must be a file of the
+/// repository, or one pdimpact writes (its name is in the sources, like `run-parallel.sh`).
+#[test]
+fn every_script_named_without_a_folder_exists() {
+    let mut files = Vec::new();
+    files_below(repo(), &mut files);
+    let names: Vec<&str> = files
+        .iter()
+        .filter_map(|p| p.file_name().and_then(|n| n.to_str()))
+        .collect();
+    let sources: String = files
+        .iter()
+        .filter(|p| p.starts_with(repo().join("src")))
+        .filter_map(|p| std::fs::read_to_string(p).ok())
+        .collect();
+    let mut missing = Vec::new();
+    for doc in documents() {
+        let text = std::fs::read_to_string(&doc).expect("read");
+        for word in text.split('`').skip(1).step_by(2) {
+            let script = [".sh", ".py"].iter().any(|e| word.ends_with(e));
+            let bare = !word.contains(['/', ' ']);
+            if script && bare && !names.contains(&word) && !sources.contains(word) {
+                let name = doc.strip_prefix(repo()).expect("in repo").display();
+                missing.push(format!("{name}: {word}"));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "documents name scripts the repository does not have:\n{}",
+        missing.join("\n")
+    );
+}
+
 /// Every text file a reader gets that is not code: documents, committed results, presets.
 fn committed_texts(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).expect("read_dir") {
