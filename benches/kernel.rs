@@ -29,7 +29,7 @@ fn benches(c: &mut Criterion) {
     ] {
         let mut sim = plate(preset, model);
         let mut group = c.benchmark_group(format!("{preset}-{model}"));
-        group.throughput(Throughput::Elements(sim.body.bonds.directed as u64));
+        group.throughput(Throughput::Elements(sim.body().bonds.directed() as u64));
         // The refined plate's step takes ~50 ms: fewer samples keep `cargo bench` short.
         group.sample_size(if preset == "iso-60-pmb-fine" { 10 } else { 20 });
         group.bench_function("force_evaluation", |b| b.iter(|| sim.evaluate_forces()));

@@ -16,7 +16,7 @@ fn benches(c: &mut Criterion) {
         let scenario = config::load(preset, &[]).expect("embedded preset");
         let body = Body::build(&scenario).expect("body");
         let mut group = c.benchmark_group(format!("setup-{preset}"));
-        group.throughput(Throughput::Elements(body.bonds.directed as u64));
+        group.throughput(Throughput::Elements(body.bonds.directed() as u64));
         group.sample_size(10);
         group.bench_function("body_build", |b| {
             b.iter(|| Body::build(&scenario).expect("body"))

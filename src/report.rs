@@ -127,7 +127,7 @@ impl Summary {
         let v0 = sim.scenario.spec.projectile.velocity_m_s;
         let (_, delamination_mm2) =
             observe::delamination_maps(sim, sim.scenario.spec.output.damage_threshold);
-        let body = &sim.body;
+        let body = &sim.body();
         Summary {
             preset: sim.scenario.name.clone(),
             nodes: body.nodes(),
@@ -307,7 +307,7 @@ pub fn write_timeseries(path: &Path, history: &[Sample]) -> io::Result<()> {
 
 /// Write `damage.csv` (one row per node) atomically.
 pub fn write_damage(path: &Path, sim: &Simulation) -> io::Result<()> {
-    let body = &sim.body;
+    let body = &sim.body();
     let phi = observe::damage(sim);
     let (below, above) = observe::delamination_fractions(&observe::interlayer_counts(sim));
     let angles = node_ply_angles_deg(sim);
@@ -349,10 +349,10 @@ pub fn write_damage(path: &Path, sim: &Simulation) -> io::Result<()> {
 /// `NaN`, as the ASCII VTU does; `numpy.loadtxt`, pandas and ParaView read it as not-a-number.
 pub fn node_ply_angles_deg(sim: &Simulation) -> Vec<f64> {
     let angles = ply_angles(sim);
-    (0..sim.body.nodes())
+    (0..sim.body().nodes())
         .map(|i| {
             angles
-                .get(sim.body.lattice.layer(i))
+                .get(sim.body().lattice.layer(i))
                 .copied()
                 .unwrap_or(f64::NAN)
         })
@@ -361,7 +361,7 @@ pub fn node_ply_angles_deg(sim: &Simulation) -> Vec<f64> {
 
 /// Fibre angle of each layer (degrees), empty for isotropic bodies.
 pub fn ply_angles(sim: &Simulation) -> Vec<f64> {
-    sim.body
+    sim.body()
         .ply_steps
         .iter()
         .map(|s| f64::from(s[1]).atan2(f64::from(s[0])).to_degrees().round())

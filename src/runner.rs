@@ -163,8 +163,8 @@ impl RunInfo {
     pub fn of(sim: &Simulation, build_time_s: f64) -> RunInfo {
         RunInfo {
             preset: sim.scenario.name.clone(),
-            nodes: sim.body.nodes(),
-            bonds: sim.body.bonds.undirected(),
+            nodes: sim.body().nodes(),
+            bonds: sim.body().bonds.undirected(),
             threads: sim.threads(),
             dt_crit_s: sim.stability.dt_crit_s,
             total_steps: sim.total_steps(),
@@ -608,7 +608,7 @@ impl Worker {
                 return;
             }
         };
-        self.kept = Some((inputs, sim.body.clone(), sim.stability.omega_max_rad_s));
+        self.kept = Some((inputs, sim.body().clone(), sim.stability.omega_max_rad_s));
         let info = Arc::new(RunInfo::of(&sim, start.elapsed().as_secs_f64()));
         let mut stats = RunStats::default();
         let t = Instant::now();

@@ -173,7 +173,7 @@ fn timed_setup(
 pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
     let scenario = load_case(&args.case)?;
     let (mut sim, setup) = timed_setup(&scenario, args.case.threads)?;
-    let directed = sim.body.bonds.directed;
+    let directed = sim.body().bonds.directed;
     for _ in 0..args.warmup {
         sim.step().map_err(|e| CliError::Runtime(e.into()))?;
     }
@@ -213,7 +213,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
     let force_per_s = steps as f64 * directed as f64 / force_wall;
     let report = BenchReport {
         preset: scenario.name.clone(),
-        nodes: sim.body.nodes(),
+        nodes: sim.body().nodes(),
         directed_bonds: directed,
         threads,
         steps,
@@ -234,10 +234,10 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         stability_s: setup.stability_s,
         start_s: setup.start_s,
         omega_max_method: stability::OMEGA_MAX_METHOD,
-        bytes_per_bond: sim.body.bonds.bytes_per_bond(),
+        bytes_per_bond: sim.body().bonds.bytes_per_bond(),
         memory: MemoryReport {
-            body_bytes: sim.body.heap_bytes(),
-            state_bytes: sim.state.heap_bytes(),
+            body_bytes: sim.body().heap_bytes(),
+            state_bytes: sim.state().heap_bytes(),
             contact_list_bytes: sim.contact_list_bytes(),
             rss_after_body_kb: setup.rss_after_body_kb,
             rss_after_setup_kb: setup.rss_after_setup_kb,
@@ -295,7 +295,7 @@ impl BenchReport {
 /// node and bond counts per family.
 pub fn derived_text(scenario: &Scenario) -> Result<String, CliError> {
     let sim = Simulation::new(scenario, None).map_err(|e| sim_error(scenario, e))?;
-    let body = &sim.body;
+    let body = &sim.body();
     let mut s = String::from("\n# derived\n");
     match &body.constants {
         Constants::Isotropic(k) => {

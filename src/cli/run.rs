@@ -660,7 +660,7 @@ fn write_results(
         preset: &scenario.spec,
         preset_toml: manifest::preset_toml(&scenario.spec)
             .context("cannot write the preset as TOML")?,
-        constants: &sim.body.constants,
+        constants: &sim.body().constants,
         time_step: TimeStep {
             dt_s: sim.dt_s(),
             dt_crit_s: sim.stability.dt_crit_s,

@@ -49,8 +49,8 @@ pub struct NodeFields {
 impl NodeFields {
     /// Copies the fields out of the simulation's current state.
     pub fn of(sim: &Simulation) -> NodeFields {
-        let body = &sim.body;
-        let st = &sim.state;
+        let body = &sim.body();
+        let st = &sim.state();
         let n = body.nodes();
         let rows3 = |v: &[Vec<f64>; 3]| (0..n).map(|i| [v[0][i], v[1][i], v[2][i]]).collect();
         let layer: Vec<i32> = (0..n).map(|i| body.lattice.layer(i) as i32).collect();

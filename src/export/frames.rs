@@ -223,7 +223,7 @@ impl FramesWriter {
     /// Add the maps of the simulation's current state, built exactly as `observe::snapshot` builds
     /// them (without computing a sample: the run's sample of the same step is given to [`finish`](Self::finish)).
     pub fn push_sim(&mut self, sim: &Simulation) -> Result<(), FramesError> {
-        let body = &sim.body;
+        let body = &sim.body();
         let phi = observe::damage(sim);
         let (delamination, delamination_mm2) =
             observe::delamination_maps(sim, sim.scenario.spec.output.damage_threshold);

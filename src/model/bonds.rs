@@ -91,36 +91,52 @@ impl Run {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Group {
     /// Half-open range of the slab's own nodes (the bonds' stored ends).
-    pub nodes: (u32, u32),
+    pub(crate) nodes: (u32, u32),
     /// Half-open range of its runs in `BondSet::runs`.
-    pub runs: (u32, u32),
+    pub(crate) runs: (u32, u32),
     /// Half-open range of its bonds in the per-bond arrays.
-    pub bonds: (u32, u32),
+    pub(crate) bonds: (u32, u32),
     /// Nodes written by the slab's bonds (its own and the neighbours'), `writes.0 ≤ nodes.0`.
-    pub writes: (u32, u32),
+    pub(crate) writes: (u32, u32),
     /// Colour: slabs of one colour have disjoint `writes`.
-    pub colour: u8,
+    pub(crate) colour: u8,
 }
 
-/// All bonds of a body.
+/// All bonds of a body. The fields are the crate's own: the force pass's `unsafe` relies on the
+/// groups' ranges and colours (`sim::schedule`), so outside code reads them through the methods below
+/// and cannot change the schedule:
+///
+/// ```compile_fail
+/// # use pdimpact::model::bonds::BondSet;
+/// fn recolour(bonds: &mut BondSet) {
+///     bonds.groups[0].colour = 1; // error[E0616]: field `groups` is private
+/// }
+/// ```
+///
+/// ```compile_fail
+/// # use pdimpact::model::bonds::Group;
+/// fn widen(group: &mut Group) {
+///     group.writes.1 += 1; // error[E0616]: field `writes` is private
+/// }
+/// ```
 #[derive(Debug, Clone)]
 pub struct BondSet {
     /// Every offset inside the horizon (both directions); runs use the forward ones.
-    pub stencils: Vec<Stencil>,
+    pub(crate) stencils: Vec<Stencil>,
     /// Distinct (micromodulus, critical stretch, kind) families; a run's `family` indexes this.
-    pub families: Vec<BondFamily>,
+    pub(crate) families: Vec<BondFamily>,
     /// The bonds as runs, in node order.
-    pub runs: Vec<Run>,
+    pub(crate) runs: Vec<Run>,
     /// Slabs of rows, the parallel tasks of the kernel, in node order.
-    pub groups: Vec<Group>,
+    pub(crate) groups: Vec<Group>,
     /// Group indices of each colour, in group order.
-    pub colours: Vec<Vec<u32>>,
+    pub(crate) colours: Vec<Vec<u32>>,
     /// Bonds per node at t = 0 (denominator of the damage, Eq. 8).
-    pub initial_count: Vec<u32>,
+    pub(crate) initial_count: Vec<u32>,
     /// Bonds, each counted once (the length of the per-bond arrays).
-    pub pairs: usize,
+    pub(crate) pairs: usize,
     /// Directed bonds (twice `pairs`): the unit of the performance figures.
-    pub directed: usize,
+    pub(crate) directed: usize,
 }
 
 /// Why a bond set cannot be built.
@@ -282,6 +298,31 @@ impl BondSet {
     /// Number of bonds counted once (half the directed bonds).
     pub fn undirected(&self) -> usize {
         self.pairs
+    }
+
+    /// Directed bonds (twice [`BondSet::undirected`]): the unit of the performance figures.
+    pub fn directed(&self) -> usize {
+        self.directed
+    }
+
+    /// Every offset inside the horizon (both directions); runs use the forward ones.
+    pub fn stencils(&self) -> &[Stencil] {
+        &self.stencils
+    }
+
+    /// The distinct bond families; a run's `family` indexes this.
+    pub fn families(&self) -> &[BondFamily] {
+        &self.families
+    }
+
+    /// The bonds as runs, in node order.
+    pub fn runs(&self) -> &[Run] {
+        &self.runs
+    }
+
+    /// Bonds per node at t = 0 (the denominator of the damage, Eq. 8).
+    pub fn initial_count(&self) -> &[u32] {
+        &self.initial_count
     }
 
     /// Heap bytes held by the bond set: runs, slabs, colours, stencils, families and the per-node

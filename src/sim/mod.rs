@@ -126,12 +126,25 @@ pub struct PhaseTimes {
 }
 
 /// A running simulation of one scenario.
+///
+/// Its body and state are private: the body is read through [`Simulation::body`] and the state changed
+/// only through [`Simulation::state_mut`], so safe code cannot change the slabs the `unsafe` force
+/// pass relies on, nor skip the reset of the contact lists:
+///
+/// ```compile_fail
+/// fn reach(sim: &mut pdimpact::sim::Simulation) {
+///     let _ = std::sync::Arc::get_mut(&mut sim.body); // error[E0616]: field `body` is private
+/// }
+/// ```
 pub struct Simulation {
-    /// Nodes, bonds and constants, fixed for the run (shared with the explorer's snapshots).
-    pub body: Arc<Body>,
-    /// Positions, velocities, forces and bond state (structure of arrays); change it through
-    /// [`Simulation::state_mut`], which tells the observers that the quiet nodes are stale.
-    pub state: State,
+    /// Nodes, bonds and constants, fixed for the run (shared with the explorer's snapshots). Private:
+    /// the unsafe force pass relies on the slabs' write ranges and colours (`sim::schedule`), so no
+    /// safe code outside may reach a `&mut Body` (`Arc::get_mut`) while the run holds it.
+    body: Arc<Body>,
+    /// Positions, velocities, forces and bond state (structure of arrays); private so that every
+    /// change goes through [`Simulation::state_mut`], which tells the observers that the quiet nodes
+    /// and the open contact lists are stale.
+    state: State,
     /// The projectile, `None` when `projectile.enabled = false`.
     pub sphere: Option<Sphere>,
     /// The case being run.
@@ -201,22 +214,6 @@ impl Simulation {
     ) -> Result<Simulation, SimError> {
         let body = build_body(scenario, setup)?;
         Self::with_body_setup(Arc::new(body), None, scenario, threads, setup, None)
-    }
-
-    /// Start a run on an already built body (the TUI reuses bodies across restarts of the same case).
-    pub fn with_body(
-        body: Arc<Body>,
-        scenario: &Scenario,
-        threads: Option<usize>,
-    ) -> Result<Simulation, SimError> {
-        Self::with_body_setup(
-            body,
-            None,
-            scenario,
-            threads,
-            &mut |_, _| ControlFlow::Continue(()),
-            None,
-        )
     }
 
     /// Start a run on a body built before together with its ω_max (`self.stability.omega_max_rad_s`
@@ -327,6 +324,17 @@ impl Simulation {
             phases: PhaseTimes::default(),
             regions: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The body being run: nodes, bonds and constants (an `Arc`, so that snapshots and restarts can
+    /// share it).
+    pub fn body(&self) -> &Arc<Body> {
+        &self.body
+    }
+
+    /// The current state, read-only; [`Simulation::state_mut`] to change it.
+    pub fn state(&self) -> &State {
+        &self.state
     }
 
     /// Heap bytes of the short-range contact list (0 without short-range contact).

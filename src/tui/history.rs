@@ -157,14 +157,6 @@ impl Timeline {
             Timeline::Recorded(_) => Ok(None),
         }
     }
-
-    /// The index of the newest frame at or before `t_s`, if any is held.
-    pub fn index_at_or_before(&self, t_s: f64) -> Option<usize> {
-        let range = self.range();
-        range
-            .rev()
-            .find(|&k| self.time_s(k).is_some_and(|t| t <= t_s))
-    }
 }
 
 /// A ring frame (whose history is only its own sample) with the samples of `latest` up to its time.

@@ -81,11 +81,6 @@ pub fn terminfo_colors(term: &str) -> Option<i32> {
     )
 }
 
-/// [`detect`] applied to the process environment.
-pub fn detect_from_env() -> ColorDepth {
-    detect(&|key| std::env::var(key).ok())
-}
-
 /// Which characters the explorer draws maps, bars and charts with.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
 pub enum Glyphs {

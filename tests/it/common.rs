@@ -56,7 +56,7 @@ pub fn stretch(ex: f64, ey: f64, ez: f64) -> Matrix3<f64> {
 /// Impose x ↦ F·X (a homogeneous deformation gradient) on every node and on the periodic box. A
 /// periodic box can only stretch along its axes, so F must not shear or rotate a periodic axis.
 pub fn deform(sim: &mut Simulation, f: Matrix3<f64>) {
-    let periods = sim.body.lattice.periods_m();
+    let periods = sim.body().lattice.periods_m();
     for (c, period) in periods.iter().enumerate() {
         if period.is_some() {
             let off_axis = (0..3)
@@ -75,7 +75,7 @@ pub fn deform(sim: &mut Simulation, f: Matrix3<f64>) {
 
 /// Move every node to `map(X)` of its reference position X.
 pub fn place(sim: &mut Simulation, map: impl Fn(Vector3<f64>) -> Vector3<f64>) {
-    let x0 = sim.body.lattice.position.clone();
+    let x0 = sim.body().lattice.position.clone();
     let st = sim.state_mut();
     for (i, x) in x0.iter().enumerate() {
         let y = map(Vector3::from(*x));
@@ -99,12 +99,12 @@ pub fn set_velocity(sim: &mut Simulation, field: impl Fn(Vector3<f64>) -> Vector
 /// Strain energy density of one node (J/m³): ½ Σ_j ½ c ν s² ‖ξ‖ V_j over its intact bonds, computed
 /// directly from the bond runs and the current positions (periodic shifts included).
 pub fn node_energy_density(sim: &Simulation, node: usize) -> f64 {
-    let b = &sim.body.bonds;
-    let st = &sim.state;
-    let v = sim.body.node_volume_m3;
+    let b = &sim.body().bonds;
+    let st = &sim.state();
+    let v = sim.body().node_volume_m3;
     let mut w = 0.0;
     // Each bond is stored once, from its first node: the node may be either end.
-    for run in &b.runs {
+    for run in b.runs() {
         let n = run.len as usize;
         let (i0, j0) = (run.node as usize, run.nbr as usize);
         for t in [node.wrapping_sub(i0), node.wrapping_sub(j0)] {
@@ -112,8 +112,8 @@ pub fn node_energy_density(sim: &Simulation, node: usize) -> f64 {
                 continue;
             }
             let (i, j) = (i0 + t, j0 + t);
-            let sten = &b.stencils[run.stencil as usize];
-            let c = b.families[run.family as usize].micromodulus * sten.nu;
+            let sten = &b.stencils()[run.stencil as usize];
+            let c = b.families()[run.family as usize].micromodulus * sten.nu;
             let r: f64 = (0..3)
                 .map(|k| {
                     (st.pos[k][j] - st.pos[k][i] + f64::from(run.wrap[k]) * st.box_m[k]).powi(2)
@@ -129,7 +129,7 @@ pub fn node_energy_density(sim: &Simulation, node: usize) -> f64 {
 
 /// Node index at lattice coordinates (i, j, k).
 pub fn node(sim: &Simulation, ijk: [i32; 3]) -> usize {
-    sim.body
+    sim.body()
         .lattice
         .node_at(ijk[0], ijk[1], ijk[2])
         .expect("node exists")

@@ -16,15 +16,15 @@ fn paper_plate_node_and_bond_counts() {
     let body = Body::build(&config::load("iso-60", &[]).unwrap()).unwrap();
     assert_eq!(body.nodes(), 30_150);
     assert_eq!(body.lattice.clamped_count(), 4_392);
-    assert_eq!(body.bonds.directed, 2_886_248);
+    assert_eq!(body.bonds.directed(), 2_886_248);
     assert_eq!(body.bonds.undirected(), 1_443_124);
 }
 
 fn family_bonds(body: &Body, kind: FamilyKind) -> usize {
     body.bonds
-        .runs
+        .runs()
         .iter()
-        .filter(|r| body.bonds.families[r.family as usize].kind == kind)
+        .filter(|r| body.bonds.families()[r.family as usize].kind == kind)
         .map(|r| r.len as usize)
         .sum::<usize>()
 }
@@ -63,20 +63,20 @@ fn both_halves_of_a_bond_break_together() {
     let mut sim = Simulation::new(&scenario(SMALL, &[]), Some(2)).unwrap();
     sim.advance(150).unwrap();
     assert!(sim.broken_bonds() > 100, "the impact must break bonds");
-    let b = &sim.body.bonds;
+    let b = &sim.body().bonds;
     // Each bond is stored once (one intact byte for both halves): the damage counts of both ends
     // must agree with the intact bytes, i.e. a broken bond lowers both ends' counts.
-    let mut count = b.initial_count.clone();
-    for r in &b.runs {
+    let mut count = b.initial_count().to_vec();
+    for r in b.runs() {
         for t in 0..r.len {
             assert!(r.node + t < r.nbr + t || r.wrap != [0; 3]);
-            if sim.state.intact[(r.bond + t) as usize] == 0 {
+            if sim.state().intact[(r.bond + t) as usize] == 0 {
                 count[(r.node + t) as usize] -= 1;
                 count[(r.nbr + t) as usize] -= 1;
             }
         }
     }
-    assert_eq!(count, sim.state.intact_count);
+    assert_eq!(count, sim.state().intact_count);
 }
 
 #[test]
@@ -87,7 +87,7 @@ fn damage_is_symmetric_under_the_lattice_symmetries() {
     let mut sim = Simulation::new(&scenario(SMALL, &[]), Some(2)).unwrap();
     sim.advance(150).unwrap();
     let phi = observe::damage(&sim);
-    let lat = &sim.body.lattice;
+    let lat = &sim.body().lattice;
     let damaged = phi.iter().filter(|&&f| f > 0.0).count();
     assert!(damaged > 50);
     for map in [
@@ -121,16 +121,16 @@ fn bit_identical_for_one_two_and_three_threads() {
     // Three threads: the two colours of slabs split unevenly, yet the sums keep their order.
     for b in [run(2), run(3)] {
         for c in 0..3 {
-            assert!(a.state.pos[c]
+            assert!(a.state().pos[c]
                 .iter()
-                .zip(&b.state.pos[c])
+                .zip(&b.state().pos[c])
                 .all(|(x, y)| x.to_bits() == y.to_bits()));
-            assert!(a.state.vel[c]
+            assert!(a.state().vel[c]
                 .iter()
-                .zip(&b.state.vel[c])
+                .zip(&b.state().vel[c])
                 .all(|(x, y)| x.to_bits() == y.to_bits()));
         }
-        assert_eq!(a.state.intact, b.state.intact);
+        assert_eq!(a.state().intact, b.state().intact);
         assert_eq!(
             a.damping_energy_j().to_bits(),
             b.damping_energy_j().to_bits()
@@ -164,13 +164,13 @@ fn kinematic_contact_and_prescribed_motion_run() {
         s.vel[2]
     );
     let centre = s.center;
-    for i in 0..sim.body.nodes() {
+    for i in 0..sim.body().nodes() {
         let d: f64 = (0..3)
-            .map(|c| (sim.state.pos[c][i] - centre[c]).powi(2))
+            .map(|c| (sim.state().pos[c][i] - centre[c]).powi(2))
             .sum::<f64>()
             .sqrt();
         assert!(
-            d >= s.radius * (1.0 - 1e-9) || sim.body.lattice.clamped[i],
+            d >= s.radius * (1.0 - 1e-9) || sim.body().lattice.clamped[i],
             "node {i} inside the ball"
         );
     }
@@ -200,7 +200,7 @@ dt_s = 5e-8
     let mut sim = Simulation::new(&scenario(text, &[]), Some(2)).unwrap();
     sim.advance(300).unwrap();
     let phi = observe::damage(&sim);
-    let lat = &sim.body.lattice;
+    let lat = &sim.body().lattice;
     let damaged = phi.iter().filter(|&&f| f > 0.0).count();
     assert!(damaged > 50, "{damaged}");
     for map in [

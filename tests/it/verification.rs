@@ -28,12 +28,12 @@ fn v1_micromodulus_uniform_expansion() {
     let ratio = w / (4.5 * K_EPOXY * eps * eps);
     assert!(rel(ratio, 1.12085) < 1e-5, "ratio {ratio}");
     // The same number from the stencil alone, Σ‖ξ‖V/(πδ⁴), to the stated 1e-9.
-    let sum_len: f64 = sim.body.bonds.stencils.iter().map(|s| s.len).sum();
+    let sum_len: f64 = sim.body().bonds.stencils().iter().map(|s| s.len).sum();
     let exact = sum_len * A.powi(3) / (std::f64::consts::PI * 0.0015f64.powi(4));
     assert!(rel(ratio, exact) < 1e-9, "{ratio} vs {exact}");
     // Every node of the periodic block is interior: the total energy is N times the node's.
     let total = observe::strain_energy(&sim);
-    let per_node = total / (sim.body.nodes() as f64 * sim.body.node_volume_m3);
+    let per_node = total / (sim.body().nodes() as f64 * sim.body().node_volume_m3);
     assert!(rel(per_node, w) < 1e-9);
 }
 
@@ -93,10 +93,10 @@ fn v2_elastic_constants() {
 
 /// Modal amplitude Σ u_x sin(2πX/λ) of the periodic block.
 fn modal_amplitude(sim: &Simulation, wavelength: f64) -> f64 {
-    let x0 = &sim.body.lattice.position;
-    (0..sim.body.nodes())
+    let x0 = &sim.body().lattice.position;
+    (0..sim.body().nodes())
         .map(|i| {
-            (sim.state.pos[0][i] - x0[i][0])
+            (sim.state().pos[0][i] - x0[i][0])
                 * (2.0 * std::f64::consts::PI * x0[i][0] / wavelength).sin()
         })
         .sum()
@@ -114,7 +114,7 @@ fn wave(dt: f64, constitutive: &str) -> Simulation {
     );
     let mut sim = Simulation::new(&s, Some(2)).unwrap();
     let lambda = 32.0 * A;
-    let x0 = sim.body.lattice.position.clone();
+    let x0 = sim.body().lattice.position.clone();
     for (i, x) in x0.iter().enumerate() {
         sim.state_mut().pos[0][i] =
             x[0] + 1e-7 * (2.0 * std::f64::consts::PI * x[0] / lambda).sin();
@@ -166,7 +166,7 @@ fn v4_energy_conservation_without_drift() {
     let mut sim = Simulation::new(&s, Some(2)).unwrap();
     let mut seed = 7;
     for c in 0..3 {
-        for i in 0..sim.body.nodes() {
+        for i in 0..sim.body().nodes() {
             sim.state_mut().vel[c][i] = 1e-3 * lcg(&mut seed);
         }
     }
@@ -200,17 +200,17 @@ fn stretch_until_break(alpha: f64) -> (f64, f64) {
         ],
     );
     let mut sim = Simulation::new(&s, Some(1)).unwrap();
-    assert_eq!(sim.body.bonds.directed, 2);
-    let x1 = sim.body.lattice.position[1][0];
+    assert_eq!(sim.body().bonds.directed(), 2);
+    let x1 = sim.body().lattice.position[1][0];
     let ds = 1e-5;
     let mut n = 0;
     loop {
         let stretch = ds * f64::from(n);
         sim.state_mut().pos[0][1] = x1 + stretch * A;
         sim.evaluate_forces();
-        if sim.state.intact[0] == 0 {
+        if sim.state().intact[0] == 0 {
             // The bond is stored once: both nodes lose it in the same evaluation.
-            assert_eq!(sim.state.intact_count, [0, 0]);
+            assert_eq!(sim.state().intact_count, [0, 0]);
             return (stretch, ds);
         }
         n += 1;
@@ -234,15 +234,15 @@ fn v5_bond_breaking_threshold() {
 fn v6_fracture_energy_of_a_plane() {
     // Σ over bonds crossing a lattice plane per unit area of ½ c s0² ‖ξ‖ V² = 1.1477 G0 (no PV).
     let sim = iso_block([8, 8, 8], [true; 3], "");
-    let (c, s0) = match sim.body.constants {
+    let (c, s0) = match sim.body().constants {
         pdimpact::model::Constants::Isotropic(k) => (k.micromodulus, k.critical_stretch),
         _ => unreachable!(),
     };
     let v = A.powi(3);
     let per_area: f64 = sim
-        .body
+        .body()
         .bonds
-        .stencils
+        .stencils()
         .iter()
         .filter(|s| s.d[0] > 0)
         .map(|s| f64::from(s.d[0]) * 0.5 * c * s0 * s0 * s.len * v * v / (A * A))
@@ -270,9 +270,9 @@ fn v7_damped_pair() {
         ],
     );
     let mut sim = Simulation::new(&s, Some(1)).unwrap();
-    let x1 = sim.body.lattice.position[1][0];
+    let x1 = sim.body().lattice.position[1][0];
     sim.state_mut().pos[0][1] = x1 + 1e-3 * A;
-    let gap = |sim: &Simulation| sim.state.pos[0][1] - sim.state.pos[0][0] - A;
+    let gap = |sim: &Simulation| sim.state().pos[0][1] - sim.state().pos[0][0] - A;
     let mut samples = vec![(0.0, gap(&sim))];
     for _ in 0..3000 {
         sim.step().unwrap();
@@ -363,13 +363,13 @@ fn v10_interlayer_traction() {
     let eps = 1e-8;
     let mut sim = single_ply(2, "[0]2");
     let top = node(&sim, [0, 0, 1]);
-    for i in 0..sim.body.nodes() {
-        if sim.body.lattice.layer(i) == 1 {
+    for i in 0..sim.body().nodes() {
+        if sim.body().lattice.layer(i) == 1 {
             sim.state_mut().pos[2][i] += eps * A;
         }
     }
     sim.evaluate_forces();
-    let traction = -sim.state.force[2][top] * sim.body.node_volume_m3 / (A * A);
+    let traction = -sim.state().force[2][top] * sim.body().node_volume_m3 / (A * A);
     assert!(rel(traction / eps, 3.792e9) < 1e-6, "{:e}", traction / eps);
 }
 
@@ -389,11 +389,11 @@ velocity_m_s = 150.0
 dt_s = 1e-7
 "#;
     let mut sim = Simulation::new(&scenario(text, &[]), Some(2)).unwrap();
-    let m = sim.body.constants.density_kg_m3() * sim.body.node_volume_m3;
+    let m = sim.body().constants.density_kg_m3() * sim.body().node_volume_m3;
     let momentum = |sim: &Simulation| -> [f64; 3] {
         let s = sim.sphere.as_ref().unwrap();
         std::array::from_fn(|c| {
-            s.mass * s.vel[c] + sim.state.vel[c].iter().map(|v| m * v).sum::<f64>()
+            s.mass * s.vel[c] + sim.state().vel[c].iter().map(|v| m * v).sum::<f64>()
         })
     };
     let p0 = momentum(&sim);
@@ -466,12 +466,12 @@ dt_s = 5e-8
 
 /// Largest force density on any node (N/m³).
 fn max_force(sim: &Simulation) -> f64 {
-    (0..sim.body.nodes())
+    (0..sim.body().nodes())
         .map(|i| {
             Vector3::new(
-                sim.state.force[0][i],
-                sim.state.force[1][i],
-                sim.state.force[2][i],
+                sim.state().force[0][i],
+                sim.state().force[1][i],
+                sim.state().force[2][i],
             )
         })
         .map(|f| f.norm())
@@ -491,8 +491,8 @@ fn a_rigid_rotation_gives_no_bond_force_and_breaks_no_bond() {
     ];
     for material in materials {
         let mut sim = rate_plate(material);
-        let c = sim.body.constants.contact_micromodulus();
-        let tolerance = c * sim.body.node_volume_m3 * 1e-9;
+        let c = sim.body().constants.contact_micromodulus();
+        let tolerance = c * sim.body().node_volume_m3 * 1e-9;
         let centre = Vector3::new(0.0, 0.0, 0.0015);
         let rotation = Rotation3::new(Vector3::new(0.3, -0.5, 0.6));
         let omega = Vector3::new(2e3, 1e3, -3e3);
@@ -505,7 +505,7 @@ fn a_rigid_rotation_gives_no_bond_force_and_breaks_no_bond() {
             "{material}: |f| = {f:e} N/m³ ≥ {tolerance:e}"
         );
         assert_eq!(sim.broken_bonds(), 0, "{material}");
-        assert!(sim.state.intact.iter().all(|&b| b == 1), "{material}");
+        assert!(sim.state().intact.iter().all(|&b| b == 1), "{material}");
 
         // Control: the same body stretched by 1e-6 along x (its rim is then out of balance).
         let mut strained = rate_plate(material);
@@ -524,13 +524,13 @@ fn breaking_capacity_of_a_periodic_block_and_of_the_paper_plates() {
     // ½ c s0² ‖ξ‖ V², i.e. N/4 · c s0² V² Σ‖ξ‖ with Σ‖ξ‖ = 1.12085 πδ⁴/V (V1), c = 18K/(πδ⁴) and
     // s0 = √(5G0/(9Kδ)) (docs/MODEL.md §3, Eq. 5).
     let sim = iso_block([8, 8, 8], [true; 3], "");
-    let n = sim.body.nodes() as f64;
+    let n = sim.body().nodes() as f64;
     let (v, delta) = (A.powi(3), 0.0015f64);
     let sum_len = 1.12085 * std::f64::consts::PI * delta.powi(4) / v;
     let c = 18.0 * K_EPOXY / (std::f64::consts::PI * delta.powi(4));
     let s0_sq = 5.0 * 2370.0 / (9.0 * K_EPOXY * delta);
     let expected = n / 4.0 * c * s0_sq * v * v * sum_len;
-    let got = sim.body.breaking_capacity_j();
+    let got = sim.body().breaking_capacity_j();
     // 1e-5: V1 is given to six digits.
     assert!(rel(got, expected) < 1e-5, "{got} vs {expected}");
     // The paper's plates against an independent enumeration of their lattices, families and
