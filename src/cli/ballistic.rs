@@ -523,7 +523,7 @@ pub fn ballistic_limit(args: &BallisticArgs) -> Result<(), CliError> {
         lo,
         hi,
         tol: args.tol,
-        max_end_time_s: Some(EXTEND_MAX * base.spec.run.end_time_s.unwrap_or(0.0)),
+        max_end_time_s: Some(EXTEND_MAX * base.spec.run.end_time_s),
     };
     let store = Store {
         root: args.out.clone(),

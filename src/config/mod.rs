@@ -8,6 +8,9 @@ pub mod schema;
 pub mod text;
 mod validate;
 
+#[cfg(test)]
+pub(crate) use validate::resolve_geometry;
+
 use std::fmt;
 use std::path::Path;
 
@@ -21,7 +24,7 @@ pub struct Scenario {
     pub name: String,
     /// Where the text came from, for error locations.
     pub source: Source,
-    /// The case itself; `run.end_time_s` and `geometry.clamp_width_m` are always `Some` here.
+    /// The case itself, every default decided (`config::validate`).
     pub spec: PresetFile,
 }
 
@@ -204,7 +207,7 @@ pub fn parse(
         text: text.to_string(),
         overrides: overrides.to_vec(),
     };
-    let mut spec: PresetFile = toml::from_str(text).map_err(|e| {
+    let mut spec: PresetInput = toml::from_str(text).map_err(|e| {
         // The tagged `[material]` section hides where its errors are: read it again on its own.
         if let Some(precise) = diagnose::material_error(label, text) {
             return precise;
@@ -231,7 +234,7 @@ pub fn parse(
 }
 
 /// Apply one `section.key=value` override; the value is read as TOML (a bare word becomes a string).
-fn apply_override(spec: PresetFile, set: &str) -> Result<PresetFile, ConfigError> {
+fn apply_override(spec: PresetInput, set: &str) -> Result<PresetInput, ConfigError> {
     let err = |field: &str, message: String| ConfigError {
         origin: format!("--set {}", clip(set)),
         position: None,
@@ -257,7 +260,7 @@ fn apply_override(spec: PresetFile, set: &str) -> Result<PresetFile, ConfigError
         }
         root.insert(key.to_string(), value);
         return toml::Value::Table(root)
-            .try_into::<PresetFile>()
+            .try_into::<PresetInput>()
             .map_err(|e| err(key, e.message().trim().to_string()));
     };
     let table = root
@@ -271,7 +274,7 @@ fn apply_override(spec: PresetFile, set: &str) -> Result<PresetFile, ConfigError
     }
     table.insert(field.to_string(), value);
     toml::Value::Table(root)
-        .try_into::<PresetFile>()
+        .try_into::<PresetInput>()
         .map_err(|e| err(key, e.message().trim().to_string()))
 }
 
@@ -301,6 +304,21 @@ mod tests {
         .unwrap();
         assert_eq!(s.spec.projectile.velocity_m_s, 100.0);
         assert_eq!(s.spec.model.constitutive, Constitutive::Pmb);
+    }
+
+    #[test]
+    fn defaults_that_depend_on_other_fields_are_decided_by_validation() {
+        // docs/MODEL.md §8: laminates run 200 µs from 100 m/s and 300 µs below; [D9]: the clamped ring
+        // of a plate is δ wide unless given. The lam45 presets leave both unset.
+        let lam = |v: &str| load("lam45-100", &[format!("projectile.velocity_m_s={v}")]).unwrap();
+        assert_eq!(lam("100").spec.run.end_time_s, 200e-6);
+        assert_eq!(lam("99").spec.run.end_time_s, 300e-6);
+        let s = lam("100");
+        assert_eq!(s.spec.geometry.clamp_width_m, s.spec.geometry.horizon_m);
+        // Written back out, the resolved values are there to read again.
+        let text = toml::to_string(&s.spec).unwrap();
+        let again = parse("t", "t", &text, &[]).unwrap();
+        assert_eq!(again.spec, s.spec);
     }
 
     #[test]

@@ -6,16 +6,25 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A whole preset file.
+/// A whole preset file. `D` is the type of the two values whose default depends on other fields
+/// (`geometry.clamp_width_m`, `run.end_time_s`): `Option<f64>` as written ([`PresetInput`]), `f64`
+/// once validated (the default, `PresetFile`, is what a [`super::Scenario`] holds), so that the
+/// defaults are decided in one place (`config::validate`) and no reader falls back to one of its own.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PresetFile {
+#[serde(
+    deny_unknown_fields,
+    bound(
+        serialize = "D: Serialize",
+        deserialize = "D: Deserialize<'de>, GeometrySpec<D>: Default, RunSpec<D>: Default"
+    )
+)]
+pub struct PresetFile<D = f64> {
     /// One line shown by `pdimpact presets`.
     #[serde(default)]
     pub description: String,
     /// `[geometry]`: the body's shape and lattice.
     #[serde(default)]
-    pub geometry: GeometrySpec,
+    pub geometry: GeometrySpec<D>,
     /// `[material]`: isotropic or laminate constants.
     #[serde(default)]
     pub material: MaterialSpec,
@@ -27,7 +36,7 @@ pub struct PresetFile {
     pub projectile: ProjectileSpec,
     /// `[run]`: time step, end time, sampling, early stop.
     #[serde(default)]
-    pub run: RunSpec,
+    pub run: RunSpec<D>,
     /// `[output]`: damage threshold and what is written.
     #[serde(default)]
     pub output: OutputSpec,
@@ -43,10 +52,53 @@ pub enum GeometryKind {
     Block,
 }
 
-/// `[geometry]`: lattice and shape.
+/// A preset as written: the defaults that depend on other fields not yet decided.
+pub type PresetInput = PresetFile<Option<f64>>;
+
+impl PresetInput {
+    /// The validated preset, with the two defaulted values decided (`config::validate`).
+    pub(super) fn resolved(self, clamp_width_m: f64, end_time_s: f64) -> PresetFile {
+        PresetFile {
+            description: self.description,
+            geometry: self.geometry.with_clamp_width(clamp_width_m),
+            material: self.material,
+            model: self.model,
+            projectile: self.projectile,
+            run: self.run.with_end_time(end_time_s),
+            output: self.output,
+        }
+    }
+}
+
+impl PresetFile {
+    /// The validated preset as input again, every value given (to change it and validate anew).
+    pub fn to_input(&self) -> PresetInput {
+        let s = self.clone();
+        PresetFile {
+            description: s.description,
+            geometry: s
+                .geometry
+                .with_clamp_width(Some(self.geometry.clamp_width_m)),
+            material: s.material,
+            model: s.model,
+            projectile: s.projectile,
+            run: s.run.with_end_time(Some(self.run.end_time_s)),
+            output: s.output,
+        }
+    }
+}
+
+/// `[geometry]`: lattice and shape (`D` as in [`PresetFile`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct GeometrySpec {
+#[serde(
+    deny_unknown_fields,
+    default,
+    bound(
+        serialize = "D: Serialize",
+        deserialize = "D: Deserialize<'de>, GeometrySpec<D>: Default"
+    )
+)]
+pub struct GeometrySpec<D = f64> {
     /// Plate (the paper's case) or block (verification).
     pub kind: GeometryKind,
     /// Plate radius R (m).
@@ -65,11 +117,30 @@ pub struct GeometrySpec {
     pub spacing_m: f64,
     /// Horizon δ (m).
     pub horizon_m: f64,
-    /// Width w of the clamped ring (m); `None` means w = δ (docs/MODEL.md [D9]); 0 leaves the plate free.
-    pub clamp_width_m: Option<f64>,
+    /// Width w of the clamped ring (m); unset means w = δ for a plate (docs/MODEL.md [D9]) and 0 for a
+    /// block; 0 leaves the plate free.
+    pub clamp_width_m: D,
 }
 
-impl Default for GeometrySpec {
+impl<D> GeometrySpec<D> {
+    /// The same geometry with `clamp_width_m` set to `w`.
+    pub fn with_clamp_width<E>(self, w: E) -> GeometrySpec<E> {
+        GeometrySpec {
+            kind: self.kind,
+            radius_m: self.radius_m,
+            thickness_m: self.thickness_m,
+            lx_m: self.lx_m,
+            ly_m: self.ly_m,
+            lz_m: self.lz_m,
+            periodic: self.periodic,
+            spacing_m: self.spacing_m,
+            horizon_m: self.horizon_m,
+            clamp_width_m: w,
+        }
+    }
+}
+
+impl Default for GeometrySpec<Option<f64>> {
     fn default() -> Self {
         GeometrySpec {
             kind: GeometryKind::Plate,
@@ -372,14 +443,21 @@ impl<'de> Deserialize<'de> for TimeStep {
     }
 }
 
-/// `[run]`: time stepping.
+/// `[run]`: time stepping (`D` as in [`PresetFile`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RunSpec {
+#[serde(
+    deny_unknown_fields,
+    default,
+    bound(
+        serialize = "D: Serialize",
+        deserialize = "D: Deserialize<'de>, RunSpec<D>: Default"
+    )
+)]
+pub struct RunSpec<D = f64> {
     /// Time step Δt (s), or `"auto"` (0.8 × Δt_crit).
     pub dt_s: TimeStep,
-    /// Simulated duration (s); `None` picks the docs/MODEL.md §8 default.
-    pub end_time_s: Option<f64>,
+    /// Simulated duration (s); unset picks the docs/MODEL.md §8 default.
+    pub end_time_s: D,
     /// Stop once the projectile has been out of contact and no bond has broken for 20 µs.
     pub early_stop: bool,
     /// Run even when Δt exceeds 0.8 Δt_crit.
@@ -388,7 +466,20 @@ pub struct RunSpec {
     pub sample_every_steps: u64,
 }
 
-impl Default for RunSpec {
+impl<D> RunSpec<D> {
+    /// The same settings with `end_time_s` set to `t`.
+    pub fn with_end_time<E>(self, t: E) -> RunSpec<E> {
+        RunSpec {
+            dt_s: self.dt_s,
+            end_time_s: t,
+            early_stop: self.early_stop,
+            allow_unstable_dt: self.allow_unstable_dt,
+            sample_every_steps: self.sample_every_steps,
+        }
+    }
+}
+
+impl Default for RunSpec<Option<f64>> {
     fn default() -> Self {
         RunSpec {
             dt_s: TimeStep::Seconds(2e-7),

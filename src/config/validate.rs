@@ -3,7 +3,7 @@
 use super::text::num;
 use super::{
     ConfigError, GeometryKind, GeometrySpec, IsotropicSpec, LaminateSpec, MaterialSpec, PresetFile,
-    Source,
+    PresetInput, Source,
 };
 
 /// Tolerance for "this length is a whole number of lattice spacings".
@@ -82,22 +82,23 @@ impl Checker<'_> {
     }
 }
 
-/// Validate a parsed preset and fill in the defaults that depend on other fields, one section at a
-/// time in file order (so the first error reported is the first bad field a reader meets).
-pub(super) fn validate(mut spec: PresetFile, source: &Source) -> Result<PresetFile, ConfigError> {
+/// Validate a parsed preset and decide the defaults that depend on other fields (the one place they
+/// are decided), one section at a time in file order (so the first error reported is the first bad
+/// field a reader meets).
+pub(super) fn validate(spec: PresetInput, source: &Source) -> Result<PresetFile, ConfigError> {
     let c = Checker { source };
-    geometry(&c, &mut spec)?;
+    let clamp_width_m = geometry(&c, &spec)?;
     material(&c, &spec)?;
     model(&c, &spec)?;
     projectile(&c, &spec)?;
-    run(&c, &mut spec)?;
+    let end_time_s = run(&c, &spec)?;
     output(&c, &spec)?;
-    Ok(spec)
+    Ok(spec.resolved(clamp_width_m, end_time_s))
 }
 
 /// `[geometry]`: spacing, horizon, plate or block size (whole numbers of spacings), periodic axes,
-/// node-count guard; fills in `clamp_width_m` (δ by default for a plate, 0 for a block).
-fn geometry(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
+/// node-count guard; returns `clamp_width_m` (δ by default for a plate, always 0 for a block).
+fn geometry(c: &Checker, spec: &PresetInput) -> Result<f64, ConfigError> {
     let g = spec.geometry.clone();
     c.range("geometry.spacing_m", g.spacing_m, 0.0, false, 0.1, "m")?;
     let a = g.spacing_m;
@@ -110,7 +111,7 @@ fn geometry(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
         "m (a ≤ δ ≤ 6a)",
     )?;
     let delta = g.horizon_m;
-    let nodes = match g.kind {
+    let (nodes, clamp) = match g.kind {
         GeometryKind::Plate => {
             c.range(
                 "geometry.radius_m",
@@ -121,7 +122,7 @@ fn geometry(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
                 "m (> 2δ)",
             )?;
             let nz = c.cells("geometry.thickness_m", g.thickness_m, a)?;
-            let clamp = g.clamp_width_m.unwrap_or(delta);
+            let clamp = clamp_width(&g);
             c.range(
                 "geometry.clamp_width_m",
                 clamp,
@@ -130,8 +131,10 @@ fn geometry(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
                 g.radius_m * 0.5,
                 "m (0 ≤ w ≤ R/2)",
             )?;
-            spec.geometry.clamp_width_m = Some(clamp);
-            std::f64::consts::PI * (g.radius_m / a).powi(2) * nz as f64
+            (
+                std::f64::consts::PI * (g.radius_m / a).powi(2) * nz as f64,
+                clamp,
+            )
         }
         GeometryKind::Block => {
             let n = [
@@ -154,8 +157,7 @@ fn geometry(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
                     ));
                 }
             }
-            spec.geometry.clamp_width_m = Some(0.0);
-            (n[0] * n[1] * n[2]) as f64
+            ((n[0] * n[1] * n[2]) as f64, clamp_width(&g))
         }
     };
     if nodes > MAX_NODES {
@@ -172,11 +174,27 @@ fn geometry(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
             format!("the lattice would have about {nodes:.0} nodes: allowed ≤ {MAX_NODES:.0}"),
         ));
     }
-    Ok(())
+    Ok(clamp)
+}
+
+/// The clamped ring's width: as given, else δ for a plate (docs/MODEL.md [D9]); always 0 for a block.
+fn clamp_width(g: &GeometrySpec<Option<f64>>) -> f64 {
+    match g.kind {
+        GeometryKind::Plate => g.clamp_width_m.unwrap_or(g.horizon_m),
+        GeometryKind::Block => 0.0,
+    }
+}
+
+/// A geometry with its clamp width decided as validation decides it, unchecked (the model's unit
+/// tests build lattices without a whole preset).
+#[cfg(test)]
+pub(crate) fn resolve_geometry(g: GeometrySpec<Option<f64>>) -> GeometrySpec {
+    let w = clamp_width(&g);
+    g.with_clamp_width(w)
 }
 
 /// `[material]`: isotropic or laminate constants, the ply stack against the layer count.
-fn material(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
+fn material(c: &Checker, spec: &PresetInput) -> Result<(), ConfigError> {
     match &spec.material {
         MaterialSpec::Isotropic(m) => isotropic(c, m),
         MaterialSpec::Laminate(m) => laminate(c, &spec.geometry, m),
@@ -222,7 +240,11 @@ fn isotropic(c: &Checker, m: &IsotropicSpec) -> Result<(), ConfigError> {
 
 /// A laminate (plates only): ply and matrix constants, fibre volume fraction, fracture energies, the
 /// ply stack against the layer count `thickness / spacing`, optional direct bond constants.
-fn laminate(c: &Checker, g: &GeometrySpec, m: &LaminateSpec) -> Result<(), ConfigError> {
+fn laminate(
+    c: &Checker,
+    g: &GeometrySpec<Option<f64>>,
+    m: &LaminateSpec,
+) -> Result<(), ConfigError> {
     let a = g.spacing_m;
     if g.kind != GeometryKind::Plate {
         return Err(c.fail(
@@ -322,14 +344,14 @@ fn laminate(c: &Checker, g: &GeometrySpec, m: &LaminateSpec) -> Result<(), Confi
 }
 
 /// `[model]`: the damping time.
-fn model(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
+fn model(c: &Checker, spec: &PresetInput) -> Result<(), ConfigError> {
     let md = &spec.model;
     c.range("model.damping_s", md.damping_s, 0.0, true, 1e-3, "s")?;
     Ok(())
 }
 
 /// `[projectile]` (when enabled): ball radius against the target's size, density, speed, gap, penalty.
-fn projectile(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
+fn projectile(c: &Checker, spec: &PresetInput) -> Result<(), ConfigError> {
     let g = &spec.geometry;
     let p = &spec.projectile;
     if p.enabled {
@@ -375,8 +397,8 @@ fn projectile(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
 }
 
 /// `[run]`: time step, end time (its default depends on the material and speed, see
-/// [`default_end_time`]), the step-count guard and the sampling interval; fills in `end_time_s`.
-fn run(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
+/// [`default_end_time`]), the step-count guard and the sampling interval; returns `end_time_s`.
+fn run(c: &Checker, spec: &PresetInput) -> Result<f64, ConfigError> {
     let r = spec.run.clone();
     // "auto" is 0.8 Δt_crit, found when the run starts; the step guard then applies to the run.
     let dt = r.dt_s.seconds();
@@ -402,7 +424,6 @@ fn run(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
             ),
         ));
     }
-    spec.run.end_time_s = Some(end);
     if r.sample_every_steps == 0 || r.sample_every_steps > 1_000_000 {
         return Err(c.fail(
             "run.sample_every_steps",
@@ -412,11 +433,11 @@ fn run(c: &Checker, spec: &mut PresetFile) -> Result<(), ConfigError> {
             ),
         ));
     }
-    Ok(())
+    Ok(end)
 }
 
 /// `[output]`: the damage threshold.
-fn output(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
+fn output(c: &Checker, spec: &PresetInput) -> Result<(), ConfigError> {
     c.range(
         "output.damage_threshold",
         spec.output.damage_threshold,
@@ -429,7 +450,7 @@ fn output(c: &Checker, spec: &PresetFile) -> Result<(), ConfigError> {
 }
 
 /// docs/MODEL.md §8: isotropic 300 µs; laminates 300 µs below 100 m/s, 200 µs from 100 m/s.
-fn default_end_time(spec: &PresetFile) -> f64 {
+fn default_end_time(spec: &PresetInput) -> f64 {
     match spec.material {
         MaterialSpec::Laminate(_) if spec.projectile.velocity_m_s >= 100.0 => 200e-6,
         _ => 300e-6,

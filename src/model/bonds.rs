@@ -517,7 +517,7 @@ mod tests {
             radius_m: 0.004,
             ..GeometrySpec::default()
         };
-        let lat = Lattice::build(&g);
+        let lat = Lattice::build(&crate::config::resolve_geometry(g.clone()));
         let b = BondSet::build(&lat, 0.0015, PartialVolume::None, |_, _| Some(iso())).unwrap();
         // Brute force over all pairs: the same directed pairs.
         let mut brute = Vec::new();
@@ -572,7 +572,7 @@ mod tests {
             ..GeometrySpec::default()
         };
         for g in [GeometrySpec::default(), block] {
-            let lat = Lattice::build(&g);
+            let lat = Lattice::build(&crate::config::resolve_geometry(g.clone()));
             let build = |per_node| {
                 let mut classify = layered;
                 BondSet::build_runs(
@@ -599,7 +599,7 @@ mod tests {
     #[test]
     fn slabs_of_one_colour_write_disjoint_nodes() {
         // The paper plate (81 rows in y, reach 3 spacings): slabs of 3 j-values, two colours.
-        let lat = Lattice::build(&GeometrySpec::default());
+        let lat = Lattice::build(&crate::config::resolve_geometry(GeometrySpec::default()));
         let b = BondSet::build(&lat, 0.0015, PartialVolume::None, |_, _| Some(iso())).unwrap();
         assert_eq!(b.groups.len(), 27);
         assert_eq!(b.colours.len(), 2);
@@ -629,7 +629,7 @@ mod tests {
             periodic: [true, true, false],
             ..GeometrySpec::default()
         };
-        let lat = Lattice::build(&g);
+        let lat = Lattice::build(&crate::config::resolve_geometry(g.clone()));
         let b = BondSet::build(&lat, 0.0015, PartialVolume::None, |_, _| Some(iso())).unwrap();
         // The last slab's bonds wrap to j = 0: it cannot share a colour with the first.
         let (first, last) = (b.groups[0], *b.groups.last().unwrap());

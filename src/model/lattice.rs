@@ -93,7 +93,7 @@ impl Lattice {
             GeometryKind::Plate => {
                 let n_layers = (g.thickness_m / a).round() as usize;
                 let r_lat = g.radius_m / a;
-                let clamp_width_m = g.clamp_width_m.unwrap_or(g.horizon_m);
+                let clamp_width_m = g.clamp_width_m;
                 let r_free = (g.radius_m - clamp_width_m) / a;
                 let m = (r_lat + RADIUS_TOL).floor() as i32;
                 let mut rows_ijk = Vec::new();
@@ -316,7 +316,7 @@ mod tests {
     fn paper_plate_counts() {
         // docs/MODEL.md §1: 5,025 nodes per layer (Gauss circle count for radius 40), 30,150 nodes,
         // 4,392 clamped (6 × (5025 − 4293), 4293 lattice points with i² + j² ≤ 37²).
-        let lat = Lattice::build(&GeometrySpec::default());
+        let lat = Lattice::build(&crate::config::resolve_geometry(GeometrySpec::default()));
         assert_eq!(lat.len(), 30_150);
         assert_eq!(lat.n_layers, 6);
         assert_eq!(lat.clamped_count(), 4_392);
@@ -337,7 +337,7 @@ mod tests {
             periodic: [true, false, true],
             ..GeometrySpec::default()
         };
-        let lat = Lattice::build(&g);
+        let lat = Lattice::build(&crate::config::resolve_geometry(g.clone()));
         assert_eq!(lat.len(), 512);
         assert_eq!(lat.node_at(-1, 0, 0), lat.node_at(7, 0, 0));
         assert_eq!(lat.node_at(0, -1, 0), None);

@@ -308,7 +308,7 @@ impl Simulation {
             chi,
             step: 0,
             time: 0.0,
-            end_time: spec.run.end_time_s.unwrap_or(300e-6),
+            end_time: spec.run.end_time_s,
             damping_j: 0.0,
             damping_power_w: 0.0,
             broken_j: 0.0,

@@ -234,9 +234,7 @@ fn values_of(s: &Scenario) -> [String; 7] {
         FieldId::Damping => format_number(spec.model.damping_s),
         FieldId::Model => constitutive_name(spec.model.constitutive).to_string(),
         FieldId::Threshold => format_number(spec.output.damage_threshold),
-        FieldId::EndTime => {
-            format_number(spec.run.end_time_s.unwrap_or(0.0) * FieldId::EndTime.display_scale())
-        }
+        FieldId::EndTime => format_number(spec.run.end_time_s * FieldId::EndTime.display_scale()),
     })
 }
 
@@ -622,7 +620,7 @@ mod tests {
         f.nudge(true);
         assert_eq!(f.overrides(), ["run.end_time_s=3e-5"]);
         let s = f.scenario().unwrap();
-        assert!((s.spec.run.end_time_s.unwrap() - 30e-6).abs() < 1e-15);
+        assert!((s.spec.run.end_time_s - 30e-6).abs() < 1e-15);
     }
 
     #[test]

@@ -242,7 +242,7 @@ fn stable_dt(scenario: &config::Scenario) -> Result<f64, CliError> {
     static CACHE: std::sync::Mutex<BTreeMap<String, f64>> = std::sync::Mutex::new(BTreeMap::new());
     let mut key = scenario.clone();
     key.spec.projectile.velocity_m_s = 0.0;
-    key.spec.run = config::RunSpec::default();
+    key.spec.run = config::RunSpec::default().with_end_time(0.0);
     let key = ballistic::digest(&key)?;
     if let Some(&dt) = CACHE
         .lock()
@@ -278,7 +278,7 @@ fn stable(mut scenario: config::Scenario) -> Result<config::Scenario, CliError> 
 
 /// Run length of a case (s).
 fn end_time(s: &config::Scenario) -> f64 {
-    s.spec.run.end_time_s.unwrap_or(0.0)
+    s.spec.run.end_time_s
 }
 
 /// The point a case is read from under `reading`: the case itself when it is to be read at its end,
@@ -304,10 +304,10 @@ fn plan(
         return Ok(full);
     }
     let mut cut = scenario;
-    cut.spec.run.end_time_s = Some(match reading {
+    cut.spec.run.end_time_s = match reading {
         Reading::Time(t) => t,
         _ => step as f64 * dt,
-    });
+    };
     store.point(label, cut)
 }
 

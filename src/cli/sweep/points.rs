@@ -36,9 +36,9 @@ impl Point {
     /// (`run.dt_s = "auto"`).
     pub(super) fn total_steps(&self) -> u64 {
         let run = &self.scenario.spec.run;
-        run.dt_s.seconds().map_or(0, |dt| {
-            crate::sim::total_steps(run.end_time_s.unwrap_or(0.0), dt)
-        })
+        run.dt_s
+            .seconds()
+            .map_or(0, |dt| crate::sim::total_steps(run.end_time_s, dt))
     }
 }
 
