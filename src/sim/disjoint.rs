@@ -1,9 +1,11 @@
 //! Handing out disjoint mutable sub-slices of one array to parallel tasks without allocating.
 //!
-//! The time loop splits every per-node and per-bond array into the ranges of the bond set's groups,
-//! which are contiguous, increasing and non-overlapping by construction (`model::bonds::Group`). Building
-//! `Vec`s of `&mut` slices every step would allocate in the hot loop, so this wrapper keeps the raw
-//! pointer and hands out a range once per task.
+//! The force pass's tasks (`sim::schedule`) write ranges of the per-node and per-bond arrays that
+//! `split_at_mut` cannot hand out: a slab's write range (its nodes and its bonds' neighbours,
+//! `model::bonds::Group::writes`) overlaps the write ranges of slabs of other colours, and which
+//! ranges are live at once is decided by the task graph at run time. This wrapper keeps the raw
+//! pointer and hands out a range per task; the schedule keeps overlapping ranges from being live
+//! together. (Work on the slabs' own, disjoint node ranges splits safely: `sim::slabs`.)
 
 use std::marker::PhantomData;
 
@@ -34,8 +36,10 @@ impl<'a, T> Disjoint<'a, T> {
     /// The sub-slice `start..end`.
     ///
     /// # Safety
-    /// No two live results of `range` on the same wrapper may overlap. The simulation only calls it with
-    /// the ranges of distinct groups of one `BondSet`, which never overlap.
+    /// No two live results of `range` on the same wrapper may overlap. The write ranges of slabs of
+    /// different colours do overlap: the force pass takes one only inside a task that `sim::schedule`
+    /// starts after every task holding an overlapping range has ended (slabs of one colour write
+    /// disjoint ranges, `BondSet::build`).
     #[allow(clippy::mut_from_ref)]
     pub unsafe fn range(&self, start: usize, end: usize) -> &'a mut [T] {
         assert!(start <= end && end <= self.len, "range out of bounds");

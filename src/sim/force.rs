@@ -14,6 +14,7 @@
 //! pass that runs only when one broke (every other bond would add 0 to them). Runs along x whose ends
 //! overlap (a few stencils) book them in their loop.
 
+use super::isa;
 use crate::model::bonds::{BondSet, Group};
 
 /// Read-only inputs of one slab's force evaluation.
@@ -54,38 +55,16 @@ pub struct BondOutputs<'a> {
     pub broken_energy: &'a mut [f64],
 }
 
-/// Evaluate all bonds of `group`: forces, breaks, minimum stretches, damping power and broken-bond
-/// energy. Returns the number of bonds that broke (each counted once).
-pub fn bond_forces(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { bond_forces_avx512(input, group, out) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { bond_forces_avx2(input, group, out) };
-        }
-    }
-    bond_forces_generic::<0>(input, group, out)
+isa::dispatch! {
+    /// Evaluate all bonds of `group`: forces, breaks, minimum stretches, damping power and broken-bond
+    /// energy, with the widest instructions the CPU has (`sim::isa`). Returns the number of bonds that
+    /// broke (each counted once).
+    pub fn bond_forces(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 => bond_forces_isa
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
-unsafe fn bond_forces_avx512(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
-    bond_forces_generic::<2>(input, group, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn bond_forces_avx2(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
-    bond_forces_generic::<1>(input, group, out)
-}
-
-/// `ISA`: 2 AVX-512, 1 AVX2, 0 portable (the instruction set the CPU was found to have).
+/// `ISA`: the instruction set the CPU was found to have (`sim::isa`).
 #[inline(always)]
-fn bond_forces_generic<const ISA: u8>(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
+fn bond_forces_isa<const ISA: u8>(input: &BondInputs, group: &Group, out: BondOutputs) -> u64 {
     if input.chi != 0.0 {
         kernel::<true, ISA>(input, group, out)
     } else {
@@ -165,43 +144,22 @@ fn kernel<const RATE: bool, const ISA: u8>(
             let [azi, azj] = split_ends(fz, li, lj, n);
             let [smi, smj] = split_ends(min_stretch, li, lj, n);
             let [ci, cj] = split_ends(intact_count, li, lj, n);
-            let args = (
-                &coefs,
-                (
+            let slices = RunSlices {
+                x: (
                     ends.x[0], ends.x[1], ends.x[2], ends.y[0], ends.y[1], ends.y[2],
                 ),
-                (
+                v: (
                     ends.vx[0], ends.vx[1], ends.vx[2], ends.vy[0], ends.vy[1], ends.vy[2],
                 ),
-                (ends.beta[0], ends.beta[1]),
-            );
-            let (pw, eb) = (
-                &mut damping_power[li..li + n],
-                &mut broken_energy[li..li + n],
-            );
-            let ok = &mut intact[b..b + n];
-            broken += match ISA {
-                #[cfg(target_arch = "x86_64")]
-                // SAFETY: ISA 2 is only chosen after detecting AVX-512 (`bond_forces`).
-                2 => unsafe {
-                    disjoint_avx512::<RATE>(
-                        args.0, args.1, args.2, args.3, axi, ayi, azi, axj, ayj, azj, smi, smj, ci,
-                        cj, pw, eb, ok,
-                    )
-                },
-                #[cfg(target_arch = "x86_64")]
-                // SAFETY: ISA 1 is only chosen after detecting AVX2 (`bond_forces`).
-                1 => unsafe {
-                    disjoint_avx2::<RATE>(
-                        args.0, args.1, args.2, args.3, axi, ayi, azi, axj, ayj, azj, smi, smj, ci,
-                        cj, pw, eb, ok,
-                    )
-                },
-                _ => disjoint_plain::<RATE>(
-                    args.0, args.1, args.2, args.3, axi, ayi, azi, axj, ayj, azj, smi, smj, ci, cj,
-                    pw, eb, ok,
-                ),
+                beta: (ends.beta[0], ends.beta[1]),
+                force: [[axi, ayi, azi], [axj, ayj, azj]],
+                min_stretch: [smi, smj],
+                intact_count: [ci, cj],
+                power: &mut damping_power[li..li + n],
+                energy: &mut broken_energy[li..li + n],
+                intact: &mut intact[b..b + n],
             };
+            broken += disjoint_run::<RATE, ISA>(&coefs, slices);
             continue;
         }
         broken += pair_run::<RATE>(
@@ -342,30 +300,44 @@ fn pair_of<const RATE: bool>(
     }
 }
 
+/// The slices of one run whose node and neighbour ranges are disjoint, `n` entries each (the
+/// velocities empty for PMB): what its bonds read and, per end, what they write.
+struct RunSlices<'a> {
+    /// Positions x, y, z of the first ends, then of the second ends.
+    x: Six<'a>,
+    /// Velocities likewise (for the rate term, Eq. 9).
+    v: Six<'a>,
+    /// β of the first and of the second ends.
+    beta: (&'a [f64], &'a [f64]),
+    /// Force density x, y, z of the first ends, then of the second ends.
+    force: [[&'a mut [f64]; 3]; 2],
+    /// Minimum stretch of the first and of the second ends.
+    min_stretch: [&'a mut [f64]; 2],
+    /// Intact directed bonds of the first and of the second ends.
+    intact_count: [&'a mut [u32]; 2],
+    /// Damping power, booked to the first ends.
+    power: &'a mut [f64],
+    /// Broken-bond energy, booked to the first ends.
+    energy: &'a mut [f64],
+    /// The bonds' intact flags.
+    intact: &'a mut [u8],
+}
+
 /// A run whose node and neighbour ranges are disjoint: both ends updated in the same pass, without
-/// scratch. Every written slice is a separate `&mut` parameter of a function that is not inlined, so
-/// that the compiler knows they do not alias and vectorises without run-time overlap checks.
+/// scratch (`disjoint_run` calls it through an out-of-line copy per instruction set).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pair_run_disjoint<const RATE: bool>(
-    k: &RunCoefs,
-    (xi, yi, zi, xj, yj, zj): Six,
-    (vxi, vyi, vzi, vxj, vyj, vzj): Six,
-    (bi, bj): (&[f64], &[f64]),
-    axi: &mut [f64],
-    ayi: &mut [f64],
-    azi: &mut [f64],
-    axj: &mut [f64],
-    ayj: &mut [f64],
-    azj: &mut [f64],
-    smi: &mut [f64],
-    smj: &mut [f64],
-    ci: &mut [u32],
-    cj: &mut [u32],
-    pw: &mut [f64],
-    eb: &mut [f64],
-    ok: &mut [u8],
-) -> u64 {
+fn pair_run_disjoint<const RATE: bool>(k: &RunCoefs, s: RunSlices) -> u64 {
+    let RunSlices {
+        x: (xi, yi, zi, xj, yj, zj),
+        v: (vxi, vyi, vzi, vxj, vyj, vzj),
+        beta: (bi, bj),
+        force: [[axi, ayi, azi], [axj, ayj, azj]],
+        min_stretch: [smi, smj],
+        intact_count: [ci, cj],
+        power: pw,
+        energy: eb,
+        intact: ok,
+    } = s;
     let n = ok.len();
     let (xi, yi, zi, xj, yj, zj) = (&xi[..n], &yi[..n], &zi[..n], &xj[..n], &yj[..n], &zj[..n]);
     let (bi, bj) = (&bi[..n], &bj[..n]);
@@ -432,68 +404,86 @@ type Six<'a> = (
     &'a [f64],
 );
 
-/// Out-of-line instances of `pair_run_disjoint` per instruction set (out of line keeps `noalias` on the
-/// slice parameters).
-macro_rules! disjoint_variant {
-    ($name:ident, $($feature:tt)*) => {
-        $($feature)*
-        #[inline(never)]
-        #[allow(clippy::too_many_arguments)]
-        unsafe fn $name<const RATE: bool>(
-            k: &RunCoefs,
-            x: Six,
-            v: Six,
-            b: (&[f64], &[f64]),
-            axi: &mut [f64],
-            ayi: &mut [f64],
-            azi: &mut [f64],
-            axj: &mut [f64],
-            ayj: &mut [f64],
-            azj: &mut [f64],
-            smi: &mut [f64],
-            smj: &mut [f64],
-            ci: &mut [u32],
-            cj: &mut [u32],
-            pw: &mut [f64],
-            eb: &mut [f64],
-            ok: &mut [u8],
-        ) -> u64 {
-            pair_run_disjoint::<RATE>(
-                k, x, v, b, axi, ayi, azi, axj, ayj, azj, smi, smj, ci, cj, pw, eb, ok,
-            )
+/// Out-of-line copies of `pair_run_disjoint` per instruction set, each slice of [`RunSlices`] its
+/// own parameter: a `&mut` parameter of a function that is not inlined is what tells the compiler
+/// that the written slices do not alias one another (fields of a struct carry no such promise), so
+/// that it vectorises the loop without run-time overlap checks. `disjoint_run` chooses the copy.
+macro_rules! disjoint_copies {
+    ($($(#[$feature:meta])* $name:ident;)*) => {
+        $(
+            $(#[$feature])*
+            #[inline(never)]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn $name<const RATE: bool>(
+                k: &RunCoefs,
+                x: Six,
+                v: Six,
+                beta: (&[f64], &[f64]),
+                [axi, ayi, azi]: [&mut [f64]; 3],
+                [axj, ayj, azj]: [&mut [f64]; 3],
+                smi: &mut [f64],
+                smj: &mut [f64],
+                ci: &mut [u32],
+                cj: &mut [u32],
+                power: &mut [f64],
+                energy: &mut [f64],
+                intact: &mut [u8],
+            ) -> u64 {
+                let s = RunSlices {
+                    x,
+                    v,
+                    beta,
+                    force: [[axi, ayi, azi], [axj, ayj, azj]],
+                    min_stretch: [smi, smj],
+                    intact_count: [ci, cj],
+                    power,
+                    energy,
+                    intact,
+                };
+                pair_run_disjoint::<RATE>(k, s)
+            }
+        )*
+        /// The run through the copy of `pair_run_disjoint` for instruction set `ISA` (`sim::isa`).
+        #[inline(always)]
+        fn disjoint_run<const RATE: bool, const ISA: u8>(k: &RunCoefs, s: RunSlices) -> u64 {
+            let RunSlices {
+                x,
+                v,
+                beta,
+                force: [fi, fj],
+                min_stretch: [smi, smj],
+                intact_count: [ci, cj],
+                power,
+                energy,
+                intact,
+            } = s;
+            macro_rules! call {
+                ($copy:ident) => {
+                    $copy::<RATE>(k, x, v, beta, fi, fj, smi, smj, ci, cj, power, energy, intact)
+                };
+            }
+            match ISA {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: ISA 2 is only chosen after detecting AVX-512 (`isa::detected`).
+                isa::AVX512 => unsafe { call!(disjoint_avx512) },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: ISA 1 is only chosen after detecting AVX2 (`isa::detected`).
+                isa::AVX2 => unsafe { call!(disjoint_avx2) },
+                // SAFETY: the portable copy enables no target feature: nothing to uphold.
+                _ => unsafe { call!(disjoint_portable) },
+            }
         }
     };
 }
 #[cfg(target_arch = "x86_64")]
-disjoint_variant!(disjoint_avx512, #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]);
-#[cfg(target_arch = "x86_64")]
-disjoint_variant!(disjoint_avx2, #[target_feature(enable = "avx2")]);
-
-/// The portable instance of `pair_run_disjoint` (no unsafe: no target features).
-#[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn disjoint_plain<const RATE: bool>(
-    k: &RunCoefs,
-    x: Six,
-    v: Six,
-    b: (&[f64], &[f64]),
-    axi: &mut [f64],
-    ayi: &mut [f64],
-    azi: &mut [f64],
-    axj: &mut [f64],
-    ayj: &mut [f64],
-    azj: &mut [f64],
-    smi: &mut [f64],
-    smj: &mut [f64],
-    ci: &mut [u32],
-    cj: &mut [u32],
-    pw: &mut [f64],
-    eb: &mut [f64],
-    ok: &mut [u8],
-) -> u64 {
-    pair_run_disjoint::<RATE>(
-        k, x, v, b, axi, ayi, azi, axj, ayj, azj, smi, smj, ci, cj, pw, eb, ok,
-    )
+disjoint_copies! {
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")] disjoint_avx512;
+    #[target_feature(enable = "avx2")] disjoint_avx2;
+    disjoint_portable;
+}
+#[cfg(not(target_arch = "x86_64"))]
+disjoint_copies! {
+    disjoint_portable;
 }
 
 /// The disjoint sub-slices `li..li + n` and `lj..lj + n` of `a`, in that order.

@@ -4,10 +4,12 @@
 pub mod contact;
 mod disjoint;
 pub mod force;
+pub(crate) mod isa;
 pub mod observe;
 pub mod projectile;
 pub mod resume;
 mod schedule;
+mod slabs;
 pub mod stability;
 pub mod state;
 
@@ -16,7 +18,6 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use rayon::prelude::*;
 
 use crate::config::{Constitutive, ContactLaw, GeometryKind, Scenario};
 use crate::model::{Body, ModelError};
@@ -123,6 +124,29 @@ pub struct PhaseTimes {
     pub projectile_s: f64,
     /// The velocity-Verlet updates (s).
     pub integration_s: f64,
+}
+
+/// Wall time since the last booking, for [`PhaseTimes`].
+struct PhaseClock(Instant);
+
+impl PhaseClock {
+    fn start() -> PhaseClock {
+        PhaseClock(Instant::now())
+    }
+
+    /// Add the time since the last booking (or skip) to `phase`; returns it (s).
+    fn book(&mut self, phase: &mut f64) -> f64 {
+        let now = Instant::now();
+        let s = (now - self.0).as_secs_f64();
+        *phase += s;
+        self.0 = now;
+        s
+    }
+
+    /// Start anew without booking (a stage that books its own time).
+    fn skip(&mut self) {
+        self.0 = Instant::now();
+    }
 }
 
 /// A running simulation of one scenario.
@@ -439,32 +463,48 @@ impl Simulation {
         }
     }
 
+    /// One velocity-Verlet step (Eq. 13) as its stages, each booked to its phase of
+    /// [`PhaseTimes`] by the clock (the force pass books its own).
     fn step_inner(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         if self.step == 0 {
             self.compute_forces(None, false);
         }
-        let t0 = Instant::now();
+        let mut clock = PhaseClock::start();
+        // 1. Half kick and drift of the nodes and the sphere, the kinematic contact's projection; the
+        //    per-node outputs are zeroed for the coming force pass.
         self.kick_drift(dt);
-        if self.partials.iter().any(|p| p.non_finite) {
-            return Err(self.non_finite());
-        }
-        let t1 = Instant::now();
+        clock.book(&mut self.phases.integration_s);
+        self.check_finite()?;
+        // 2. The short-range contact candidates, rebuilt when a node drifted far enough.
         self.maybe_rebuild_neighbours();
-        let t2 = Instant::now();
-        // The nodes' closing half kick is part of the force pass (each slab once its forces are final).
+        let rebuild = clock.book(&mut self.phases.contact_s);
+        self.phases.contact_rebuild_s += rebuild;
+        // 3. Forces, with the nodes' closing half kick (each slab once its forces are final).
         self.compute_forces(Some(dt), true);
         // Midpoint rule: the power was evaluated with the half-step velocities [D7].
         self.damping_j += self.damping_power_w * dt;
-        let t3 = Instant::now();
+        clock.skip();
+        // 4. The sphere's closing half kick.
         self.kick_sphere(dt);
-        let t4 = Instant::now();
-        self.phases.integration_s += ((t1 - t0) + (t4 - t3)).as_secs_f64();
-        self.phases.contact_s += (t2 - t1).as_secs_f64();
-        self.phases.contact_rebuild_s += (t2 - t1).as_secs_f64();
-        if self.partials.iter().any(|p| p.non_finite) {
-            return Err(self.non_finite());
+        clock.book(&mut self.phases.integration_s);
+        self.check_finite()?;
+        // 5. The clock, the contact history and the optional early stop.
+        self.end_step(dt);
+        Ok(())
+    }
+
+    /// `Err(NonFinite)` when a slab found a non-finite position or velocity in this step.
+    fn check_finite(&self) -> Result<(), SimError> {
+        match self.partials.iter().any(|p| p.non_finite) {
+            true => Err(self.non_finite()),
+            false => Ok(()),
         }
+    }
+
+    /// Count the step, note contact, and stop early once the projectile has been out of contact and
+    /// no bond has broken for [`EARLY_STOP_QUIET_S`] (docs/MODEL.md §8) when the run asks for it.
+    fn end_step(&mut self, dt: f64) {
         self.step += 1;
         self.time = self.step as f64 * dt;
         if let Some(s) = &self.sphere {
@@ -483,7 +523,6 @@ impl Simulation {
         {
             self.stopped_early = true;
         }
-        Ok(())
     }
 
     fn non_finite(&self) -> SimError {
@@ -518,74 +557,57 @@ impl Simulation {
         let node_mass = rho * self.body.node_volume_m3;
         let body = &self.body;
         let st = &mut self.state;
-        let [p0, p1, p2] = &mut st.pos;
-        let [v0, v1, v2] = &mut st.vel;
-        let (p0, p1, p2) = (Disjoint::new(p0), Disjoint::new(p1), Disjoint::new(p2));
-        let (v0, v1, v2) = (Disjoint::new(v0), Disjoint::new(v1), Disjoint::new(v2));
-        let outputs = NodeOutputs::of(
-            &mut st.force,
-            &mut st.beta_next,
-            &mut st.damping_power,
-            &mut st.broken_energy,
-        );
         let neighbours = self.contact.as_ref().map(|c| &c.1);
-        body.bonds
-            .groups
-            .par_iter()
-            .zip(self.partials.par_iter_mut())
-            .for_each(|(g, part)| {
-                let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-                // SAFETY: group node ranges are disjoint.
-                let (px, py, pz, vx, vy, vz) = unsafe {
-                    (
-                        p0.range(n0, n1),
-                        p1.range(n0, n1),
-                        p2.range(n0, n1),
-                        v0.range(n0, n1),
-                        v1.range(n0, n1),
-                        v2.range(n0, n1),
-                    )
-                };
-                // SAFETY: as above, the group's own node range of each output array.
-                let force = unsafe { outputs.force(n0, n1) };
-                let mut bad = false;
-                let mut momentum = [0.0; 3];
-                for t in 0..n1 - n0 {
-                    let i = n0 + t;
-                    if body.lattice.clamped[i] {
-                        continue;
-                    }
-                    let old = [px[t], py[t], pz[t]];
-                    vx[t] += half * force[0][t] / rho;
-                    vy[t] += half * force[1][t] / rho;
-                    vz[t] += half * force[2][t] / rho;
-                    px[t] += dt * vx[t];
-                    py[t] += dt * vy[t];
-                    pz[t] += dt * vz[t];
-                    if let Some(s) = &kinematic {
-                        if let Some(q) = s.project_out([px[t], py[t], pz[t]]) {
-                            let vnew = [
-                                (q[0] - old[0]) / dt,
-                                (q[1] - old[1]) / dt,
-                                (q[2] - old[2]) / dt,
-                            ];
-                            momentum[0] += node_mass * (vnew[0] - vx[t]);
-                            momentum[1] += node_mass * (vnew[1] - vy[t]);
-                            momentum[2] += node_mass * (vnew[2] - vz[t]);
-                            (px[t], py[t], pz[t]) = (q[0], q[1], q[2]);
-                            (vx[t], vy[t], vz[t]) = (vnew[0], vnew[1], vnew[2]);
-                        }
-                    }
-                    bad |= !(px[t].is_finite() & py[t].is_finite() & pz[t].is_finite());
+        let arrays = (
+            (as_slices(&mut st.pos), as_slices(&mut st.vel)),
+            NodeOutputs::of(
+                &mut st.force,
+                &mut st.beta_next,
+                &mut st.damping_power,
+                &mut st.broken_energy,
+            ),
+        );
+        let groups = &body.bonds.groups;
+        slabs::for_each(groups, 0, arrays, &mut self.partials, &|g, arrays, part| {
+            let (([px, py, pz], [vx, vy, vz]), out) = arrays;
+            let n0 = g.nodes.0 as usize;
+            let force = &out.force;
+            let mut bad = false;
+            let mut momentum = [0.0; 3];
+            for t in 0..px.len() {
+                let i = n0 + t;
+                if body.lattice.clamped[i] {
+                    continue;
                 }
-                part.non_finite = bad;
-                part.momentum_to_nodes = momentum;
-                part.max_drift_sq =
-                    neighbours.map_or(0.0, |l| l.max_drift_sq([&*px, &*py, &*pz], n0));
-                // The forces are used; the coming evaluation starts from zero outputs.
-                // SAFETY: as above.
-                unsafe { outputs.clear(n0, n1, force) };
-            });
+                let old = [px[t], py[t], pz[t]];
+                vx[t] += half * force[0][t] / rho;
+                vy[t] += half * force[1][t] / rho;
+                vz[t] += half * force[2][t] / rho;
+                px[t] += dt * vx[t];
+                py[t] += dt * vy[t];
+                pz[t] += dt * vz[t];
+                if let Some(s) = &kinematic {
+                    if let Some(q) = s.project_out([px[t], py[t], pz[t]]) {
+                        let vnew = [
+                            (q[0] - old[0]) / dt,
+                            (q[1] - old[1]) / dt,
+                            (q[2] - old[2]) / dt,
+                        ];
+                        momentum[0] += node_mass * (vnew[0] - vx[t]);
+                        momentum[1] += node_mass * (vnew[1] - vy[t]);
+                        momentum[2] += node_mass * (vnew[2] - vz[t]);
+                        (px[t], py[t], pz[t]) = (q[0], q[1], q[2]);
+                        (vx[t], vy[t], vz[t]) = (vnew[0], vnew[1], vnew[2]);
+                    }
+                }
+                bad |= !(px[t].is_finite() & py[t].is_finite() & pz[t].is_finite());
+            }
+            part.non_finite = bad;
+            part.momentum_to_nodes = momentum;
+            part.max_drift_sq = neighbours.map_or(0.0, |l| l.max_drift_sq([&*px, &*py, &*pz], n0));
+            // The forces are used; the coming evaluation starts from zero outputs.
+            out.clear();
+        });
         if let Some(s) = self
             .sphere
             .as_mut()
@@ -672,11 +694,15 @@ impl Simulation {
             &mut st.damping_power,
             &mut st.broken_energy,
         );
-        self.body.bonds.groups.par_iter().for_each(|g| {
-            let (n0, n1) = (g.nodes.0 as usize, g.nodes.1 as usize);
-            // SAFETY: the node ranges of distinct groups are disjoint.
-            unsafe { outputs.clear(n0, n1, outputs.force(n0, n1)) };
-        });
+        // One zero-sized part per slab: nothing to gather.
+        let mut parts = vec![(); self.body.bonds.groups.len()];
+        slabs::for_each(
+            &self.body.bonds.groups,
+            0,
+            outputs,
+            &mut parts,
+            &|_, out, _| out.clear(),
+        );
     }
 
     /// The tasks of the force pass on the current pool (see [`Simulation::compute_forces`]).
@@ -701,7 +727,8 @@ impl Simulation {
                 &mut st.beta_next,
                 &mut st.damping_power,
                 &mut st.broken_energy,
-            ),
+            )
+            .disjoint(),
             vel: [Disjoint::new(v0), Disjoint::new(v1), Disjoint::new(v2)],
             intact: Disjoint::new(&mut st.intact),
             intact_count: Disjoint::new(&mut st.intact_count),
@@ -810,31 +837,76 @@ impl Simulation {
     }
 }
 
-/// The per-node outputs of a force evaluation, handed out per slab: forces, the next β, damping power
-/// and broken-bond energy.
-struct NodeOutputs<'a> {
-    force: [Disjoint<'a, f64>; 3],
-    beta_next: Disjoint<'a, f64>,
-    power: Disjoint<'a, f64>,
-    broken: Disjoint<'a, f64>,
+/// The per-node outputs of a force evaluation: forces, the next β, damping power and broken-bond
+/// energy, as slices (`slabs::Split` cuts them per slab) or, for the force pass, as [`Disjoint`]s.
+struct NodeOutputs<S> {
+    force: [S; 3],
+    beta_next: S,
+    power: S,
+    broken: S,
 }
 
-impl<'a> NodeOutputs<'a> {
+impl<'a> NodeOutputs<&'a mut [f64]> {
     /// The state's output arrays (the fields, so that the caller may hold others).
     fn of(
-        [f0, f1, f2]: &'a mut [Vec<f64>; 3],
+        force: &'a mut [Vec<f64>; 3],
         beta_next: &'a mut [f64],
         power: &'a mut [f64],
         broken: &'a mut [f64],
-    ) -> NodeOutputs<'a> {
+    ) -> Self {
         NodeOutputs {
-            force: [Disjoint::new(f0), Disjoint::new(f1), Disjoint::new(f2)],
-            beta_next: Disjoint::new(beta_next),
-            power: Disjoint::new(power),
-            broken: Disjoint::new(broken),
+            force: as_slices(force),
+            beta_next,
+            power,
+            broken,
         }
     }
 
+    /// Zero the forces, damping power and broken-bond energy, and set the next β to +∞.
+    fn clear(self) {
+        for f in self.force {
+            f.fill(0.0);
+        }
+        self.power.fill(0.0);
+        self.broken.fill(0.0);
+        self.beta_next.fill(f64::INFINITY);
+    }
+
+    /// The same arrays, for tasks that each take their own ranges.
+    fn disjoint(self) -> NodeOutputs<Disjoint<'a, f64>> {
+        NodeOutputs {
+            force: self.force.map(Disjoint::new),
+            beta_next: Disjoint::new(self.beta_next),
+            power: Disjoint::new(self.power),
+            broken: Disjoint::new(self.broken),
+        }
+    }
+}
+
+impl<'a> slabs::Split for NodeOutputs<&'a mut [f64]> {
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (f0, f1) = self.force.split_at(mid);
+        let (b0, b1) = self.beta_next.split_at_mut(mid);
+        let (p0, p1) = self.power.split_at_mut(mid);
+        let (e0, e1) = self.broken.split_at_mut(mid);
+        (
+            NodeOutputs {
+                force: f0,
+                beta_next: b0,
+                power: p0,
+                broken: e0,
+            },
+            NodeOutputs {
+                force: f1,
+                beta_next: b1,
+                power: p1,
+                broken: e1,
+            },
+        )
+    }
+}
+
+impl<'a> NodeOutputs<Disjoint<'a, f64>> {
     /// The force densities of nodes `n0..n1`, one slice per component.
     ///
     /// # Safety
@@ -844,22 +916,11 @@ impl<'a> NodeOutputs<'a> {
         // SAFETY: the caller's contract.
         unsafe { [f0.range(n0, n1), f1.range(n0, n1), f2.range(n0, n1)] }
     }
+}
 
-    /// Zero the outputs of nodes `n0..n1` (`force` is their force range) and set their next β to +∞.
-    ///
-    /// # Safety
-    /// As [`NodeOutputs::force`].
-    unsafe fn clear(&self, n0: usize, n1: usize, force: [&mut [f64]; 3]) {
-        for f in force {
-            f.fill(0.0);
-        }
-        // SAFETY: the caller's contract, one range per array.
-        unsafe {
-            self.power.range(n0, n1).fill(0.0);
-            self.broken.range(n0, n1).fill(0.0);
-            self.beta_next.range(n0, n1).fill(f64::INFINITY);
-        }
-    }
+/// The three components of a per-node vector field as slices.
+fn as_slices([a, b, c]: &mut [Vec<f64>; 3]) -> [&mut [f64]; 3] {
+    [a, b, c]
 }
 
 /// What the tasks of one force pass read, and the arrays they write, each task its own ranges.
@@ -873,7 +934,7 @@ struct ForcePass<'a> {
     penalty: Option<&'a Sphere>,
     /// Δt of the closing half kick, `None` for an evaluation without one.
     kick: Option<f64>,
-    out: NodeOutputs<'a>,
+    out: NodeOutputs<Disjoint<'a, f64>>,
     vel: [Disjoint<'a, f64>; 3],
     intact: Disjoint<'a, u8>,
     intact_count: Disjoint<'a, u32>,

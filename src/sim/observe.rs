@@ -45,39 +45,17 @@ pub fn strain_energy(sim: &Simulation) -> f64 {
     per_group.iter().sum()
 }
 
-/// acc += ½ c ν s² ‖ξ‖ V² of one group's intact bonds, per first node (acc indexed from the group's
-/// first node), with the widest vector instructions the CPU has, chosen once per group at run time as
-/// the bond kernel does (`sim::force::bond_forces`): only IEEE add/mul/sub/sqrt, so every path gives
-/// the same bits.
-fn group_strain(sim: &Simulation, g: &Group, acc: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { group_strain_avx512(sim, g, acc) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports the enabled features (checked just above).
-            return unsafe { group_strain_avx2(sim, g, acc) };
-        }
-    }
-    group_strain_plain(sim, g, acc);
+super::isa::dispatch! {
+    /// acc += ½ c ν s² ‖ξ‖ V² of one group's intact bonds, per first node (acc indexed from the
+    /// group's first node), with the widest vector instructions the CPU has (`sim::isa`, the bond
+    /// kernel's choice).
+    fn group_strain(sim: &Simulation, g: &Group, acc: &mut [f64]) -> () => group_strain_isa
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2")]
-unsafe fn group_strain_avx512(sim: &Simulation, g: &Group, acc: &mut [f64]) {
-    group_strain_plain(sim, g, acc);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn group_strain_avx2(sim: &Simulation, g: &Group, acc: &mut [f64]) {
-    group_strain_plain(sim, g, acc);
-}
-
+/// `group_strain` for instruction set `ISA` (the loop is the same; the copy it is inlined into
+/// decides the instructions).
 #[inline(always)]
-fn group_strain_plain(sim: &Simulation, g: &Group, acc: &mut [f64]) {
+fn group_strain_isa<const ISA: u8>(sim: &Simulation, g: &Group, acc: &mut [f64]) {
     let b = &sim.body.bonds;
     let st = &sim.state;
     let v = sim.body.node_volume_m3;
