@@ -151,13 +151,13 @@ impl Summary {
             projectile: ProjectileSummary {
                 v0_m_s: v0,
                 // `+ 0.0` turns the −0 of a ball at rest into 0.
-                v_final_m_s: -last.projectile.vz_m_s + 0.0,
+                v_final_m_s: last.projectile.velocity_down_m_s(),
                 max_force_n: sim.max_force_n(),
                 perforated: last.projectile.perforated,
                 rebounded: last.projectile.rebounded,
                 outcome: Some(End::of(
                     last.projectile.perforated,
-                    -last.projectile.vz_m_s + 0.0,
+                    last.projectile.velocity_down_m_s(),
                 )),
             },
             damage: last.damage,
@@ -258,47 +258,44 @@ pub fn write_summary(path: &Path, summary: &Summary) -> io::Result<()> {
     crate::atomic::write_atomic(path, &json)
 }
 
-/// Header of `timeseries.csv`.
-pub const TIMESERIES_HEADER: [&str; 14] = [
-    "t_s",
-    "projectile_z_m",
-    "projectile_vz_m_s",
-    "contact_force_n",
-    "broken_bond_fraction",
-    "top_area_mm2",
-    "bottom_area_mm2",
-    "edge_area_mm2",
-    "projectile_kinetic_j",
-    "plate_kinetic_j",
-    "strain_j",
-    "damping_j",
-    "broken_bonds_j",
-    "contact_j",
+/// The columns of `timeseries.csv`: each header and the [`Sample`] column it holds
+/// ([`crate::snapshot::SAMPLE_COLUMNS`]).
+const TIMESERIES: [(&str, &str); 14] = [
+    ("t_s", "t_s"),
+    ("projectile_z_m", "projectile.z_m"),
+    ("projectile_vz_m_s", "projectile.vz_m_s"),
+    ("contact_force_n", "projectile.contact_force_n"),
+    ("broken_bond_fraction", "damage.broken_bond_fraction"),
+    ("top_area_mm2", "damage.top_area_mm2"),
+    ("bottom_area_mm2", "damage.bottom_area_mm2"),
+    ("edge_area_mm2", "damage.edge_area_mm2"),
+    ("projectile_kinetic_j", "energy.projectile_kinetic"),
+    ("plate_kinetic_j", "energy.plate_kinetic"),
+    ("strain_j", "energy.strain"),
+    ("damping_j", "energy.damping"),
+    ("broken_bonds_j", "energy.broken_bonds"),
+    ("contact_j", "energy.contact"),
 ];
+
+/// Header of `timeseries.csv`.
+pub const TIMESERIES_HEADER: [&str; 14] = {
+    let mut names = [""; 14];
+    let mut i = 0;
+    while i < 14 {
+        names[i] = TIMESERIES[i].0;
+        i += 1;
+    }
+    names
+};
 
 /// Write `timeseries.csv` atomically.
 pub fn write_timeseries(path: &Path, history: &[Sample]) -> io::Result<()> {
     write_atomic_with(path, |w: &mut dyn Write| {
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record(TIMESERIES_HEADER)?;
+        let columns = TIMESERIES.map(|(_, name)| Sample::column(name).expect("a sample column"));
         for s in history {
-            let row = [
-                s.t_s,
-                s.projectile.z_m,
-                s.projectile.vz_m_s,
-                s.projectile.contact_force_n,
-                s.damage.broken_bond_fraction,
-                s.damage.top_area_mm2,
-                s.damage.bottom_area_mm2,
-                s.damage.edge_area_mm2,
-                s.energy.projectile_kinetic,
-                s.energy.plate_kinetic,
-                s.energy.strain,
-                s.energy.damping,
-                s.energy.broken_bonds,
-                s.energy.contact,
-            ];
-            csv.write_record(row.iter().map(|v| format!("{v:e}")))?;
+            csv.write_record(columns.iter().map(|c| format!("{:e}", (c.get)(s))))?;
         }
         csv.flush()?;
         Ok(())
@@ -366,4 +363,32 @@ pub fn ply_angles(sim: &Simulation) -> Vec<f64> {
         .iter()
         .map(|s| f64::from(s[1]).atan2(f64::from(s[0])).to_degrees().round())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_timeseries_column_reads_its_sample_field() {
+        // A sample whose every number is distinct (its column index + 1, flags aside), so that a
+        // column reading the wrong field shows.
+        let mut s = Sample::default();
+        for (k, c) in crate::snapshot::SAMPLE_COLUMNS.iter().enumerate() {
+            (c.set)(&mut s, (k + 1) as f64);
+        }
+        let column = |name: &str| (Sample::column(name).expect(name).get)(&s);
+        for (header, name) in TIMESERIES {
+            assert!(Sample::column(name).is_some(), "{header}: {name}");
+        }
+        assert_eq!(column("t_s"), s.t_s);
+        assert_eq!(column("projectile.vz_m_s"), s.projectile.vz_m_s);
+        assert_eq!(column("energy.contact"), s.energy.contact);
+        assert_eq!(column("damage.edge_area_mm2"), s.damage.edge_area_mm2);
+        let names: std::collections::HashSet<_> = crate::snapshot::SAMPLE_COLUMNS
+            .iter()
+            .map(|c| c.name)
+            .collect();
+        assert_eq!(names.len(), crate::snapshot::SAMPLE_COLUMNS.len());
+    }
 }

@@ -72,6 +72,14 @@ pub struct ProjectileSample {
     pub rebounded: bool,
 }
 
+impl ProjectileSample {
+    /// Velocity into the plate (m/s), the sign every table and panel shows: positive while the ball
+    /// moves down, negative after a rebound; never −0 (so that a ball at rest prints as 0).
+    pub fn velocity_down_m_s(&self) -> f64 {
+        -self.vz_m_s + 0.0
+    }
+}
+
 /// The energy budget of docs/MODEL.md §7, all in joules.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyBudget {
@@ -131,6 +139,87 @@ pub struct Sample {
     pub damage: DamageAreas,
     /// Energy budget (J).
     pub energy: EnergyBudget,
+}
+
+/// One number of a [`Sample`]: its dotted name, how to read it and how to set it (a flag as 0.0 or
+/// 1.0). [`SAMPLE_COLUMNS`] lists them all, once, for every file that stores samples column by column.
+#[derive(Clone, Copy)]
+pub struct SampleColumn {
+    /// Dotted name, e.g. `projectile.vz_m_s` (the field's path in the [`Sample`]).
+    pub name: &'static str,
+    /// The value in a sample.
+    pub get: fn(&Sample) -> f64,
+    /// Store a value read back (the inverse of `get`).
+    pub set: fn(&mut Sample, f64),
+}
+
+impl std::fmt::Debug for SampleColumn {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name)
+    }
+}
+
+macro_rules! column {
+    ($name:literal, $($field:ident).+) => {
+        SampleColumn {
+            name: $name,
+            get: |s| s.$($field).+,
+            set: |s, v| s.$($field).+ = v,
+        }
+    };
+}
+
+macro_rules! flag {
+    ($name:literal, $($field:ident).+) => {
+        SampleColumn {
+            name: $name,
+            get: |s| if s.$($field).+ { 1.0 } else { 0.0 },
+            set: |s, v| s.$($field).+ = v != 0.0,
+        }
+    };
+}
+
+/// Every number of a [`Sample`], in the order `frames.bin` stores them (docs/FRAMES.md).
+pub const SAMPLE_COLUMNS: [SampleColumn; 26] = [
+    column!("t_s", t_s),
+    column!("projectile.z_m", projectile.z_m),
+    column!("projectile.vz_m_s", projectile.vz_m_s),
+    column!("projectile.contact_force_n", projectile.contact_force_n),
+    flag!("projectile.in_contact", projectile.in_contact),
+    flag!("projectile.perforated", projectile.perforated),
+    flag!("projectile.rebounded", projectile.rebounded),
+    column!("damage.threshold", damage.threshold),
+    column!("damage.top_area_mm2", damage.top_area_mm2),
+    column!("damage.bottom_area_mm2", damage.bottom_area_mm2),
+    column!("damage.top_centre_area_mm2", damage.top_centre_area_mm2),
+    column!("damage.top_edge_area_mm2", damage.top_edge_area_mm2),
+    column!(
+        "damage.bottom_centre_area_mm2",
+        damage.bottom_centre_area_mm2
+    ),
+    column!("damage.bottom_edge_area_mm2", damage.bottom_edge_area_mm2),
+    column!("damage.edge_area_mm2", damage.edge_area_mm2),
+    column!("damage.top_damage_sum_mm2", damage.top_damage_sum_mm2),
+    column!("damage.bottom_damage_sum_mm2", damage.bottom_damage_sum_mm2),
+    column!("damage.broken_bond_fraction", damage.broken_bond_fraction),
+    column!(
+        "energy.projectile_kinetic_initial",
+        energy.projectile_kinetic_initial
+    ),
+    column!("energy.projectile_kinetic", energy.projectile_kinetic),
+    column!("energy.plate_kinetic", energy.plate_kinetic),
+    column!("energy.strain", energy.strain),
+    column!("energy.broken_bonds", energy.broken_bonds),
+    column!("energy.damping", energy.damping),
+    column!("energy.contact", energy.contact),
+    column!("energy.balance_error", energy.balance_error),
+];
+
+impl Sample {
+    /// The column of `name` ([`SAMPLE_COLUMNS`]), if there is one.
+    pub fn column(name: &str) -> Option<&'static SampleColumn> {
+        SAMPLE_COLUMNS.iter().find(|c| c.name == name)
+    }
 }
 
 /// Everything a viewer or exporter needs about one instant of one run.

@@ -39,7 +39,7 @@ use flate2::Compression;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::{observe, Simulation};
-use crate::snapshot::{DamageAreas, EnergyBudget, Grid, ProjectileSample, Sample, Snapshot};
+use crate::snapshot::{Grid, Sample, Snapshot};
 
 /// The file's name in a run folder.
 pub const FRAMES_FILE: &str = "frames.bin";
@@ -52,35 +52,17 @@ pub const VERSION: u32 = 1;
 /// Every this many frames (0, K, 2K, …) is stored without reference to the one before.
 pub const KEY_EVERY: usize = 16;
 
-/// The columns of a frame's sample, in file order (booleans as 0.0 / 1.0).
-pub const SAMPLE_COLUMNS: [&str; 26] = [
-    "t_s",
-    "projectile.z_m",
-    "projectile.vz_m_s",
-    "projectile.contact_force_n",
-    "projectile.in_contact",
-    "projectile.perforated",
-    "projectile.rebounded",
-    "damage.threshold",
-    "damage.top_area_mm2",
-    "damage.bottom_area_mm2",
-    "damage.top_centre_area_mm2",
-    "damage.top_edge_area_mm2",
-    "damage.bottom_centre_area_mm2",
-    "damage.bottom_edge_area_mm2",
-    "damage.edge_area_mm2",
-    "damage.top_damage_sum_mm2",
-    "damage.bottom_damage_sum_mm2",
-    "damage.broken_bond_fraction",
-    "energy.projectile_kinetic_initial",
-    "energy.projectile_kinetic",
-    "energy.plate_kinetic",
-    "energy.strain",
-    "energy.broken_bonds",
-    "energy.damping",
-    "energy.contact",
-    "energy.balance_error",
-];
+/// The columns of a frame's sample, in file order (booleans as 0.0 / 1.0): the names of
+/// [`crate::snapshot::SAMPLE_COLUMNS`].
+pub const SAMPLE_COLUMNS: [&str; 26] = {
+    let mut names = [""; 26];
+    let mut i = 0;
+    while i < 26 {
+        names[i] = crate::snapshot::SAMPLE_COLUMNS[i].name;
+        i += 1;
+    }
+    names
+};
 
 /// Bytes of one row of the frame table: step, time, finished, record offset and length; plus
 /// `8 × (delamination grids + sample columns)`.
@@ -92,7 +74,7 @@ pub enum FramesError {
     /// The file cannot be opened, read or written.
     #[error("{file}: {source}")]
     Io {
-        /// The file.
+        /// The frames file's path, for the message.
         file: String,
         /// The OS's error.
         source: std::io::Error,
@@ -100,7 +82,7 @@ pub enum FramesError {
     /// The file is not a frames file of this version, or it is damaged or incomplete.
     #[error("{file}: {reason}")]
     Format {
-        /// The file.
+        /// The frames file's path, for the message.
         file: String,
         /// What is wrong, for the user.
         reason: String,
@@ -415,76 +397,16 @@ fn compress(bytes: &[u8]) -> Vec<u8> {
 
 /// The 26 values of a sample in [`SAMPLE_COLUMNS`] order.
 fn sample_values(s: &Sample) -> [f64; 26] {
-    let p = &s.projectile;
-    let d = &s.damage;
-    let e = &s.energy;
-    let b = |x: bool| if x { 1.0 } else { 0.0 };
-    [
-        s.t_s,
-        p.z_m,
-        p.vz_m_s,
-        p.contact_force_n,
-        b(p.in_contact),
-        b(p.perforated),
-        b(p.rebounded),
-        d.threshold,
-        d.top_area_mm2,
-        d.bottom_area_mm2,
-        d.top_centre_area_mm2,
-        d.top_edge_area_mm2,
-        d.bottom_centre_area_mm2,
-        d.bottom_edge_area_mm2,
-        d.edge_area_mm2,
-        d.top_damage_sum_mm2,
-        d.bottom_damage_sum_mm2,
-        d.broken_bond_fraction,
-        e.projectile_kinetic_initial,
-        e.projectile_kinetic,
-        e.plate_kinetic,
-        e.strain,
-        e.broken_bonds,
-        e.damping,
-        e.contact,
-        e.balance_error,
-    ]
+    crate::snapshot::SAMPLE_COLUMNS.map(|c| (c.get)(s))
 }
 
 /// The inverse of [`sample_values`].
 fn sample_of(v: &[f64; 26]) -> Sample {
-    Sample {
-        t_s: v[0],
-        projectile: ProjectileSample {
-            z_m: v[1],
-            vz_m_s: v[2],
-            contact_force_n: v[3],
-            in_contact: v[4] != 0.0,
-            perforated: v[5] != 0.0,
-            rebounded: v[6] != 0.0,
-        },
-        damage: DamageAreas {
-            threshold: v[7],
-            top_area_mm2: v[8],
-            bottom_area_mm2: v[9],
-            top_centre_area_mm2: v[10],
-            top_edge_area_mm2: v[11],
-            bottom_centre_area_mm2: v[12],
-            bottom_edge_area_mm2: v[13],
-            edge_area_mm2: v[14],
-            top_damage_sum_mm2: v[15],
-            bottom_damage_sum_mm2: v[16],
-            broken_bond_fraction: v[17],
-        },
-        energy: EnergyBudget {
-            projectile_kinetic_initial: v[18],
-            projectile_kinetic: v[19],
-            plate_kinetic: v[20],
-            strain: v[21],
-            broken_bonds: v[22],
-            damping: v[23],
-            contact: v[24],
-            balance_error: v[25],
-        },
+    let mut s = Sample::default();
+    for (c, &x) in crate::snapshot::SAMPLE_COLUMNS.iter().zip(v) {
+        (c.set)(&mut s, x);
     }
+    s
 }
 
 /// Where a frames file's bytes come from: the file itself, read on demand (so that a viewer holds the

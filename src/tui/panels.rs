@@ -322,11 +322,11 @@ pub fn render_chart(frame: &mut Frame, area: Rect, app: &App, tier: Tier) {
     let v0 = s
         .history
         .first()
-        .map_or(0.0, |x| -x.projectile.vz_m_s)
+        .map_or(0.0, |x| x.projectile.velocity_down_m_s())
         .abs()
         .max(1e-9);
     let h = &s.history;
-    let (velocity, _) = normalised(h, |x| -x.projectile.vz_m_s, Some(v0));
+    let (velocity, _) = normalised(h, |x| x.projectile.velocity_down_m_s(), Some(v0));
     let (force, f_max) = normalised(h, |x| x.projectile.contact_force_n, None);
     let a_max = h
         .iter()
@@ -505,7 +505,7 @@ pub fn render_compare_side(
         ("top mm²", &|s| s.current.damage.top_area_mm2, 1),
         ("bot mm²", &|s| s.current.damage.bottom_area_mm2, 1),
         ("edge mm²", &|s| s.current.damage.edge_area_mm2, 1),
-        ("v m/s", &|s| -s.current.projectile.vz_m_s, 1),
+        ("v m/s", &|s| s.current.projectile.velocity_down_m_s(), 1),
         (
             "F kN",
             &|s| s.current.projectile.contact_force_n * 1e-3,

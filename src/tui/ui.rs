@@ -211,13 +211,13 @@ fn compare_status(theme: &Theme, compare: &Compare, wide: bool) -> Vec<Span<'sta
                     "t {:.1}/{:.0} µs  v {:.1} m/s  ",
                     s.time_s * 1e6,
                     s.end_time_s * 1e6,
-                    -s.current.projectile.vz_m_s
+                    s.current.projectile.velocity_down_m_s()
                 )
             } else {
                 format!(
                     "{:.1} µs {:.1} m/s ",
                     s.time_s * 1e6,
-                    -s.current.projectile.vz_m_s
+                    s.current.projectile.velocity_down_m_s()
                 )
             }));
         }
@@ -333,7 +333,7 @@ fn progress_items(
         (
             6,
             Span::styled(
-                format!("v {:.1} m/s", -p.vz_m_s),
+                format!("v {:.1} m/s", p.velocity_down_m_s()),
                 fg(theme, palette::PROJECTILE, Modifier::empty()),
             ),
         ),

@@ -107,7 +107,7 @@ pub fn read(
         })
         .collect();
     let now = &snap.current;
-    let residual = -now.projectile.vz_m_s + 0.0;
+    let residual = now.projectile.velocity_down_m_s();
     let e = &now.energy;
     Ok(Outcome {
         time_s: snap.time_s,

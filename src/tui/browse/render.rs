@@ -381,7 +381,7 @@ const QUANTITIES: [Quantity; 7] = [
     ("delam.", "mm²", |s| {
         s.delamination_mm2.iter().fold(0.0, |a, b| a + b)
     }),
-    ("v", "m/s", |s| -s.current.projectile.vz_m_s),
+    ("v", "m/s", |s| s.current.projectile.velocity_down_m_s()),
     ("broken", "%", |s| {
         s.current.damage.broken_bond_fraction * 100.0
     }),
