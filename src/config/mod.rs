@@ -93,51 +93,50 @@ impl Source {
     }
 }
 
-/// Find `section.key` in a TOML text by scanning `[section]` headers and `key =` lines (1-based).
+/// Where the dotted `field` (`section.key`, however the text spells it: a `[section]` header, a
+/// dotted key `section.key = …`, an inline table) is set in a TOML text: the 1-based line and column
+/// of its key, from the parser's spans.
 fn locate_key(text: &str, field: &str) -> Option<(usize, usize)> {
-    let (section, key) = field.rsplit_once('.').unwrap_or(("", field));
-    let mut current = String::new();
-    for (n, line) in text.lines().enumerate() {
-        let trimmed = line.trim_start();
-        if let Some(rest) = trimmed.strip_prefix('[') {
-            current = rest.split(']').next().unwrap_or("").trim().to_string();
-            continue;
+    let (doc, _) = toml::de::DeTable::parse_recoverable(text);
+    let mut table = doc.get_ref();
+    let mut parts = field.split('.').peekable();
+    while let Some(part) = parts.next() {
+        let (key, value) = table.iter().find(|(k, _)| k.get_ref() == part)?;
+        if parts.peek().is_none() {
+            return Some(line_col(text, key.span().start));
         }
-        if current == section {
-            if let Some((lhs, _)) = trimmed.split_once('=') {
-                if lhs.trim() == key {
-                    return Some((n + 1, line.len() - trimmed.len() + 1));
-                }
-            }
-        }
+        table = value.get_ref().as_table()?;
     }
     None
 }
 
-/// The dotted field (`section.key`) whose `key =` line is `line` (1-based), if that line has one.
+/// The dotted field whose key is set on `line` (1-based), if that line sets one (the deepest key
+/// starting there, so `[run]` then `dt_s = 1` on line 2 gives `run.dt_s`).
 fn key_at(text: &str, line: usize) -> Option<String> {
-    let mut section = String::new();
-    for (n, l) in text.lines().enumerate() {
-        let trimmed = l.trim_start();
-        if let Some(rest) = trimmed.strip_prefix('[') {
-            section = rest
-                .trim_start_matches('[')
-                .split(']')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_string();
-        } else if n + 1 == line {
-            let (key, _) = trimmed.split_once('=')?;
-            let key = key.trim().trim_matches('"');
-            return Some(if section.is_empty() {
-                key.to_string()
-            } else {
-                format!("{section}.{key}")
-            });
+    fn walk(
+        text: &str,
+        table: &toml::de::DeTable,
+        prefix: &str,
+        line: usize,
+        found: &mut Option<String>,
+    ) {
+        for (key, value) in table {
+            let name = match prefix {
+                "" => key.get_ref().to_string(),
+                _ => format!("{prefix}.{}", key.get_ref()),
+            };
+            if line_col(text, key.span().start).0 == line {
+                *found = Some(name.clone());
+            }
+            if let Some(inner) = value.get_ref().as_table() {
+                walk(text, inner, &name, line, found);
+            }
         }
     }
-    None
+    let (doc, _) = toml::de::DeTable::parse_recoverable(text);
+    let mut found = None;
+    walk(text, doc.get_ref(), "", line, &mut found);
+    found
 }
 
 /// Longest message text taken from a parser (it may quote a long value).
@@ -288,6 +287,16 @@ mod tests {
         assert_eq!(locate_key(text, "projectile.velocity_m_s"), Some((3, 3)));
         assert_eq!(locate_key(text, "run.dt_s"), Some((5, 1)));
         assert_eq!(locate_key(text, "run.velocity_m_s"), None);
+        // Dotted keys and inline tables name the field too.
+        let dotted = "description = \"x\"\nprojectile.velocity_m_s = 60\nrun = { dt_s = 1 }\n";
+        assert_eq!(locate_key(dotted, "projectile.velocity_m_s"), Some((2, 12)));
+        assert_eq!(locate_key(dotted, "run.dt_s"), Some((3, 9)));
+        assert_eq!(
+            key_at(dotted, 2).as_deref(),
+            Some("projectile.velocity_m_s")
+        );
+        assert_eq!(key_at(text, 5).as_deref(), Some("run.dt_s"));
+        assert_eq!(key_at(text, 4), Some("run".to_string()));
     }
 
     #[test]
