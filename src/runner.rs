@@ -352,7 +352,7 @@ impl Drop for Runner {
 }
 
 /// Run `scenario` for `steps` steps on the calling thread, sampling like a [`Runner`], and return the
-/// snapshot at that point. Deterministic: used by tests and `pdimpact screenshots`.
+/// snapshot at that point. Deterministic: the rendering tests (`tests/it/tui_render.rs`) draw it.
 pub fn snapshot_after(
     scenario: &Scenario,
     threads: Option<usize>,

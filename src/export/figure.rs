@@ -56,7 +56,7 @@ impl FigureSvg {
 }
 
 impl<'a> Figure<'a> {
-    /// An empty figure.
+    /// A figure without caption or rows; add them with the builder methods.
     pub fn new() -> Self {
         Figure::default()
     }

@@ -196,7 +196,7 @@ pub fn difference(a: &Grid, b: &Grid) -> Option<Grid> {
 pub struct Labelled<'a> {
     /// Panel title, e.g. "A: lam45-pmb-100".
     pub label: &'a str,
-    /// The damage grid.
+    /// The damage of each cell, as the run's map shows it.
     pub grid: &'a Grid,
 }
 

@@ -17,7 +17,8 @@
 //!   same rasteriser.
 //! - [`labels`]: ply angles and interface names shared by every picture of a laminate.
 //! - [`maps`]: the pictures of a run (`damage.png`, `delamination.png`) and A | B | B − A comparisons.
-//! - [`vtu`]: ASCII VTK UnstructuredGrid (`.vtu`) point clouds and `.pvd` time collections;
+//! - [`vtu`]: VTK XML UnstructuredGrid (`.vtu`) point clouds, zlib-compressed binary or ASCII, and
+//!   `.pvd` time collections;
 //!   [`fields`] builds them from a simulation ([`write_vtu_for`]) and [`series`] writes a run's frames.
 //! - [`checkpoint`]: a run's whole state beside its folder, to resume it after a time limit.
 //! - [`manifest`]: `manifest.json`, which records a case so that `run --from` repeats it bit for bit.

@@ -89,7 +89,7 @@ pub enum OutDirError {
     /// Another run is writing the folder now.
     #[error("{dir} is being written by another pdimpact command (process {pid}); wait for it to end or choose another folder")]
     Locked {
-        /// The folder.
+        /// The output folder, as the user gave it (for the message).
         dir: String,
         /// Process id recorded in its lock.
         pid: String,
@@ -97,7 +97,7 @@ pub enum OutDirError {
     /// The folder holds files pdimpact did not write.
     #[error("{dir} holds files pdimpact did not write ({names}); a run replaces its folder whole: choose another --out, or {remedy}")]
     Foreign {
-        /// The folder.
+        /// The output folder, as the user gave it (for the message).
         dir: String,
         /// The foreign names, listed for the message.
         names: String,
@@ -107,7 +107,7 @@ pub enum OutDirError {
     /// The path cannot be a run folder, or cannot be written.
     #[error("{dir}: {reason}")]
     Unusable {
-        /// The path.
+        /// The path given as the output folder.
         dir: String,
         /// Why it cannot be used (e.g. the OS's error).
         reason: String,

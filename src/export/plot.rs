@@ -47,7 +47,7 @@ pub fn sweep_svg(title: &str, rows: &[SweepRow]) -> io::Result<String> {
 pub struct Axis {
     /// Axis title (the key, or "impact velocity (m/s)").
     pub label: String,
-    /// The values as written.
+    /// Tick labels: each point's value as the sweep wrote it (text, so a word such as `pmb` is one).
     pub values: Vec<String>,
     /// The values as numbers, for a numeric key (then the axis is to scale).
     pub numbers: Option<Vec<f64>>,

@@ -131,7 +131,7 @@ impl Svg {
         );
     }
 
-    /// The finished document.
+    /// Close the `<svg>` element and return the document's text.
     pub fn finish(mut self) -> String {
         self.out.push_str("</svg>");
         self.out

@@ -125,7 +125,7 @@ pub struct SweepRow {
 }
 
 impl SweepRow {
-    /// The row of one run.
+    /// The `sweep.csv` row of one run, from its `summary.json`.
     pub fn from_summary(s: &SummaryRecord) -> SweepRow {
         let d = &s.damage;
         SweepRow {

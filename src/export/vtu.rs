@@ -654,9 +654,10 @@ mod tests {
         assert!(out.is_empty());
     }
 
-    /// Set `PDIMPACT_SAMPLE_VTU=/path/out` to keep `out-binary.vtu`, `out-ascii.vtu` and a `.pvd` of
-    /// each for checking with meshio or ParaView.
+    /// Writes `out-binary.vtu`, `out-ascii.vtu` and a `.pvd` of each for checking by hand with meshio
+    /// or ParaView: `PDIMPACT_SAMPLE_VTU=/path/out cargo test --lib sample_vtu -- --ignored`.
     #[test]
+    #[ignore = "writes sample files for a look in meshio or ParaView; set PDIMPACT_SAMPLE_VTU=/path/out"]
     fn sample_vtu() {
         let points = sample_points(8);
         let velocity: Vec<[f64; 3]> = points.iter().map(|p| [p[2], 0.0, -1.5]).collect();
@@ -671,9 +672,8 @@ mod tests {
                 ("flags", PointData::U8(&[0, 1, 0, 1, 0, 1, 0, 1])),
             ],
         };
-        let Some(stem) = std::env::var_os("PDIMPACT_SAMPLE_VTU") else {
-            return;
-        };
+        let stem = std::env::var_os("PDIMPACT_SAMPLE_VTU")
+            .expect("PDIMPACT_SAMPLE_VTU=/path/out names the files to write");
         for (format, tag) in [(VtuFormat::Binary, "binary"), (VtuFormat::Ascii, "ascii")] {
             let mut name = stem.clone();
             name.push(format!("-{tag}.vtu"));

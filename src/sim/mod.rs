@@ -171,7 +171,7 @@ pub struct Simulation {
     state: State,
     /// The projectile, `None` when `projectile.enabled = false`.
     pub sphere: Option<Sphere>,
-    /// The case being run.
+    /// The validated case being run (the early stop and observers read its settings).
     pub scenario: Scenario,
     contact: Option<(ContactParams, NeighbourList, BondTable)>,
     /// Per node, from the last force evaluation: no bond lost since its contact list was made and the
