@@ -405,9 +405,12 @@ type Six<'a> = (
 );
 
 /// Out-of-line copies of `pair_run_disjoint` per instruction set, each slice of [`RunSlices`] its
-/// own parameter: a `&mut` parameter of a function that is not inlined is what tells the compiler
-/// that the written slices do not alias one another (fields of a struct carry no such promise), so
-/// that it vectorises the loop without run-time overlap checks. `disjoint_run` chooses the copy.
+/// own parameter: a `&mut` slice parameter of a function that is not inlined is what tells the
+/// compiler that the written slices do not alias one another (fields of a struct, or slices in an
+/// array, are passed by pointer and carry no such promise: with the forces as two arrays the step
+/// took 15 % more CPU time, `pdimpact bench`), so that it
+/// vectorises the loop without run-time overlap checks. This is the one place the slices are
+/// listed one by one; `disjoint_run` chooses the copy.
 macro_rules! disjoint_copies {
     ($($(#[$feature:meta])* $name:ident;)*) => {
         $(
@@ -419,8 +422,12 @@ macro_rules! disjoint_copies {
                 x: Six,
                 v: Six,
                 beta: (&[f64], &[f64]),
-                [axi, ayi, azi]: [&mut [f64]; 3],
-                [axj, ayj, azj]: [&mut [f64]; 3],
+                axi: &mut [f64],
+                ayi: &mut [f64],
+                azi: &mut [f64],
+                axj: &mut [f64],
+                ayj: &mut [f64],
+                azj: &mut [f64],
                 smi: &mut [f64],
                 smj: &mut [f64],
                 ci: &mut [u32],
@@ -450,7 +457,7 @@ macro_rules! disjoint_copies {
                 x,
                 v,
                 beta,
-                force: [fi, fj],
+                force: [[axi, ayi, azi], [axj, ayj, azj]],
                 min_stretch: [smi, smj],
                 intact_count: [ci, cj],
                 power,
@@ -459,7 +466,10 @@ macro_rules! disjoint_copies {
             } = s;
             macro_rules! call {
                 ($copy:ident) => {
-                    $copy::<RATE>(k, x, v, beta, fi, fj, smi, smj, ci, cj, power, energy, intact)
+                    $copy::<RATE>(
+                        k, x, v, beta, axi, ayi, azi, axj, ayj, azj, smi, smj, ci, cj, power, energy,
+                        intact,
+                    )
                 };
             }
             match ISA {
