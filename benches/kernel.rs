@@ -12,7 +12,7 @@ use pdimpact::config;
 use pdimpact::sim::Simulation;
 
 fn plate(preset: &str, constitutive: &str) -> Simulation {
-    let scenario = config::load(preset, &[format!("model.constitutive={constitutive}")])
+    let scenario = config::load_sets(preset, &[format!("model.constitutive={constitutive}")])
         .expect("embedded preset");
     let mut sim = Simulation::new(&scenario, None).expect("stable preset");
     // Bring the ball into contact so the penalty and contact terms are exercised.

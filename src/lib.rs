@@ -36,7 +36,7 @@
 //! use pdimpact::config;
 //! use pdimpact::sim::{observe, Simulation};
 //!
-//! let scenario = config::load("small-plate", &["run.end_time_s=4e-6".to_string()]).unwrap();
+//! let scenario = config::load_sets("small-plate", &["run.end_time_s=4e-6"]).unwrap();
 //! let mut sim = Simulation::new(&scenario, Some(1)).unwrap();
 //! while !sim.is_finished() {
 //!     sim.step().unwrap();

@@ -891,12 +891,9 @@ mod tests {
     fn the_runner_bounds_the_series_it_publishes() {
         // Item 6 of issue 19: sampling every step, a series cap of 40 samples must hold however many
         // steps run (small-plate: 100 steps).
-        let scenario = crate::config::load(
+        let scenario = crate::config::load_sets(
             "small-plate",
-            &[
-                "run.sample_every_steps=1".into(),
-                "run.end_time_s=2e-5".into(),
-            ],
+            &["run.sample_every_steps=1", "run.end_time_s=2e-5"],
         )
         .unwrap();
         let cap_bytes = 40 * std::mem::size_of::<Sample>();

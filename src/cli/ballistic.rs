@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use super::sweep::{number_text, run_points, velocity_label, Point, PoolArgs, PoolOptions};
 use super::CliError;
-use crate::config::{self, Scenario};
+use crate::config::{self, Override, Scenario};
 use crate::export::manifest::preset_toml;
 use crate::export::tables::SummaryRecord;
 use crate::export::{plot, write_atomic, Program};
@@ -38,7 +38,7 @@ pub struct BallisticArgs {
     pub preset: String,
     /// Override a preset value for every probe, e.g. `--set run.end_time_s=2e-4` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Velocity range LO:HI (m/s) searched: LO must not perforate, HI must.
     #[arg(
         long,
@@ -70,7 +70,7 @@ pub struct Search {
     /// Preset name or path.
     pub preset: String,
     /// `--set` overrides of every probe.
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Range (m/s).
     pub lo: f64,
     pub hi: f64,
@@ -106,7 +106,7 @@ pub struct Limit {
     /// Preset as given.
     pub preset: String,
     /// `--set` overrides.
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Range searched (m/s).
     pub range_m_s: [f64; 2],
     /// Half-width of the final bracket (m/s).
@@ -198,16 +198,16 @@ pub fn probe_case(s: &Search, v: f64, end_time_s: Option<f64>) -> Result<Scenari
     if let Some(o) = s
         .overrides
         .iter()
-        .find(|o| o.split('=').next().map(str::trim) == Some("projectile.velocity_m_s"))
+        .find(|o| o.key() == "projectile.velocity_m_s")
     {
         return Err(CliError::Input(format!(
             "--set {o}: the velocity of each probe comes from the search; drop this override"
         )));
     }
     let mut sets = s.overrides.clone();
-    sets.push(format!("projectile.velocity_m_s={}", number_text(v)));
+    sets.push(Override::number("projectile.velocity_m_s", v));
     if let Some(t) = end_time_s {
-        sets.push(format!("run.end_time_s={}", number_text(t)));
+        sets.push(Override::text("run.end_time_s", number_text(t)));
     }
     Ok(config::load(&s.preset, &sets)?)
 }
@@ -598,7 +598,7 @@ mod tests {
 
     #[test]
     fn the_digest_ignores_the_description_only() {
-        let a = config::load("lam45-60", &["projectile.velocity_m_s=100".into()]).expect("a");
+        let a = config::load_sets("lam45-60", &["projectile.velocity_m_s=100"]).expect("a");
         let b = config::load("lam45-100", &[]).expect("b");
         assert_eq!(digest(&a).expect("a"), digest(&b).expect("b"));
         let c = config::load("lam45-pmb-100", &[]).expect("c");

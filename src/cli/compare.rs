@@ -9,7 +9,7 @@ use anyhow::Context;
 
 use super::sweep::{load_at, parse_velocities, run_points, velocity_label, Point, PoolArgs};
 use super::CliError;
-use crate::config::Scenario;
+use crate::config::{Override, Scenario};
 use crate::export::maps::{comparison_figure, Labelled};
 use crate::export::tables::{compare_markdown, read_damage_csv, write_compare_csv, ComparePair};
 use crate::export::write_atomic;
@@ -30,7 +30,7 @@ pub struct CompareArgs {
     pub velocities: Option<String>,
     /// Override a value in both presets, e.g. `--set run.end_time_s=1e-4` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Output folder: compare.csv, compare.md, [vXXX/]{top,bottom,edge}.png and one folder per run.
     /// Runs already complete there are skipped.
     #[arg(long, value_name = "DIR")]
@@ -86,7 +86,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), CliError> {
     if let (Some(o), true) = (
         args.overrides
             .iter()
-            .find(|o| o.split('=').next().map(str::trim) == Some("projectile.velocity_m_s")),
+            .find(|o| o.key() == "projectile.velocity_m_s"),
         args.velocities.is_some(),
     ) {
         return Err(CliError::Input(format!(

@@ -19,7 +19,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::config::{self, ConfigError, Scenario};
+use crate::config::{self, ConfigError, Override, Scenario};
 use crate::sim::SimError;
 
 /// Bond-based peridynamic simulation of a rigid ball hitting a clamped circular plate.
@@ -41,7 +41,7 @@ pub struct CaseArgs {
     pub preset: String,
     /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Worker threads, 1 to 4 × the cores (default: all cores).
     #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,

@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{load_case, sim_error, CaseArgs, CliError};
 use crate::batch::{self, BatchResult};
-use crate::config::Scenario;
+use crate::config::{Override, Scenario};
 use crate::export::checkpoint::{self, CheckpointError, Payload, PayloadRef};
 use crate::export::frames::{self, FramesWriter};
 use crate::export::manifest::{self, CaseInfo, Manifest, Program, RunInfo, TimeStep};
@@ -33,7 +33,7 @@ pub struct RunArgs {
     pub preset: Option<String>,
     /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Worker threads, 1 to 4 × the cores (default: all cores). Results do not depend on it.
     #[arg(long, value_parser = super::parse_threads)]
     pub threads: Option<usize>,
@@ -172,7 +172,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 }
 
 /// The scenario recorded in `dir/manifest.json`, with `overrides` applied on top.
-fn scenario_from(dir: &Path, overrides: &[String]) -> Result<Scenario, CliError> {
+fn scenario_from(dir: &Path, overrides: &[Override]) -> Result<Scenario, CliError> {
     let stored = export::read_manifest(dir)
         .map_err(|e| CliError::Input(format!("--from {}: {e}", dir.display())))?;
     let here = Program::current();
@@ -187,13 +187,8 @@ fn scenario_from(dir: &Path, overrides: &[String]) -> Result<Scenario, CliError>
     let label = dir.join(manifest::MANIFEST).display().to_string();
     // The stored preset has the stored overrides folded in: applying them again changes nothing, and
     // records in the new manifest every override that made the case, not only the new ones.
-    let all: Vec<String> = stored
-        .case
-        .overrides
-        .iter()
-        .chain(overrides)
-        .cloned()
-        .collect();
+    let mut all = Override::parse_all(&stored.case.overrides)?;
+    all.extend_from_slice(overrides);
     Ok(stored.scenario(&label, &all)?)
 }
 
@@ -655,7 +650,12 @@ fn write_results(
         case: CaseInfo {
             name: scenario.name.clone(),
             source: scenario.source.label.clone(),
-            overrides: scenario.source.overrides.clone(),
+            overrides: scenario
+                .source
+                .overrides
+                .iter()
+                .map(Override::to_string)
+                .collect(),
         },
         preset: &scenario.spec,
         preset_toml: manifest::preset_toml(&scenario.spec)

@@ -247,7 +247,7 @@ pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| DEFAULT_PRESET.to_string());
     let overrides = vec![format!("run.end_time_s={:e}", args.end_us * 1e-6)];
-    let scenario = config::load(&preset, &overrides)?;
+    let scenario = config::load_sets(&preset, &overrides)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let large = args.size;
@@ -289,7 +289,7 @@ pub fn screenshots(args: &ScreenshotsArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| if laminate { "iso-100" } else { "lam45-100" }.to_string());
     let name = format!("{}.png", export_stem(&other));
-    match config::load(&other, &overrides) {
+    match config::load_sets(&other, &overrides) {
         Ok(case) => match ShotRun::new(&case, args.threads) {
             Ok(mut run) => {
                 println!("{other}: stepping to {} µs…", args.end_us);

@@ -16,7 +16,7 @@ use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
 use super::CliError;
-use crate::config::{self, Scenario};
+use crate::config::{self, Override, Scenario};
 use crate::export::tables::{write_keyed_sweep_csv, write_sweep_csv, SummaryRecord, SweepRow};
 use crate::export::{plot, write_atomic, Program};
 pub(super) use points::{run_points, status, Point, PoolArgs, PoolOptions, Status};
@@ -49,7 +49,7 @@ pub struct SweepArgs {
     pub vary: Vec<String>,
     /// Override a preset value for every point, e.g. `--set run.end_time_s=2e-4` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Sweep folder: DIR/sweep.csv, DIR/sweep.svg, DIR/sweep.png and DIR/vXXX/ per point. Points
     /// already complete in DIR are skipped.
     #[arg(long, value_name = "DIR", required_unless_present_any = ["emit_jobs", "collect", "run_point"], conflicts_with_all = ["emit_jobs", "collect"])]
@@ -81,7 +81,7 @@ pub struct SweepInfo {
     /// `--preset` as given.
     pub preset: String,
     /// `--set` overrides applied to every point.
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Damage threshold φ_c of the areas (from the preset).
     pub damage_threshold: f64,
     /// The varied keys with their values (absent in sweeps written before `--vary`: velocity only).
@@ -237,7 +237,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
 pub(super) fn emit_jobs(
     dir: &Path,
     preset: &str,
-    overrides: &[String],
+    overrides: &[Override],
     points: &[Point],
     threads: Option<usize>,
     vtu: bool,
@@ -299,15 +299,12 @@ fn parse_keys(velocities: Option<&str>, vary: &[String]) -> Result<Vec<Vary>, St
 /// point's values.
 fn plan(
     preset: &str,
-    overrides: &[String],
+    overrides: &[Override],
     vary: &[Vary],
     root: &Path,
 ) -> Result<(Vec<Point>, Vec<Vec<String>>), CliError> {
     for v in vary {
-        if let Some(o) = overrides
-            .iter()
-            .find(|o| o.split('=').next().map(str::trim) == Some(v.key.as_str()))
-        {
+        if let Some(o) = overrides.iter().find(|o| o.key() == v.key) {
             let by = if v.key == VELOCITY_KEY {
                 "--velocities"
             } else {
@@ -325,19 +322,23 @@ fn plan(
         let mut sets = overrides.to_vec();
         let mut these = Vec::new();
         for (v, &i) in vary.iter().zip(&index) {
-            sets.push(format!("{}={}", v.key, v.values[i]));
+            // The velocity as the number it is; other values as written (a word, an integer).
+            sets.push(match v.numbers() {
+                Some(n) if v.key == VELOCITY_KEY => Override::number(&v.key, n[i]),
+                _ => Override::text(&v.key, &v.values[i]),
+            });
             these.push(v.values[i].clone());
         }
         let scenario = config::load(preset, &sets).map_err(|mut e| {
-            if let Some(set) = e.origin.strip_prefix("--set ") {
-                if let Some(v) = vary.iter().find(|v| set.split('=').next() == Some(&v.key)) {
-                    let value = set.split_once('=').map_or("", |x| x.1);
-                    e.origin = if v.key == VELOCITY_KEY && vary.len() == 1 {
-                        format!("--velocities: {value} m/s")
-                    } else {
-                        format!("--vary {}: value {value}", v.key)
-                    };
-                }
+            if let Some((v, &i)) = vary.iter().zip(&index).find(|(v, _)| {
+                e.origin.starts_with("--set ") && e.position.is_none() && e.field == v.key
+            }) {
+                let value = &v.values[i];
+                e.origin = if v.key == VELOCITY_KEY && vary.len() == 1 {
+                    format!("--velocities: {value} m/s")
+                } else {
+                    format!("--vary {}: value {value}", v.key)
+                };
             }
             CliError::from(e)
         })?;
@@ -356,14 +357,14 @@ fn plan(
 /// velocity is reported against `--velocities`.
 pub(super) fn load_at(
     preset: &str,
-    overrides: &[String],
+    overrides: &[Override],
     v: Option<f64>,
 ) -> Result<Scenario, CliError> {
     let mut sets = overrides.to_vec();
     let Some(v) = v else {
         return Ok(config::load(preset, &sets)?);
     };
-    let set = format!("projectile.velocity_m_s={v}");
+    let set = Override::number(VELOCITY_KEY, v);
     sets.push(set.clone());
     config::load(preset, &sets).map_err(|mut e| {
         if e.origin == format!("--set {set}") {

@@ -3,7 +3,7 @@
 use std::io::IsTerminal;
 
 use super::CliError;
-use crate::config;
+use crate::config::{self, Override};
 use crate::tui::theme::{unusable_terminal, ColorChoice, GlyphChoice};
 use crate::tui::{self, DEFAULT_PRESET};
 
@@ -16,7 +16,7 @@ pub struct TuiArgs {
     pub preset: Option<String>,
     /// Override a preset value, e.g. `--set projectile.velocity_m_s=100` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Worker threads per simulation, 1 to 4 × the cores (default: all cores).
     #[arg(long, value_parser = super::parse_threads)]
     pub threads: Option<usize>,
@@ -75,7 +75,7 @@ pub fn tui(args: &TuiArgs) -> Result<(), CliError> {
     }
     let options = tui::Options {
         preset,
-        overrides: args.overrides.clone(),
+        overrides: args.overrides.iter().map(Override::to_string).collect(),
         threads: args.threads,
         depth: args.color.resolve(&env),
         glyphs: args.glyphs.resolve(&env),

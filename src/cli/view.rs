@@ -68,11 +68,12 @@ fn read_json<T: serde::de::DeserializeOwned>(
 }
 
 /// " with K=V …" after a preset name when it was run with overrides, else nothing.
-fn with_overrides(overrides: &[String]) -> String {
+fn with_overrides(overrides: &[impl std::fmt::Display]) -> String {
     if overrides.is_empty() {
         String::new()
     } else {
-        format!(" with {}", overrides.join(" "))
+        let texts: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+        format!(" with {}", texts.join(" "))
     }
 }
 

@@ -3,6 +3,7 @@
 
 mod diagnose;
 pub mod layup;
+mod overrides;
 pub mod presets;
 pub mod schema;
 pub mod text;
@@ -14,6 +15,7 @@ pub(crate) use validate::resolve_geometry;
 use std::fmt;
 use std::path::Path;
 
+pub use overrides::Override;
 pub use schema::*;
 pub use text::{clip, clip_to, num};
 
@@ -36,7 +38,7 @@ pub struct Source {
     /// The TOML text as read.
     pub text: String,
     /// The `--set` overrides applied on top, in order.
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
 }
 
 /// A bad preset: names the file, the position (when known), the field, the value and the allowed range.
@@ -71,12 +73,7 @@ impl Source {
     /// Build an error about `field` (dotted), located in the override that set it or else in the text.
     pub fn error(&self, field: &str, message: impl Into<String>) -> ConfigError {
         let message = message.into();
-        if let Some(set) = self
-            .overrides
-            .iter()
-            .rev()
-            .find(|o| o.split('=').next().map(str::trim) == Some(field))
-        {
+        if let Some(set) = self.overrides.iter().rev().find(|o| o.key() == field) {
             return ConfigError {
                 origin: format!("--set {set}"),
                 position: None,
@@ -151,7 +148,7 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Load a preset by embedded name or by file path, apply `--set` overrides, validate.
-pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scenario, ConfigError> {
+pub fn load(name_or_path: &str, overrides: &[Override]) -> Result<Scenario, ConfigError> {
     let (label, name, text) = if let Some(text) = presets::embedded(name_or_path) {
         (
             format!("preset {name_or_path}"),
@@ -194,12 +191,18 @@ pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scenario, Config
     parse(&label, &name, &text, overrides)
 }
 
+/// [`load`] with overrides given as `KEY=VALUE` texts (a form's fields, a hypothesis file's list,
+/// tests), each parsed once ([`Override::parse_all`]); the command line's come typed from clap.
+pub fn load_sets<S: AsRef<str>>(name_or_path: &str, sets: &[S]) -> Result<Scenario, ConfigError> {
+    load(name_or_path, &Override::parse_all(sets)?)
+}
+
 /// Parse a preset text (as [`load`] does after reading it).
 pub fn parse(
     label: &str,
     name: &str,
     text: &str,
-    overrides: &[String],
+    overrides: &[Override],
 ) -> Result<Scenario, ConfigError> {
     let source = Source {
         label: label.to_string(),
@@ -232,41 +235,29 @@ pub fn parse(
     })
 }
 
-/// Apply one `section.key=value` override; the value is read as TOML (a bare word becomes a string).
-fn apply_override(spec: PresetInput, set: &str) -> Result<PresetInput, ConfigError> {
-    let err = |field: &str, message: String| ConfigError {
-        origin: format!("--set {}", clip(set)),
+/// Apply one override; a text value is read as TOML (a bare word becomes a string).
+fn apply_override(spec: PresetInput, set: &Override) -> Result<PresetInput, ConfigError> {
+    let key = set.key();
+    let err = |message: String| ConfigError {
+        origin: format!("--set {}", clip(&set.to_string())),
         position: None,
-        field: clip(field),
+        field: clip(key),
         message: text::clip_message(&message, MESSAGE_CHARS),
     };
-    let Some((key, raw)) = set.split_once('=') else {
-        return Err(err("", "expected SECTION.KEY=VALUE".to_string()));
-    };
-    let key = key.trim();
-    let raw = raw.trim();
-    // A number TOML cannot hold as an integer (99999999999999999999999) is still a number.
-    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .or_else(|| raw.parse::<f64>().ok().map(toml::Value::Float))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
-    let mut root = toml::Table::try_from(&spec).map_err(|e| err(key, e.to_string()))?;
+    let value = set.toml_value();
+    let mut root = toml::Table::try_from(&spec).map_err(|e| err(e.to_string()))?;
     let Some((section, field)) = key.split_once('.') else {
         // A top-level value such as `description`.
-        if key.is_empty() {
-            return Err(err(key, "expected SECTION.KEY=VALUE".to_string()));
-        }
         root.insert(key.to_string(), value);
         return toml::Value::Table(root)
             .try_into::<PresetInput>()
-            .map_err(|e| err(key, e.message().trim().to_string()));
+            .map_err(|e| err(e.message().trim().to_string()));
     };
     let table = root
         .entry(section.to_string())
         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
     let Some(table) = table.as_table_mut() else {
-        return Err(err(key, format!("`{section}` is not a section")));
+        return Err(err(format!("`{section}` is not a section")));
     };
     if section == "material" && field == "kind" {
         table.clear();
@@ -274,7 +265,13 @@ fn apply_override(spec: PresetInput, set: &str) -> Result<PresetInput, ConfigErr
     table.insert(field.to_string(), value);
     toml::Value::Table(root)
         .try_into::<PresetInput>()
-        .map_err(|e| err(key, e.message().trim().to_string()))
+        .map_err(|e| err(e.message().trim().to_string()))
+}
+
+/// `KEY=VALUE` texts as overrides, for tests.
+#[cfg(test)]
+pub(crate) fn sets(items: &[&str]) -> Vec<Override> {
+    Override::parse_all(items).expect("KEY=VALUE")
 }
 
 #[cfg(test)]
@@ -305,10 +302,7 @@ mod tests {
             "t",
             "t",
             "",
-            &[
-                "projectile.velocity_m_s=100".into(),
-                "model.constitutive=pmb".into(),
-            ],
+            &sets(&["projectile.velocity_m_s=100", "model.constitutive=pmb"]),
         )
         .unwrap();
         assert_eq!(s.spec.projectile.velocity_m_s, 100.0);
@@ -319,7 +313,13 @@ mod tests {
     fn defaults_that_depend_on_other_fields_are_decided_by_validation() {
         // docs/MODEL.md §8: laminates run 200 µs from 100 m/s and 300 µs below; [D9]: the clamped ring
         // of a plate is δ wide unless given. The lam45 presets leave both unset.
-        let lam = |v: &str| load("lam45-100", &[format!("projectile.velocity_m_s={v}")]).unwrap();
+        let lam = |v: &str| {
+            load(
+                "lam45-100",
+                &sets(&[&format!("projectile.velocity_m_s={v}")]),
+            )
+            .unwrap()
+        };
         assert_eq!(lam("100").spec.run.end_time_s, 200e-6);
         assert_eq!(lam("99").spec.run.end_time_s, 300e-6);
         let s = lam("100");

@@ -57,10 +57,7 @@ impl Checker<'_> {
             .overrides
             .iter()
             .rev()
-            .find_map(|o| {
-                let key = o.split('=').next().map(str::trim)?;
-                fields.iter().copied().find(|f| *f == key)
-            })
+            .find_map(|o| fields.iter().copied().find(|f| *f == o.key()))
             .unwrap_or(fields[0])
     }
 

@@ -13,7 +13,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::atomic::write_atomic;
-use crate::config::{self, ConfigError, PresetFile, Scenario};
+use crate::config::{self, ConfigError, Override, PresetFile, Scenario};
 use crate::input_file::{read_text, DOCUMENT_CAP};
 pub use crate::model::lattice::NODE_ORDER;
 use crate::model::Constants;
@@ -219,7 +219,7 @@ impl StoredCase {
 
     /// The scenario of the stored case with `overrides` applied on top (none reproduces it exactly);
     /// errors point at `label` (e.g. `DIR/manifest.json`).
-    pub fn scenario(&self, label: &str, overrides: &[String]) -> Result<Scenario, ConfigError> {
+    pub fn scenario(&self, label: &str, overrides: &[Override]) -> Result<Scenario, ConfigError> {
         config::parse(label, &self.case.name, &self.preset_toml, overrides)
     }
 }
@@ -231,7 +231,7 @@ mod tests {
     #[test]
     fn preset_toml_parses_back_to_the_same_preset() {
         for name in config::presets::names() {
-            let s = config::load(name, &["projectile.velocity_m_s=123.456789".into()])
+            let s = config::load_sets(name, &["projectile.velocity_m_s=123.456789"])
                 .expect("embedded preset");
             let text = preset_toml(&s.spec).expect("toml");
             let back = config::parse("m", name, &text, &[]).expect("parses back");

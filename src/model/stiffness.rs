@@ -190,10 +190,10 @@ mod tests {
     fn v9_single_zero_ply() {
         // docs/MODEL.md §10 V9: in-ply bonds only, fibre-line model: C11 = 21.759, C22 = 8.3285,
         // C12 = C66 = 2.6505 GPa (with Eq. 16's exact cm) [1e-4 rel]; nothing through the thickness.
-        let s = config::load(
+        let s = config::load_sets(
             "lam0-60",
             &[
-                "geometry.thickness_m=0.0005".into(),
+                "geometry.thickness_m=0.0005",
                 "material.layup=\"[0]\"".into(),
             ],
         )
@@ -217,10 +217,10 @@ mod tests {
     #[test]
     fn plies_at_ninety_degrees_swap_c11_and_c22_and_plus_minus_45_flip_c16() {
         let load = |layup: &str| {
-            let s = config::load(
+            let s = config::load_sets(
                 "lam0-60",
                 &[
-                    "geometry.thickness_m=0.0005".into(),
+                    "geometry.thickness_m=0.0005".to_string(),
                     format!("material.layup=\"{layup}\""),
                 ],
             )
@@ -241,10 +241,10 @@ mod tests {
         // Two [0] plies: each node has its 25 interlayer bonds to the other ply, and ‖ξ‖ n_z⁴ = a cos³α,
         // so C33 = ½ cin V a Σ cos³α. Eq. 22 over one node's bonds says cin Σ cos³α V² = Em a², hence
         // C33 = ½ Em in each ply: the interface's stiffness Em (V10) shared by the nodes on its two sides.
-        let s = config::load(
+        let s = config::load_sets(
             "lam0-60",
             &[
-                "geometry.thickness_m=0.001".into(),
+                "geometry.thickness_m=0.001",
                 "material.layup=\"[0]2\"".into(),
             ],
         )

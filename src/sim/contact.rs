@@ -1003,7 +1003,7 @@ mod tests {
     /// A small clamped plate (radius 3.5 mm, 0.5 mm lattice, δ = 3a) of the iso-60 or lam45-60 preset.
     fn body(preset: &str) -> Body {
         let set = ["geometry.radius_m=0.0035", "projectile.radius_m=0.001"].map(String::from);
-        let scenario = config::load(preset, &set).unwrap();
+        let scenario = config::load_sets(preset, &set).unwrap();
         Body::build(&scenario).unwrap()
     }
 
@@ -1193,7 +1193,7 @@ mod tests {
         // with the run's own quiet nodes, and the contact energy with and without them, must equal
         // the all-pairs values bit for bit.
         let set = ["projectile.velocity_m_s=300", "run.end_time_s=3e-5"].map(String::from);
-        let scenario = config::load("small-plate", &set).unwrap();
+        let scenario = config::load_sets("small-plate", &set).unwrap();
         let mut sim = crate::sim::Simulation::new(&scenario, Some(2)).unwrap();
         let n = sim.body.nodes();
         let (mut saw_contact, mut saw_busy, mut saw_damaged_quiet) = (false, false, false);

@@ -1133,7 +1133,7 @@ mod tests {
 
     fn small(overrides: &[&str]) -> Scenario {
         let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-        crate::config::load("small-plate", &overrides).expect("preset")
+        crate::config::load_sets("small-plate", &overrides).expect("preset")
     }
 
     #[test]

@@ -220,7 +220,7 @@ mod tests {
 
     fn plate(preset: &str, partial_volume: &str) -> Body {
         let set = vec![format!("model.partial_volume=\"{partial_volume}\"")];
-        Body::build(&config::load(preset, &set).expect("preset")).expect("body")
+        Body::build(&config::load_sets(preset, &set).expect("preset")).expect("body")
     }
 
     /// A block of `n` nodes (a = 0.5 mm, δ = `horizon`), epoxy, no projectile.
@@ -242,7 +242,7 @@ mod tests {
             periodic[1],
             periodic[2],
         );
-        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let sets = config::Override::parse_all(sets).expect("KEY=VALUE");
         let s = config::parse("test.toml", "test", &text, &sets).expect("block");
         Body::build(&s).expect("body")
     }
@@ -305,7 +305,7 @@ mod tests {
         ]
         .map(String::from)
         .to_vec();
-        let b = Body::build(&config::load("iso-60-pmb", &set).expect("preset")).expect("body");
+        let b = Body::build(&config::load_sets("iso-60-pmb", &set).expect("preset")).expect("body");
         assert_eq!(b.lattice.n_layers, 8);
         let ratio = omega_max(&b) / omega_max_power(&b);
         assert!((1.0..1.006).contains(&ratio), "{ratio}");

@@ -269,7 +269,7 @@ impl Form {
         let mut form = Form {
             preset: preset.to_string(),
             cli_overrides: cli_overrides.to_vec(),
-            base: config::load(preset, cli_overrides).map_err(Problem::from_config),
+            base: config::load_sets(preset, cli_overrides).map_err(Problem::from_config),
             applied: values.clone(),
             values,
             focus: FieldId::Velocity,
@@ -402,13 +402,13 @@ impl Form {
         }
         let mut overrides = self.overrides();
         overrides.extend(extra.iter().cloned());
-        config::load(&self.preset, &overrides).map_err(Problem::from_config)
+        config::load_sets(&self.preset, &overrides).map_err(Problem::from_config)
     }
 
     /// Load another preset's values into the form (applied by a restart).
     pub fn choose_preset(&mut self, preset: &str) {
         self.preset = preset.to_string();
-        self.base = config::load(preset, &self.cli_overrides).map_err(Problem::from_config);
+        self.base = config::load_sets(preset, &self.cli_overrides).map_err(Problem::from_config);
         if let Ok(base) = &self.base {
             self.values = values_of(base);
         } else {
@@ -424,7 +424,7 @@ impl Form {
         if preset != self.preset {
             self.preset = preset;
             self.base =
-                config::load(&self.preset, &self.cli_overrides).map_err(Problem::from_config);
+                config::load_sets(&self.preset, &self.cli_overrides).map_err(Problem::from_config);
         }
         self.values = self.applied.clone();
         self.editing = None;

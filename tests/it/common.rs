@@ -9,7 +9,7 @@ use pdimpact::sim::Simulation;
 
 /// A scenario from a TOML text (as a preset file would hold it), with `--set` style overrides.
 pub fn scenario(text: &str, overrides: &[&str]) -> Scenario {
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let overrides = config::Override::parse_all(overrides).unwrap_or_else(|e| panic!("{e}"));
     config::parse("test.toml", "test", text, &overrides).unwrap_or_else(|e| panic!("{e}"))
 }
 

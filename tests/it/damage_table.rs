@@ -10,7 +10,7 @@ use crate::vtu_reader::Vtu;
 /// The `ply_angle_deg` column of `damage.csv` and the VTU array of the same run, both as numbers.
 fn columns(overrides: &[&str]) -> (Vec<String>, Vec<f64>, Vec<f64>) {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let scenario = pdimpact::config::load("small-plate", &overrides).expect("preset");
+    let scenario = pdimpact::config::load_sets("small-plate", &overrides).expect("preset");
     let sim = Simulation::new(&scenario, Some(1)).expect("build");
     let dir = tempfile::tempdir().unwrap();
     write_damage(&dir.path().join("damage.csv"), &sim).unwrap();

@@ -611,7 +611,7 @@ fn explorer_export_of_a_laminate_writes_every_map_through_the_svg_pipeline() {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    let scenario = pdimpact::config::load("lam45-100", &overrides).expect("preset");
+    let scenario = pdimpact::config::load_sets("lam45-100", &overrides).expect("preset");
     let runner = Runner::start(scenario, 1, Some(1)).expect("spawn");
     let deadline = Instant::now() + Duration::from_secs(20);
     while Instant::now() < deadline {

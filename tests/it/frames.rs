@@ -26,7 +26,7 @@ fn laminate() -> Scenario {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    config::load("lam45-100", &sets).expect("preset")
+    config::load_sets("lam45-100", &sets).expect("preset")
 }
 
 /// Every snapshot the run would publish at its sample steps, and the writer fed through `push_sim`.

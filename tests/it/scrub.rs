@@ -560,7 +560,7 @@ fn export_at_the_present_writes_state_vtu_with_every_node() {
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let scenario = config::load("small-plate", &overrides).expect("preset");
+    let scenario = config::load_sets("small-plate", &overrides).expect("preset");
     let runner = Runner::start(scenario, 1, Some(1)).expect("spawn");
     let deadline = Instant::now() + Duration::from_secs(20);
     let mut nodes = None;

@@ -8,7 +8,7 @@ use pdimpact::runner::{Command, RunState, Runner, Update};
 
 fn small(overrides: &[&str]) -> Scenario {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    config::load("small-plate", &overrides).expect("preset")
+    config::load_sets("small-plate", &overrides).expect("preset")
 }
 
 /// A long small-plate run, so that it is still running when the test looks.

@@ -47,7 +47,7 @@ pub fn grid(args: &PaperArgs, h: &Hypothesis, store: &Store, out: &Path) -> Resu
     // Plan every combination first: bad input stops here, before anything runs or is written.
     let mut jobs = Vec::new();
     for index in &combos {
-        let mut extra = args.overrides.clone();
+        let mut extra: Vec<String> = args.overrides.iter().map(|o| o.to_string()).collect();
         for (v, &i) in vary.iter().zip(index) {
             extra.push(format!("{}={}", v.key, v.values[i]));
         }

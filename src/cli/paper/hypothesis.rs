@@ -328,12 +328,12 @@ pub fn parse(name: &str, origin: &str, text: &str) -> Result<Hypothesis, CliErro
         (None, None) => Reading::End,
     };
     for s in f.set.iter().chain(&f.iso.set).chain(&f.laminate.set) {
-        if !s.contains('=') {
+        let Ok(set) = s.parse::<crate::config::Override>() else {
             return Err(CliError::Input(format!(
                 "{origin}: set {s:?}: expected SECTION.KEY=VALUE"
             )));
-        }
-        if s.split('=').next().map(str::trim) == Some("projectile.velocity_m_s") {
+        };
+        if set.key() == "projectile.velocity_m_s" {
             return Err(CliError::Input(format!(
                 "{origin}: set {s:?}: the velocity of each case comes from the paper; drop it"
             )));
@@ -375,7 +375,7 @@ mod tests {
             assert!(!h.description.is_empty(), "{name}");
             for (preset, group) in [("iso-60", &h.iso), ("lam45-60", &h.laminate)] {
                 let sets: Vec<String> = h.set.iter().chain(group).cloned().collect();
-                crate::config::load(preset, &sets)
+                crate::config::load_sets(preset, &sets)
                     .unwrap_or_else(|e| panic!("{name} on {preset}: {e}"));
             }
         }

@@ -27,7 +27,7 @@ use super::ballistic::{
 };
 use super::sweep::{emit_jobs, run_points, status, Point, PoolArgs, PoolOptions, Status};
 use super::CliError;
-use crate::config;
+use crate::config::{self, Override};
 use crate::export::tables::SummaryRecord;
 use crate::study::outcome::End;
 use crate::study::rules::{self, Bonds, Case, Evidence, LimitProbe, Outcome, Plate};
@@ -54,7 +54,7 @@ pub struct PaperArgs {
     pub hypothesis: String,
     /// Extra override of every case, e.g. `--set model.partial_volume=lammps` (repeatable).
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Fewer runs: Fig. 9 at 30, 60, 100, 130, 170, 200 m/s, ballistic limits to ±5 m/s.
     #[arg(long)]
     pub quick: bool,
@@ -208,8 +208,11 @@ pub fn cases(depth: Depth) -> BTreeSet<Case> {
 /// Loads a case under the hypothesis; an override error names the hypothesis file and the key it
 /// set, also when the value it set makes another field fail (issue 19, item 13).
 fn load_case(h: &Hypothesis, case: Case, extra: &[String]) -> Result<config::Scenario, CliError> {
-    let mut sets = overrides(h, case.plate, extra);
-    sets.push(format!("projectile.velocity_m_s={}", case.velocity_m_s));
+    let mut sets = Override::parse_all(&overrides(h, case.plate, extra))?;
+    sets.push(Override::number(
+        "projectile.velocity_m_s",
+        f64::from(case.velocity_m_s),
+    ));
     let preset = base_preset(case.plate, case.bonds);
     let scenario = config::load(preset, &sets).map_err(|mut e| {
         if let Some(set) = e.origin.strip_prefix("--set ") {
@@ -219,7 +222,7 @@ fn load_case(h: &Hypothesis, case: Case, extra: &[String]) -> Result<config::Sce
             return e.into();
         }
         // The preset's own field failed: find the hypothesis's key that made it fail.
-        let own: Vec<String> = overrides(h, case.plate, &[]);
+        let own = Override::parse_all(&overrides(h, case.plate, &[])).unwrap_or_default();
         if config::load(preset, &[]).is_ok() {
             if let Some(culprit) = own
                 .iter()
@@ -358,7 +361,7 @@ pub fn paper(args: &PaperArgs) -> Result<(), CliError> {
     }
     let job = Job {
         h: &h,
-        extra: args.overrides.clone(),
+        extra: args.overrides.iter().map(Override::to_string).collect(),
         depth: args.depth(),
     };
     let points = plan_cases(&job, &store)?;
@@ -671,7 +674,7 @@ fn search_limits(
         searches.push(Search {
             name: p.name().into(),
             preset: base_preset(p, Bonds::Rate).into(),
-            overrides: overrides(h, p, &job.extra),
+            overrides: Override::parse_all(&overrides(h, p, &job.extra))?,
             lo: LIMIT_RANGE.0,
             hi: LIMIT_RANGE.1,
             tol,

@@ -492,7 +492,7 @@ mod tests {
 
     #[test]
     fn the_description_does_not_make_another_case() {
-        let a = config::load("lam45-60", &["projectile.velocity_m_s=100".into()]).expect("preset");
+        let a = config::load_sets("lam45-60", &["projectile.velocity_m_s=100"]).expect("preset");
         let b = config::load("lam45-100", &[]).expect("preset");
         assert_ne!(a.spec.description, b.spec.description);
         assert!(same_case(&a.spec, &b.spec));

@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 use super::points::{run_points, status, Point, PoolOptions, Status};
 use super::{write_outputs, SweepInfo};
 use crate::cli::CliError;
-use crate::config;
 use crate::config::text::plural;
+use crate::config::{self, Override};
 use crate::export::manifest::preset_toml;
 use crate::export::tables::SummaryRecord;
 use crate::export::{write_atomic, Program};
@@ -79,7 +79,7 @@ pub struct JobPoint {
     /// The base preset as given to `sweep --preset`: the point's results record it as their case.
     pub preset: String,
     /// Every `--set` of the point (the sweep's and the point's own), as a direct sweep records them.
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Size of the run, for the time and memory requests.
     pub cost: Cost,
 }
@@ -134,7 +134,7 @@ pub fn emit(
             if j.overrides.is_empty() {
                 String::new()
             } else {
-                format!(" with --set {}", j.overrides.join(" --set "))
+                format!(" with --set {}", j.overrides.iter().map(Override::to_string).collect::<Vec<_>>().join(" --set "))
             },
             program.describe(),
             p.label,
