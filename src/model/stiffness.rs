@@ -192,10 +192,7 @@ mod tests {
         // C12 = C66 = 2.6505 GPa (with Eq. 16's exact cm) [1e-4 rel]; nothing through the thickness.
         let s = config::load_sets(
             "lam0-60",
-            &[
-                "geometry.thickness_m=0.0005",
-                "material.layup=\"[0]\"".into(),
-            ],
+            &["geometry.thickness_m=0.0005", "material.layup=\"[0]\""],
         )
         .unwrap();
         let e = EffectiveStiffness::of(&s).unwrap();
@@ -243,10 +240,7 @@ mod tests {
         // C33 = ½ Em in each ply: the interface's stiffness Em (V10) shared by the nodes on its two sides.
         let s = config::load_sets(
             "lam0-60",
-            &[
-                "geometry.thickness_m=0.001",
-                "material.layup=\"[0]2\"".into(),
-            ],
+            &["geometry.thickness_m=0.001", "material.layup=\"[0]2\""],
         )
         .unwrap();
         let e = EffectiveStiffness::of(&s).unwrap();

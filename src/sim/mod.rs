@@ -883,7 +883,7 @@ impl<'a> NodeOutputs<&'a mut [f64]> {
     }
 }
 
-impl<'a> slabs::Split for NodeOutputs<&'a mut [f64]> {
+impl slabs::Split for NodeOutputs<&mut [f64]> {
     fn split_at(self, mid: usize) -> (Self, Self) {
         let (f0, f1) = self.force.split_at(mid);
         let (b0, b1) = self.beta_next.split_at_mut(mid);
