@@ -107,8 +107,9 @@ fn locate_key(text: &str, field: &str) -> Option<(usize, usize)> {
     None
 }
 
-/// The dotted field whose key is set on `line` (1-based), if that line sets one (the deepest key
-/// starting there, so `[run]` then `dt_s = 1` on line 2 gives `run.dt_s`).
+/// The dotted field whose key is set on `line` (1-based), if that line sets one: from the parser's
+/// spans (the deepest key starting there, so `[run]` then `dt_s = 1` on line 2 gives `run.dt_s`),
+/// else from the text of the line ([`key_written_at`]).
 fn key_at(text: &str, line: usize) -> Option<String> {
     fn walk(
         text: &str,
@@ -133,7 +134,28 @@ fn key_at(text: &str, line: usize) -> Option<String> {
     let (doc, _) = toml::de::DeTable::parse_recoverable(text);
     let mut found = None;
     walk(text, doc.get_ref(), "", line, &mut found);
-    found
+    found.or_else(|| key_written_at(text, line))
+}
+
+/// The dotted field of the `key =` text on `line` under the `[section]` header above it: for a
+/// line the parser kept out of its tree (a duplicate key, a syntax error), where no span points.
+fn key_written_at(text: &str, line: usize) -> Option<String> {
+    let mut section = String::new();
+    for (n, l) in text.lines().enumerate() {
+        let trimmed = l.trim_start();
+        if let Some(rest) = trimmed.strip_prefix('[') {
+            let header = rest.trim_start_matches('[').split(']').next().unwrap_or("");
+            section = header.trim().to_string();
+        } else if n + 1 == line {
+            let (key, _) = trimmed.split_once('=')?;
+            let key = key.trim().trim_matches('"');
+            return Some(match section.as_str() {
+                "" => key.to_string(),
+                _ => format!("{section}.{key}"),
+            });
+        }
+    }
+    None
 }
 
 /// Longest message text taken from a parser (it may quote a long value).
@@ -294,6 +316,9 @@ mod tests {
         );
         assert_eq!(key_at(text, 5).as_deref(), Some("run.dt_s"));
         assert_eq!(key_at(text, 4), Some("run".to_string()));
+        // A duplicate key is not in the parsed tree: the line's own text names it.
+        let dup = "[projectile]\nvelocity_m_s = 60\nvelocity_m_s = 70\n";
+        assert_eq!(key_at(dup, 3).as_deref(), Some("projectile.velocity_m_s"));
     }
 
     #[test]
