@@ -163,8 +163,8 @@ impl RunInfo {
     pub fn of(sim: &Simulation, build_time_s: f64) -> RunInfo {
         RunInfo {
             preset: sim.scenario.name.clone(),
-            nodes: sim.body.nodes(),
-            bonds: sim.body.bonds.undirected(),
+            nodes: sim.body().nodes(),
+            bonds: sim.body().bonds.undirected(),
             threads: sim.threads(),
             dt_crit_s: sim.stability.dt_crit_s,
             total_steps: sim.total_steps(),
@@ -352,7 +352,7 @@ impl Drop for Runner {
 }
 
 /// Run `scenario` for `steps` steps on the calling thread, sampling like a [`Runner`], and return the
-/// snapshot at that point. Deterministic: used by tests and `pdimpact screenshots`.
+/// snapshot at that point. Deterministic: the rendering tests (`tests/it/tui_render.rs`) draw it.
 pub fn snapshot_after(
     scenario: &Scenario,
     threads: Option<usize>,
@@ -614,7 +614,7 @@ impl Worker {
                 return;
             }
         };
-        self.kept = Some((inputs, sim.body.clone(), sim.stability.omega_max_rad_s));
+        self.kept = Some((inputs, sim.body().clone(), sim.stability.omega_max_rad_s));
         let info = Arc::new(RunInfo::of(&sim, start.elapsed().as_secs_f64()));
         let mut stats = RunStats::default();
         let t = Instant::now();
@@ -902,12 +902,9 @@ mod tests {
     fn the_runner_bounds_the_series_it_publishes() {
         // Item 6 of issue 19: sampling every step, a series cap of 40 samples must hold however many
         // steps run (small-plate: 100 steps).
-        let scenario = crate::config::load(
+        let scenario = crate::config::load_sets(
             "small-plate",
-            &[
-                "run.sample_every_steps=1".into(),
-                "run.end_time_s=2e-5".into(),
-            ],
+            &["run.sample_every_steps=1", "run.end_time_s=2e-5"],
         )
         .unwrap();
         let cap_bytes = 40 * std::mem::size_of::<Sample>();

@@ -3,14 +3,19 @@
 
 mod diagnose;
 pub mod layup;
+mod overrides;
 pub mod presets;
 pub mod schema;
 pub mod text;
 mod validate;
 
+#[cfg(test)]
+pub(crate) use validate::resolve_geometry;
+
 use std::fmt;
 use std::path::Path;
 
+pub use overrides::Override;
 pub use schema::*;
 pub use text::{clip, clip_to, num};
 
@@ -21,7 +26,7 @@ pub struct Scenario {
     pub name: String,
     /// Where the text came from, for error locations.
     pub source: Source,
-    /// The case itself; `run.end_time_s` and `geometry.clamp_width_m` are always `Some` here.
+    /// The case itself, every default decided (`config::validate`).
     pub spec: PresetFile,
 }
 
@@ -33,7 +38,7 @@ pub struct Source {
     /// The TOML text as read.
     pub text: String,
     /// The `--set` overrides applied on top, in order.
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
 }
 
 /// A bad preset: names the file, the position (when known), the field, the value and the allowed range.
@@ -68,12 +73,7 @@ impl Source {
     /// Build an error about `field` (dotted), located in the override that set it or else in the text.
     pub fn error(&self, field: &str, message: impl Into<String>) -> ConfigError {
         let message = message.into();
-        if let Some(set) = self
-            .overrides
-            .iter()
-            .rev()
-            .find(|o| o.split('=').next().map(str::trim) == Some(field))
-        {
+        if let Some(set) = self.overrides.iter().rev().find(|o| o.key() == field) {
             return ConfigError {
                 origin: format!("--set {set}"),
                 position: None,
@@ -90,47 +90,68 @@ impl Source {
     }
 }
 
-/// Find `section.key` in a TOML text by scanning `[section]` headers and `key =` lines (1-based).
+/// Where the dotted `field` (`section.key`, however the text spells it: a `[section]` header, a
+/// dotted key `section.key = …`, an inline table) is set in a TOML text: the 1-based line and column
+/// of its key, from the parser's spans.
 fn locate_key(text: &str, field: &str) -> Option<(usize, usize)> {
-    let (section, key) = field.rsplit_once('.').unwrap_or(("", field));
-    let mut current = String::new();
-    for (n, line) in text.lines().enumerate() {
-        let trimmed = line.trim_start();
-        if let Some(rest) = trimmed.strip_prefix('[') {
-            current = rest.split(']').next().unwrap_or("").trim().to_string();
-            continue;
+    let (doc, _) = toml::de::DeTable::parse_recoverable(text);
+    let mut table = doc.get_ref();
+    let mut parts = field.split('.').peekable();
+    while let Some(part) = parts.next() {
+        let (key, value) = table.iter().find(|(k, _)| k.get_ref() == part)?;
+        if parts.peek().is_none() {
+            return Some(line_col(text, key.span().start));
         }
-        if current == section {
-            if let Some((lhs, _)) = trimmed.split_once('=') {
-                if lhs.trim() == key {
-                    return Some((n + 1, line.len() - trimmed.len() + 1));
-                }
-            }
-        }
+        table = value.get_ref().as_table()?;
     }
     None
 }
 
-/// The dotted field (`section.key`) whose `key =` line is `line` (1-based), if that line has one.
+/// The dotted field whose key is set on `line` (1-based), if that line sets one: from the parser's
+/// spans (the deepest key starting there, so `[run]` then `dt_s = 1` on line 2 gives `run.dt_s`),
+/// else from the text of the line ([`key_written_at`]).
 fn key_at(text: &str, line: usize) -> Option<String> {
+    fn walk(
+        text: &str,
+        table: &toml::de::DeTable,
+        prefix: &str,
+        line: usize,
+        found: &mut Option<String>,
+    ) {
+        for (key, value) in table {
+            let name = match prefix {
+                "" => key.get_ref().to_string(),
+                _ => format!("{prefix}.{}", key.get_ref()),
+            };
+            if line_col(text, key.span().start).0 == line {
+                *found = Some(name.clone());
+            }
+            if let Some(inner) = value.get_ref().as_table() {
+                walk(text, inner, &name, line, found);
+            }
+        }
+    }
+    let (doc, _) = toml::de::DeTable::parse_recoverable(text);
+    let mut found = None;
+    walk(text, doc.get_ref(), "", line, &mut found);
+    found.or_else(|| key_written_at(text, line))
+}
+
+/// The dotted field of the `key =` text on `line` under the `[section]` header above it: for a
+/// line the parser kept out of its tree (a duplicate key, a syntax error), where no span points.
+fn key_written_at(text: &str, line: usize) -> Option<String> {
     let mut section = String::new();
     for (n, l) in text.lines().enumerate() {
         let trimmed = l.trim_start();
         if let Some(rest) = trimmed.strip_prefix('[') {
-            section = rest
-                .trim_start_matches('[')
-                .split(']')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_string();
+            let header = rest.trim_start_matches('[').split(']').next().unwrap_or("");
+            section = header.trim().to_string();
         } else if n + 1 == line {
             let (key, _) = trimmed.split_once('=')?;
             let key = key.trim().trim_matches('"');
-            return Some(if section.is_empty() {
-                key.to_string()
-            } else {
-                format!("{section}.{key}")
+            return Some(match section.as_str() {
+                "" => key.to_string(),
+                _ => format!("{section}.{key}"),
             });
         }
     }
@@ -149,7 +170,7 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Load a preset by embedded name or by file path, apply `--set` overrides, validate.
-pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scenario, ConfigError> {
+pub fn load(name_or_path: &str, overrides: &[Override]) -> Result<Scenario, ConfigError> {
     let (label, name, text) = if let Some(text) = presets::embedded(name_or_path) {
         (
             format!("preset {name_or_path}"),
@@ -192,19 +213,25 @@ pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scenario, Config
     parse(&label, &name, &text, overrides)
 }
 
+/// [`load`] with overrides given as `KEY=VALUE` texts (a form's fields, a hypothesis file's list,
+/// tests), each parsed once ([`Override::parse_all`]); the command line's come typed from clap.
+pub fn load_sets<S: AsRef<str>>(name_or_path: &str, sets: &[S]) -> Result<Scenario, ConfigError> {
+    load(name_or_path, &Override::parse_all(sets)?)
+}
+
 /// Parse a preset text (as [`load`] does after reading it).
 pub fn parse(
     label: &str,
     name: &str,
     text: &str,
-    overrides: &[String],
+    overrides: &[Override],
 ) -> Result<Scenario, ConfigError> {
     let source = Source {
         label: label.to_string(),
         text: text.to_string(),
         overrides: overrides.to_vec(),
     };
-    let mut spec: PresetFile = toml::from_str(text).map_err(|e| {
+    let mut spec: PresetInput = toml::from_str(text).map_err(|e| {
         // The tagged `[material]` section hides where its errors are: read it again on its own.
         if let Some(precise) = diagnose::material_error(label, text) {
             return precise;
@@ -230,49 +257,43 @@ pub fn parse(
     })
 }
 
-/// Apply one `section.key=value` override; the value is read as TOML (a bare word becomes a string).
-fn apply_override(spec: PresetFile, set: &str) -> Result<PresetFile, ConfigError> {
-    let err = |field: &str, message: String| ConfigError {
-        origin: format!("--set {}", clip(set)),
+/// Apply one override; a text value is read as TOML (a bare word becomes a string).
+fn apply_override(spec: PresetInput, set: &Override) -> Result<PresetInput, ConfigError> {
+    let key = set.key();
+    let err = |message: String| ConfigError {
+        origin: format!("--set {}", clip(&set.to_string())),
         position: None,
-        field: clip(field),
+        field: clip(key),
         message: text::clip_message(&message, MESSAGE_CHARS),
     };
-    let Some((key, raw)) = set.split_once('=') else {
-        return Err(err("", "expected SECTION.KEY=VALUE".to_string()));
-    };
-    let key = key.trim();
-    let raw = raw.trim();
-    // A number TOML cannot hold as an integer (99999999999999999999999) is still a number.
-    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .or_else(|| raw.parse::<f64>().ok().map(toml::Value::Float))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
-    let mut root = toml::Table::try_from(&spec).map_err(|e| err(key, e.to_string()))?;
+    let value = set.toml_value();
+    let mut root = toml::Table::try_from(&spec).map_err(|e| err(e.to_string()))?;
     let Some((section, field)) = key.split_once('.') else {
         // A top-level value such as `description`.
-        if key.is_empty() {
-            return Err(err(key, "expected SECTION.KEY=VALUE".to_string()));
-        }
         root.insert(key.to_string(), value);
         return toml::Value::Table(root)
-            .try_into::<PresetFile>()
-            .map_err(|e| err(key, e.message().trim().to_string()));
+            .try_into::<PresetInput>()
+            .map_err(|e| err(e.message().trim().to_string()));
     };
     let table = root
         .entry(section.to_string())
         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
     let Some(table) = table.as_table_mut() else {
-        return Err(err(key, format!("`{section}` is not a section")));
+        return Err(err(format!("`{section}` is not a section")));
     };
     if section == "material" && field == "kind" {
         table.clear();
     }
     table.insert(field.to_string(), value);
     toml::Value::Table(root)
-        .try_into::<PresetFile>()
-        .map_err(|e| err(key, e.message().trim().to_string()))
+        .try_into::<PresetInput>()
+        .map_err(|e| err(e.message().trim().to_string()))
+}
+
+/// `KEY=VALUE` texts as overrides, for tests.
+#[cfg(test)]
+pub(crate) fn sets(items: &[&str]) -> Vec<Override> {
+    Override::parse_all(items).expect("KEY=VALUE")
 }
 
 #[cfg(test)]
@@ -285,6 +306,19 @@ mod tests {
         assert_eq!(locate_key(text, "projectile.velocity_m_s"), Some((3, 3)));
         assert_eq!(locate_key(text, "run.dt_s"), Some((5, 1)));
         assert_eq!(locate_key(text, "run.velocity_m_s"), None);
+        // Dotted keys and inline tables name the field too.
+        let dotted = "description = \"x\"\nprojectile.velocity_m_s = 60\nrun = { dt_s = 1 }\n";
+        assert_eq!(locate_key(dotted, "projectile.velocity_m_s"), Some((2, 12)));
+        assert_eq!(locate_key(dotted, "run.dt_s"), Some((3, 9)));
+        assert_eq!(
+            key_at(dotted, 2).as_deref(),
+            Some("projectile.velocity_m_s")
+        );
+        assert_eq!(key_at(text, 5).as_deref(), Some("run.dt_s"));
+        assert_eq!(key_at(text, 4), Some("run".to_string()));
+        // A duplicate key is not in the parsed tree: the line's own text names it.
+        let dup = "[projectile]\nvelocity_m_s = 60\nvelocity_m_s = 70\n";
+        assert_eq!(key_at(dup, 3).as_deref(), Some("projectile.velocity_m_s"));
     }
 
     #[test]
@@ -293,14 +327,32 @@ mod tests {
             "t",
             "t",
             "",
-            &[
-                "projectile.velocity_m_s=100".into(),
-                "model.constitutive=pmb".into(),
-            ],
+            &sets(&["projectile.velocity_m_s=100", "model.constitutive=pmb"]),
         )
         .unwrap();
         assert_eq!(s.spec.projectile.velocity_m_s, 100.0);
         assert_eq!(s.spec.model.constitutive, Constitutive::Pmb);
+    }
+
+    #[test]
+    fn defaults_that_depend_on_other_fields_are_decided_by_validation() {
+        // docs/MODEL.md §8: laminates run 200 µs from 100 m/s and 300 µs below; [D9]: the clamped ring
+        // of a plate is δ wide unless given. The lam45 presets leave both unset.
+        let lam = |v: &str| {
+            load(
+                "lam45-100",
+                &sets(&[&format!("projectile.velocity_m_s={v}")]),
+            )
+            .unwrap()
+        };
+        assert_eq!(lam("100").spec.run.end_time_s, 200e-6);
+        assert_eq!(lam("99").spec.run.end_time_s, 300e-6);
+        let s = lam("100");
+        assert_eq!(s.spec.geometry.clamp_width_m, s.spec.geometry.horizon_m);
+        // Written back out, the resolved values are there to read again.
+        let text = toml::to_string(&s.spec).unwrap();
+        let again = parse("t", "t", &text, &[]).unwrap();
+        assert_eq!(again.spec, s.spec);
     }
 
     #[test]

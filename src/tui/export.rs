@@ -44,12 +44,22 @@ pub fn default_root(env: &dyn Fn(&str) -> Option<String>) -> Option<PathBuf> {
         .map(|d| d.join("pdimpact").join("exports"))
 }
 
+/// Overrides as `KEY=VALUE KEY=VALUE …`, as a user would type them.
+fn joined(overrides: &[crate::config::Override]) -> String {
+    overrides
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// The `--set` overrides of a scenario as `(key, value)`, the last of each key only (a later one
 /// replaces an earlier), in the order they were given.
 fn overridden(scenario: &Scenario) -> Vec<(String, String)> {
     let mut out: Vec<(String, String)> = Vec::new();
     for o in &scenario.source.overrides {
-        let (key, value) = o.split_once('=').unwrap_or((o.as_str(), ""));
+        let text = o.to_string();
+        let (key, value) = text.split_once('=').unwrap_or((text.as_str(), ""));
         let (key, value) = (key.trim().to_string(), value.trim().to_string());
         out.retain(|(k, _)| *k != key);
         out.push((key, value));
@@ -122,7 +132,7 @@ pub fn describe(scenario: &Scenario) -> String {
     let origin = if overrides.is_empty() {
         format!("{} as it is", scenario.source.label)
     } else {
-        format!("{} with {}", scenario.source.label, overrides.join(" "))
+        format!("{} with {}", scenario.source.label, joined(overrides))
     };
     format!("{} ({origin})", case_line(scenario))
 }
@@ -225,7 +235,7 @@ fn write_maps(dir: &Path, s: &Snapshot, scenario: &Scenario) -> io::Result<Vec<S
     if !scenario.source.overrides.is_empty() {
         faces = faces.caption(format!(
             "values that differ from the preset: {}",
-            scenario.source.overrides.join(" ")
+            joined(&scenario.source.overrides)
         ));
     }
     faces = faces.caption(format!(
@@ -287,7 +297,7 @@ fn write_series_and_preset(
     } else {
         format!(
             "# with the values that differ from it: {}\n",
-            scenario.source.overrides.join(" ")
+            joined(&scenario.source.overrides)
         )
     };
     let header = format!(
@@ -425,7 +435,7 @@ mod tests {
 
     /// The case: lam45-100 edited to `[0/90]3`, 60 m/s, PMB bonds.
     fn edited_lam45() -> Scenario {
-        config::load(
+        config::load_sets(
             "lam45-100",
             &[
                 "material.layup=\"[0/90]3\"".to_string(),
@@ -445,7 +455,7 @@ mod tests {
         let plain = config::load("lam45-100", &[]).unwrap();
         assert_eq!(folder_name(&plain), "lam45-100");
         // A later value of a key replaces the earlier (the form's edit after a --set).
-        let twice = config::load(
+        let twice = config::load_sets(
             "small-plate",
             &[
                 "projectile.velocity_m_s=60".to_string(),

@@ -105,20 +105,21 @@ pub fn explain(app: &App, target: Target) -> Option<Explanation> {
 fn edits(app: &App, target: Target, run: &RunView) -> Vec<String> {
     let overrides = &run.scenario.source.overrides;
     let same_preset = app.form.preset() == run.scenario.name;
-    let key_of = |o: &str| o.split('=').next().unwrap_or(o).trim().to_string();
+    let key_of = |o: &crate::config::Override| o.key().to_string();
     overrides
         .iter()
         .enumerate()
         // A later value of a key replaces an earlier one (compare mode's model after the form's).
         .filter(|(i, o)| !overrides[i + 1..].iter().any(|l| key_of(l) == key_of(o)))
         .filter_map(|(i, o)| {
-            let (key, value) = o.split_once('=').unwrap_or((o.as_str(), ""));
+            let text = o.to_string();
+            let (key, value) = text.split_once('=').unwrap_or((text.as_str(), ""));
             let (key, value) = (key.trim(), value.trim());
             let compare_model =
                 target != Target::Main && key == "model.constitutive" && i + 1 == overrides.len();
             let origin = if compare_model {
                 "compare mode"
-            } else if app.form.cli_overrides().iter().any(|c| c == o) {
+            } else if app.form.cli_overrides().iter().any(|c| *c == text) {
                 "--set on the command line"
             } else {
                 "edited in the explorer"

@@ -237,9 +237,7 @@ fn values_of(s: &Scenario) -> [String; 7] {
         FieldId::Damping => format_number(spec.model.damping_s),
         FieldId::Model => constitutive_name(spec.model.constitutive).to_string(),
         FieldId::Threshold => format_number(spec.output.damage_threshold),
-        FieldId::EndTime => {
-            format_number(spec.run.end_time_s.unwrap_or(0.0) * FieldId::EndTime.display_scale())
-        }
+        FieldId::EndTime => format_number(spec.run.end_time_s * FieldId::EndTime.display_scale()),
     })
 }
 
@@ -274,7 +272,7 @@ impl Form {
         let mut form = Form {
             preset: preset.to_string(),
             cli_overrides: cli_overrides.to_vec(),
-            base: config::load(preset, cli_overrides).map_err(Problem::from_config),
+            base: config::load_sets(preset, cli_overrides).map_err(Problem::from_config),
             applied: values.clone(),
             values,
             focus: FieldId::Velocity,
@@ -425,14 +423,14 @@ impl Form {
         }
         let mut overrides = self.overrides();
         overrides.extend(extra.iter().cloned());
-        config::load(&self.preset, &overrides).map_err(Problem::from_config)
+        config::load_sets(&self.preset, &overrides).map_err(Problem::from_config)
     }
 
     /// Load another preset's values into the form (applied by a restart).
     pub fn choose_preset(&mut self, preset: &str) {
         self.preset = preset.to_string();
         self.extra.clear();
-        self.base = config::load(preset, &self.cli_overrides).map_err(Problem::from_config);
+        self.base = config::load_sets(preset, &self.cli_overrides).map_err(Problem::from_config);
         if let Ok(base) = &self.base {
             self.values = values_of(base);
         } else {
@@ -448,7 +446,7 @@ impl Form {
         if preset != self.preset {
             self.preset = preset;
             self.base =
-                config::load(&self.preset, &self.cli_overrides).map_err(Problem::from_config);
+                config::load_sets(&self.preset, &self.cli_overrides).map_err(Problem::from_config);
         }
         self.values = self.applied.clone();
         self.editing = None;
@@ -644,7 +642,7 @@ mod tests {
         f.nudge(true);
         assert_eq!(f.overrides(), ["run.end_time_s=3e-5"]);
         let s = f.scenario().unwrap();
-        assert!((s.spec.run.end_time_s.unwrap() - 30e-6).abs() < 1e-15);
+        assert!((s.spec.run.end_time_s - 30e-6).abs() < 1e-15);
     }
 
     #[test]

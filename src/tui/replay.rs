@@ -85,7 +85,8 @@ pub fn open_run(dir: &Path, theme: Theme) -> Result<App, ReplayError> {
         .map_err(|e| ReplayError::Unreadable(e.to_string()))?;
     // The stored preset has the run's overrides applied; they are kept as its source's, so that an
     // export of the recorded run is named and described after them (`tui::export::folder_name`).
-    scenario.source.overrides = stored.case.overrides.clone();
+    scenario.source.overrides = crate::config::Override::parse_all(&stored.case.overrides)
+        .map_err(|e| ReplayError::Unreadable(e.to_string()))?;
     let summary_path = dir.join(SUMMARY);
     let summary: serde_json::Value =
         crate::input_file::read_text(&summary_path, crate::input_file::DOCUMENT_CAP)

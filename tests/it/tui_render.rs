@@ -296,8 +296,7 @@ proptest! {
 #[test]
 fn the_status_line_shows_the_auto_time_step() {
     let (_, snapshot) = case();
-    let scenario =
-        config::load("small-plate", &["run.dt_s=auto".to_string()]).expect("auto Δt loads");
+    let scenario = config::load_sets("small-plate", &["run.dt_s=auto"]).expect("auto Δt loads");
     let mut app = App::new(
         Theme::new(ColorDepth::TrueColor),
         "small-plate",

@@ -36,9 +36,9 @@ impl Point {
     /// (`run.dt_s = "auto"`).
     pub(super) fn total_steps(&self) -> u64 {
         let run = &self.scenario.spec.run;
-        run.dt_s.seconds().map_or(0, |dt| {
-            crate::sim::total_steps(run.end_time_s.unwrap_or(0.0), dt)
-        })
+        run.dt_s
+            .seconds()
+            .map_or(0, |dt| crate::sim::total_steps(run.end_time_s, dt))
     }
 }
 
@@ -492,7 +492,7 @@ mod tests {
 
     #[test]
     fn the_description_does_not_make_another_case() {
-        let a = config::load("lam45-60", &["projectile.velocity_m_s=100".into()]).expect("preset");
+        let a = config::load_sets("lam45-60", &["projectile.velocity_m_s=100"]).expect("preset");
         let b = config::load("lam45-100", &[]).expect("preset");
         assert_ne!(a.spec.description, b.spec.description);
         assert!(same_case(&a.spec, &b.spec));
