@@ -15,6 +15,8 @@ mod sweep;
 mod tui;
 pub mod view;
 
+pub use run::run_into;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};

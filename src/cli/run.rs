@@ -277,6 +277,58 @@ pub(super) fn execute(
     }
 }
 
+/// Run `scenario` headless and write its result folder `out` as `pdimpact run --quiet --out OUT`
+/// does (every file, built beside the folder and swapped in whole; a folder holding files pdimpact
+/// did not write is refused), for programs that embed pdimpact, such as the Python package. No
+/// signal handler is installed: `stop` is polled during the setup and every step, and a stop writes
+/// the folder marked interrupted and returns [`CliError::Interrupted`]. Returns the run's summary.
+pub fn run_into(
+    scenario: &Scenario,
+    threads: Option<usize>,
+    out: &Path,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Summary, CliError> {
+    let outputs = Outputs {
+        dir: Some(out),
+        vtu: true,
+        frames: true,
+        vtu_format: VtuFormat::Binary,
+        export_every_us: None,
+        checkpoint_every_us: None,
+    };
+    let mut setup = |_, _| {
+        if stop() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let hooks = Hooks {
+        setup: &mut setup,
+        stop,
+        progress: &mut |_| {},
+    };
+    let outcome = execute_case(
+        scenario,
+        threads,
+        &outputs,
+        Foreign::Refuse,
+        hooks,
+        Instant::now(),
+    )?;
+    if let Some(e) = outcome.write_error {
+        return Err(CliError::Runtime(e.context(format!(
+            "the results were not written to {} (it keeps what it held before this run)",
+            out.display()
+        ))));
+    }
+    match outcome.failure {
+        Some(e) => Err(CliError::Runtime(e.into())),
+        None if outcome.summary.interrupted => Err(CliError::Interrupted),
+        None => Ok(outcome.summary),
+    }
+}
+
 /// [`execute`], but a failed write comes back in [`CaseOutcome::write_error`] with the summary, so that
 /// the result can still be shown; `foreign` says what to do with a folder that holds files pdimpact
 /// did not write.

@@ -413,8 +413,8 @@ fn compress(bytes: &[u8]) -> Vec<u8> {
     z.finish().expect("zlib into memory")
 }
 
-/// The 26 values of a sample in [`SAMPLE_COLUMNS`] order.
-fn sample_values(s: &Sample) -> [f64; 26] {
+/// The 26 values of a sample in [`SAMPLE_COLUMNS`] order (booleans as 0.0 / 1.0).
+pub fn sample_values(s: &Sample) -> [f64; 26] {
     let p = &s.projectile;
     let d = &s.damage;
     let e = &s.energy;
@@ -750,6 +750,12 @@ impl Frames {
         self.header.dt_s
     }
 
+    /// Delaminated area of every frame per interface (mm², bottom first; empty rows for an
+    /// isotropic plate).
+    pub fn delamination_mm2(&self) -> Vec<&[f64]> {
+        self.meta.iter().map(|m| &m.delamination_mm2[..]).collect()
+    }
+
     /// The grid layouts, in storage order.
     pub fn layouts(&self) -> &[GridLayout] {
         &self.header.grids
@@ -820,17 +826,30 @@ impl Frames {
     /// [`snapshot`](Self::snapshot) inflates up to [`KEY_EVERY`] records each).
     pub fn iter(&self) -> impl Iterator<Item = Result<Snapshot, FramesError>> + '_ {
         let mut previous: Vec<u32> = Vec::new();
-        (0..self.len()).map(move |i| {
-            let words = self.words(i)?;
-            if i % self.header.key_every == 0 {
-                previous = words;
-            } else {
-                for (b, d) in previous.iter_mut().zip(words) {
-                    *b ^= d;
-                }
+        (0..self.len()).map(move |i| self.next_in_order(i, &mut previous))
+    }
+
+    /// [`iter`](Self::iter) owning the reader (a cheap clone: the file is shared), for a caller
+    /// that keeps the iterator beyond a borrow, such as the Python package's `for frame in frames`.
+    pub fn into_iter_owned(
+        self,
+    ) -> impl Iterator<Item = Result<Snapshot, FramesError>> + Send + 'static {
+        let mut previous: Vec<u32> = Vec::new();
+        (0..self.len()).map(move |i| self.next_in_order(i, &mut previous))
+    }
+
+    /// Frame `i` read in order: `previous` holds the bits of frame `i − 1` (empty before frame 0)
+    /// and is updated to frame `i`'s, so each record is inflated once.
+    fn next_in_order(&self, i: usize, previous: &mut Vec<u32>) -> Result<Snapshot, FramesError> {
+        let words = self.words(i)?;
+        if i % self.header.key_every == 0 {
+            *previous = words;
+        } else {
+            for (b, d) in previous.iter_mut().zip(words) {
+                *b ^= d;
             }
-            Ok(self.snapshot_of(i, &previous))
-        })
+        }
+        Ok(self.snapshot_of(i, previous))
     }
 
     fn snapshot_of(&self, i: usize, bits: &[u32]) -> Snapshot {

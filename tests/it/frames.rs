@@ -125,6 +125,14 @@ fn a_round_trip_gives_bit_identical_grids_and_the_same_samples() {
         n += 1;
     }
     assert_eq!(n, snaps.len());
+    // So does the owning iterator (the Python package's), which outlives the reader it came from.
+    let owned = frames.clone().into_iter_owned();
+    let mut n = 0;
+    for (i, got) in owned.enumerate() {
+        same_snapshot(&got.expect("frame"), &snaps[i], i);
+        n += 1;
+    }
+    assert_eq!(n, snaps.len());
     let past = frames.snapshot(snaps.len()).expect_err("one past the end");
     assert!(
         past.to_string().contains(&format!(
