@@ -60,6 +60,19 @@ impl Frames {
 
 #[pymethods]
 impl Frames {
+    /// Open a frames file: a run folder (its frames.bin) or the path of the file itself.
+    /// FileNotFoundError if it is not there, FramesError if it is not a frames file this reads.
+    #[new]
+    fn py_new(path: std::path::PathBuf) -> PyResult<Frames> {
+        let dir = match path.file_name() {
+            Some(name) if name == frames::FRAMES_FILE && !path.is_dir() => path
+                .parent()
+                .map_or_else(|| std::path::PathBuf::from("."), std::path::Path::to_path_buf),
+            _ => path,
+        };
+        Frames::open(&dir, None)
+    }
+
     fn __len__(&self) -> usize {
         self.inner.len()
     }

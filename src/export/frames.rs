@@ -842,7 +842,7 @@ impl Frames {
     /// and is updated to frame `i`'s, so each record is inflated once.
     fn next_in_order(&self, i: usize, previous: &mut Vec<u32>) -> Result<Snapshot, FramesError> {
         let words = self.words(i)?;
-        if i % self.header.key_every == 0 {
+        if i.is_multiple_of(self.header.key_every) {
             *previous = words;
         } else {
             for (b, d) in previous.iter_mut().zip(words) {
