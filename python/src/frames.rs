@@ -65,9 +65,12 @@ impl Frames {
     #[new]
     fn py_new(path: std::path::PathBuf) -> PyResult<Frames> {
         let dir = match path.file_name() {
-            Some(name) if name == frames::FRAMES_FILE && !path.is_dir() => path
-                .parent()
-                .map_or_else(|| std::path::PathBuf::from("."), std::path::Path::to_path_buf),
+            Some(name) if name == frames::FRAMES_FILE && !path.is_dir() => {
+                path.parent().map_or_else(
+                    || std::path::PathBuf::from("."),
+                    std::path::Path::to_path_buf,
+                )
+            }
             _ => path,
         };
         Frames::open(&dir, None)

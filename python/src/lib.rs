@@ -118,5 +118,22 @@ fn pdimpact_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Simulation>()?;
     m.add("FramesError", m.py().get_type::<errors::FramesError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // What `from pdimpact import *` (and the package's __init__.py, which does it) takes.
+    let public = [
+        "presets",
+        "resolve",
+        "run",
+        "open",
+        "Run",
+        "Sweep",
+        "Limit",
+        "Scorecard",
+        "Compare",
+        "Frames",
+        "Simulation",
+        "FramesError",
+        "__version__",
+    ];
+    m.add("__all__", public.to_vec())?;
     Ok(())
 }

@@ -60,6 +60,35 @@ def copy_with(run, tmp_path, change):
     return d
 
 
+# --- the package ----------------------------------------------------------------------------
+
+
+def test_the_type_stubs_describe_the_module():
+    """Every name and member of the stubs is in the module, and every public one of the module in them."""
+    import ast
+
+    folder = Path(pdimpact.__file__).parent
+    assert (folder / "py.typed").exists()
+    tree = ast.parse((folder / "__init__.pyi").read_text())
+    stubbed = {}
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            stubbed[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+        elif isinstance(node, ast.FunctionDef):
+            stubbed[node.name] = None
+    assert set(pdimpact.__all__) - {"__version__"} == set(stubbed)
+    for name, members in stubbed.items():
+        obj = getattr(pdimpact, name)
+        assert obj.__doc__, name
+        if members is None:
+            continue
+        public = {m for m in dir(obj) if not m.startswith("_")}
+        if issubclass(obj, Exception):
+            continue
+        assert public == {m for m in members if not m.startswith("_")}, name
+    assert pdimpact.__version__ == "0.1.0"
+
+
 # --- presets and resolve ---------------------------------------------------------------------
 
 
