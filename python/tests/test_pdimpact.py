@@ -207,14 +207,17 @@ def test_ctrl_c_stops_a_run_and_leaves_a_whole_folder_marked_interrupted(tmp_pat
     out = tmp_path / "long"
     # The run builds its folder beside `out` once its setup is done (a stop during the setup
     # writes nothing): Ctrl-C then. 10 ms of simulated time is 50 000 steps, far longer than that.
-    timer = ctrl_c_when(lambda: any(p.name.startswith(".long.") for p in tmp_path.iterdir()))
+    building = lambda: any(p.name.startswith(".long.") for p in tmp_path.iterdir())  # noqa: E731
+    timer = ctrl_c_when(lambda: building() and time.sleep(0.5) is None)
     with pytest.raises(KeyboardInterrupt):
         pdimpact.run("small-plate", set={**TINY, "run.end_time_s": 1e-2, "run.sample_every_steps": 50},
                      threads=1, out=out)
     timer.join()
     r = pdimpact.open(out)
     assert r.summary["interrupted"] is True
-    assert 0 < r.summary["time_s"] < 1e-2
+    # Stopped where it was (at the first step at the earliest, on a machine too busy to step in 0.5 s).
+    assert 0 <= r.summary["time_s"] < 1e-2
+    assert r.summary["steps"] == round(r.summary["time_s"] / r.summary["dt_s"])
     assert len(r.frames) == len(r.timeseries["t_s"])
     # Nothing half-built is left beside the folder.
     assert sorted(p.name for p in tmp_path.iterdir()) == ["long"]
