@@ -119,7 +119,7 @@ fn edits(app: &App, target: Target, run: &RunView) -> Vec<String> {
                 target != Target::Main && key == "model.constitutive" && i + 1 == overrides.len();
             let origin = if compare_model {
                 "compare mode"
-            } else if app.form.cli_overrides().iter().any(|c| *c == text) {
+            } else if app.form.cli_overrides().contains(&text) {
                 "--set on the command line"
             } else {
                 "edited in the explorer"
