@@ -252,9 +252,11 @@ mod tests {
 
     #[test]
     fn git_commit_is_short_hex_or_unknown() {
+        // A build of uncommitted changes says so (build.rs): `COMMIT-dirty`.
         let c = git_commit();
+        let hex = c.strip_suffix("-dirty").unwrap_or(c);
         assert!(
-            c == "unknown" || (c.len() >= 4 && c.chars().all(|ch| ch.is_ascii_hexdigit())),
+            c == "unknown" || (hex.len() >= 4 && hex.chars().all(|ch| ch.is_ascii_hexdigit())),
             "{c}"
         );
     }
