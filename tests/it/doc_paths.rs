@@ -245,7 +245,7 @@ fn the_path_finder_sees_citations_and_placeholders() {
         ("docs/paper-study/CASE-HASH/", true),
         ("docs/paper-study/LEVER-screen", true),
         ("docs/MODEL.md", true),
-        ("tools/read_frames.py", true),
+        ("tools/paper_tables.py", true),
         ("tools/measure2.sh", false),
         ("docs/NOPE.md", false),
         ("nowhere/NAME.toml", false),

@@ -76,7 +76,8 @@ impl Tmux {
             }
             assert!(
                 t0.elapsed() < limit,
-                "{what}: {format} is {got:?}, not {want:?}; the pane shows:\n{}",
+                "{what}: {format} is {got:?}, not {want:?} (signal: {:?}); the pane shows:\n{}",
+                self.display("#{pane_dead_signal}"),
                 self.capture()
             );
             std::thread::sleep(Duration::from_millis(50));
