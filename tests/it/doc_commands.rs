@@ -357,9 +357,17 @@ fn run_shell(script: &str, dir: &Path, path: &str, whence: &str) {
     eprintln!("{whence}: {:.1} s: {script}", t0.elapsed().as_secs_f64());
 }
 
+/// What the shell prints before the exit status of a terminal command.
+const EXIT_MARK: &str = "pdimpact-exit-status=";
+
 /// Start a command in a terminal, wait for its screen, quit with `q` and expect exit status 0.
 fn run_terminal(command: &str, dir: &Path, path: &str, whence: &str) {
-    let shell = format!("cd '{}' && PATH='{path}' exec {command}", dir.display());
+    // The shell prints the command's exit status after it: tmux's own `pane_dead_status` was seen empty
+    // under load (a dead pane with neither status nor signal), so the status is read from the screen.
+    let shell = format!(
+        "cd '{}' && PATH='{path}' {command}; echo \"{EXIT_MARK}$?\"; sleep 600",
+        dir.display()
+    );
     let tmux = Tmux::start(&shell).expect("tmux starts");
     let limit = Duration::from_secs(60);
     let t0 = Instant::now();
@@ -368,8 +376,9 @@ fn run_terminal(command: &str, dir: &Path, path: &str, whence: &str) {
         if state.starts_with("1 0") {
             break;
         }
+        let ended = tmux.capture().contains(EXIT_MARK);
         assert!(
-            !state.starts_with("0 1") && t0.elapsed() < limit,
+            !ended && !state.starts_with("0 1") && t0.elapsed() < limit,
             "{whence}: `{command}` did not open its screen ({state}):\n{}",
             tmux.capture()
         );
@@ -378,11 +387,14 @@ fn run_terminal(command: &str, dir: &Path, path: &str, whence: &str) {
     // A person reads the screen before quitting; a key sent in the first milliseconds can go unseen.
     std::thread::sleep(Duration::from_millis(300));
     tmux.send_keys(&["q"]);
-    tmux.wait_for(
-        "#{pane_dead} #{pane_dead_status}",
-        "1 0",
+    let screen = tmux.wait_for_text(
+        EXIT_MARK,
         limit,
-        &format!("{whence}: `{command}` quits on q with status 0"),
+        &format!("{whence}: `{command}` quits on q"),
+    );
+    assert!(
+        screen.contains(&format!("{EXIT_MARK}0")),
+        "{whence}: `{command}` quit on q with another status than 0:\n{screen}"
     );
     eprintln!("{whence}: {:.1} s: {command}", t0.elapsed().as_secs_f64());
 }

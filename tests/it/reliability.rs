@@ -1275,35 +1275,46 @@ fn a_sweep_on_a_full_disk_accounts_for_every_point() {
     }
 }
 
-/// Run `pdimpact ARGS` to its end and return its exit status and its peak resident memory (kB), from
-/// the kernel's accounting of that one child (`wait4`).
+/// Run `pdimpact ARGS` to its end and return its exit status and its peak resident memory (kB): the
+/// kernel's `VmHWM` of the running program, read from /proc every few milliseconds until it exits. (Not
+/// `wait4`'s `ru_maxrss`: that counts the moment between fork and exec, when the child still maps this
+/// test process, whose size depends on the tests running beside it.)
 fn peak_rss_kb(args: &[&str]) -> (i32, i64) {
-    #[expect(
-        clippy::zombie_processes,
-        reason = "reaped by wait4 below, which also gives its peak memory"
-    )]
-    let child = bin()
+    let mut child = bin()
         .args(args)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .expect("binary runs");
-    let mut status = 0;
-    // SAFETY: `rusage` is plain data that wait4 fills in; the pid is our own child, not yet waited for.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = child.id() as libc::pid_t;
-    // SAFETY: as above; `status` and `usage` outlive the call.
-    let got = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-    assert_eq!(got, pid, "wait4: {}", std::io::Error::last_os_error());
-    (libc::WEXITSTATUS(status), usage.ru_maxrss)
+    let status_file = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&status_file) {
+            let hwm = text
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<i64>().ok());
+            // Before exec the child is a copy of this process: count only the pdimpact image.
+            let exe = std::fs::read_link(format!("/proc/{}/exe", child.id()));
+            if let (Some(kb), Ok(exe)) = (hwm, exe) {
+                if exe.file_name().is_some_and(|n| n == "pdimpact") {
+                    peak = peak.max(kb);
+                }
+            }
+        }
+        if let Some(status) = child.try_wait().expect("wait") {
+            return (status.code().unwrap_or(-1), peak);
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
 }
 
 #[test]
 fn a_headless_run_keeps_its_samples_and_frames_on_disk_not_in_memory() {
     // Issue 19 item 6: with a sample (and a frame) every step, a headless run grew by ~1.2 kB a sample on
-    // small-plate (244ff04: 18.3 MB peak at 1,000 samples, 22.0 MB at 4,000, i.e. +3.7 MB). Its samples and
-    // frame records now go to a spool file as they come: 3,000 more samples must not add 1 MB
-    // (measured after the fix: 16.5 MB at both lengths).
+    // small-plate (244ff04: 18.3 MB peak at 1,000 samples, 22.0 MB at 4,000, i.e. +3.7 MB, by
+    // `/usr/bin/time -f %M`). Its samples and frame records now go to a spool file as they come: 3,000
+    // more samples must not add 1 MB (measured after the fix: 16.5 MB at both lengths).
     let dir = tempfile::tempdir().unwrap();
     let peak = |end: &str, name: &str| {
         let out = dir.path().join(name);
