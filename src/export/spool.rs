@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::frames::{sample_of, sample_values, SAMPLE_COLUMNS};
 use crate::snapshot::Sample;
+use crate::snapshot::SAMPLE_COLUMNS;
 
 /// Suffix of the spool folder beside a result folder `NAME` for a run with checkpoints: `.NAME.spool`.
 pub const SUFFIX: &str = ".spool";
@@ -212,8 +212,8 @@ impl SampleLog {
     /// Append one sample.
     pub fn push(&mut self, s: &Sample) -> io::Result<()> {
         let mut row = [0u8; SAMPLE_BYTES];
-        for (chunk, v) in row.chunks_exact_mut(8).zip(sample_values(s)) {
-            chunk.copy_from_slice(&v.to_le_bytes());
+        for (chunk, c) in row.chunks_exact_mut(8).zip(&SAMPLE_COLUMNS) {
+            chunk.copy_from_slice(&(c.get)(s).to_le_bytes());
         }
         self.bytes.append(&row)
     }
@@ -243,11 +243,14 @@ impl SampleLog {
         Ok((0..n).map(move |_| {
             let mut row = [0u8; SAMPLE_BYTES];
             reader.read_exact(&mut row)?;
-            let mut v = [0f64; SAMPLE_COLUMNS.len()];
-            for (x, chunk) in v.iter_mut().zip(row.chunks_exact(8)) {
-                *x = f64::from_le_bytes(chunk.try_into().expect("8 bytes"));
+            let mut s = Sample::default();
+            for (c, chunk) in SAMPLE_COLUMNS.iter().zip(row.chunks_exact(8)) {
+                (c.set)(
+                    &mut s,
+                    f64::from_le_bytes(chunk.try_into().expect("8 bytes")),
+                );
             }
-            Ok(sample_of(&v))
+            Ok(s)
         }))
     }
 }
@@ -281,7 +284,10 @@ mod tests {
     }
 
     fn bits(s: &Sample) -> Vec<u64> {
-        sample_values(s).iter().map(|v| v.to_bits()).collect()
+        SAMPLE_COLUMNS
+            .iter()
+            .map(|c| (c.get)(s).to_bits())
+            .collect()
     }
 
     #[test]
