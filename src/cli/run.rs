@@ -385,7 +385,13 @@ fn execute_case(
             } = p;
             let sim = Simulation::resume(scenario, threads, saved, setup)
                 .map_err(|e| sim_error(scenario, e))?;
-            (sim, Some((last_sample, samples, frames, wall_time_s)))
+            let prior = Prior {
+                last_sample,
+                samples,
+                frames,
+                wall_time_s,
+            };
+            (sim, Some(prior))
         }
         None => (
             Simulation::new_with(scenario, threads, setup).map_err(|e| sim_error(scenario, e))?,
@@ -418,7 +424,7 @@ fn execute_case(
         );
     }
     let mut export_error = None;
-    let prior_wall_s = prior.as_ref().map_or(0.0, |p| p.3);
+    let prior_wall_s = prior.as_ref().map_or(0.0, |p| p.wall_time_s);
     // The samples and frame records go to the spool as they come (export::spool): beside the folder
     // with the checkpoint that records their lengths, or inside the build folder.
     let spool_dir = match (&folder, &ckpt_path, resolved.as_deref()) {
@@ -441,7 +447,7 @@ fn execute_case(
             last_step: sim.step_count(),
         });
     // The last sample given to the hook (the one a checkpoint records).
-    let mut last_due = prior.as_ref().map(|p| p.0);
+    let mut last_due = prior.as_ref().map(|p| p.last_sample);
     let mut on_step = |s: &Simulation, sample: Option<&crate::snapshot::Sample>| {
         if let Some(sample) = sample {
             last_due = Some(*sample);
@@ -466,9 +472,9 @@ fn execute_case(
         ControlFlow::Continue(())
     };
     let mut result = match &prior {
-        Some((last, samples, ..)) => batch::continue_to_end_with(
+        Some(p) => batch::continue_to_end_with(
             &mut sim,
-            (*last, samples.samples),
+            (p.last_sample, p.samples.samples),
             stop,
             progress,
             &mut on_step,
@@ -577,21 +583,24 @@ fn execute_case(
     })
 }
 
-/// What a resumed checkpoint brings: its last sample, its samples' and frames' spool lengths, and
-/// the wall time so far (s).
-type Prior = Option<(
-    crate::snapshot::Sample,
-    SampleLogState,
-    Option<FramesState>,
-    f64,
-)>;
+/// What a resumed checkpoint brings besides the simulation ([`Payload`] without its `sim`).
+struct Prior {
+    /// The last sample taken.
+    last_sample: crate::snapshot::Sample,
+    /// The samples' spool length.
+    samples: SampleLogState,
+    /// The frames' spool lengths, when the run writes frames.
+    frames: Option<FramesState>,
+    /// Wall time of the earlier parts of the run (s).
+    wall_time_s: f64,
+}
 
 /// The run's sample log and frames writer in the spool folder `dir` (none without a result folder):
 /// created empty, or cut back to a resumed checkpoint's lengths. A spool that no longer holds what the
 /// checkpoint recorded is refused (exit status 2), naming both.
 fn open_spool(
     dir: Option<&Path>,
-    prior: &Prior,
+    prior: &Option<Prior>,
     with_frames: bool,
     ckpt_path: &Option<PathBuf>,
 ) -> Result<(Option<SampleLog>, Option<FramesWriter>), CliError> {
@@ -605,7 +614,11 @@ fn open_spool(
         ))
     };
     match prior {
-        Some((_, samples, frames_state, _)) => {
+        Some(Prior {
+            samples,
+            frames: frames_state,
+            ..
+        }) => {
             let refused = |e: std::io::Error| {
                 CliError::Input(format!(
                     "--checkpoint-every-us: {} does not hold what {} recorded ({e}); delete the checkpoint to start the run afresh",
