@@ -70,6 +70,14 @@ fn wait_for_step(path: &Path, step: u64, child: &mut Child) {
     }
 }
 
+/// Start `args`, SIGKILL the run once its checkpoint `ckpt` holds a step of at least `step`, and reap it.
+fn kill_at_step(args: &[&str], ckpt: &Path, step: u64) {
+    let mut child = spawn(args);
+    wait_for_step(ckpt, step, &mut child);
+    kill(&child, "KILL");
+    finish(child);
+}
+
 fn kill(child: &Child, signal: &str) {
     let ok = Command::new("kill")
         .args([&format!("-{signal}"), &child.id().to_string()])
@@ -159,10 +167,7 @@ fn killed_and_resumed_runs_end_with_the_same_bytes() {
     let stopped_at = checkpoint_step(&ckpt).expect("checkpoint at the stop");
     assert_eq!(summary["steps"].as_u64(), Some(stopped_at));
     // Resumed once more, SIGKILL again, and then to the end on one thread.
-    let mut child = spawn(&args);
-    wait_for_step(&ckpt, stopped_at + 200, &mut child);
-    kill(&child, "KILL");
-    finish(child);
+    kill_at_step(&args, &ckpt, stopped_at + 200);
     let last = run_args(path_str(&out), "1", &["--checkpoint-every-us", "10"]);
     let o = bin().args(&last).output().unwrap();
     assert!(o.status.success(), "{}", text(&o.stderr));
@@ -187,10 +192,7 @@ fn checkpoints_of_another_case_binary_or_damaged_are_refused() {
     let out = dir.path().join("run");
     let ckpt = dir.path().join(".run.checkpoint");
     let args = run_args(path_str(&out), "2", &["--checkpoint-every-us", "4"]);
-    let mut child = spawn(&args);
-    wait_for_step(&ckpt, 20, &mut child);
-    kill(&child, "KILL");
-    finish(child);
+    kill_at_step(&args, &ckpt, 20);
     let good = std::fs::read(&ckpt).unwrap();
     let refused = |extra: &[&str], needles: &[&str]| {
         let mut a = run_args(path_str(&out), "2", &["--checkpoint-every-us", "4"]);
@@ -315,10 +317,7 @@ fn a_checkpoint_whose_spool_is_gone_is_refused_before_the_run() {
     let ckpt = dir.path().join(".run.checkpoint");
     let spool = dir.path().join(".run.spool");
     let args = run_args(path_str(&out), "1", &["--checkpoint-every-us", "10"]);
-    let mut child = spawn(&args);
-    wait_for_step(&ckpt, 100, &mut child);
-    kill(&child, "KILL");
-    finish(child);
+    kill_at_step(&args, &ckpt, 100);
     assert!(
         spool.join("samples.f64").exists(),
         "the spool is beside the checkpoint"
@@ -344,10 +343,7 @@ fn the_checkpoint_follows_the_folder_not_the_path_that_names_it() {
     let link = dir.path().join("link");
     std::os::unix::fs::symlink(&real, &link).unwrap();
     let via_link = run_args(path_str(&link), "1", &["--checkpoint-every-us", "10"]);
-    let mut child = spawn(&via_link);
-    wait_for_step(&dir.path().join(".real.checkpoint"), 100, &mut child);
-    kill(&child, "KILL");
-    finish(child);
+    kill_at_step(&via_link, &dir.path().join(".real.checkpoint"), 100);
     assert!(!dir.path().join(".link.checkpoint").exists());
     let via_real = run_args(path_str(&real), "1", &["--checkpoint-every-us", "10"]);
     let o = bin().args(&via_real).output().unwrap();
@@ -365,10 +361,7 @@ fn a_spool_file_replaced_by_a_link_is_refused_and_its_target_left_alone() {
     let dir = tmp();
     let out = dir.path().join("run");
     let args = run_args(path_str(&out), "1", &["--checkpoint-every-us", "10"]);
-    let mut child = spawn(&args);
-    wait_for_step(&dir.path().join(".run.checkpoint"), 100, &mut child);
-    kill(&child, "KILL");
-    finish(child);
+    kill_at_step(&args, &dir.path().join(".run.checkpoint"), 100);
     let samples = dir.path().join(".run.spool").join("samples.f64");
     let victim = dir.path().join("victim.bin");
     std::fs::write(&victim, vec![7u8; 100_000]).unwrap();
